@@ -1,0 +1,21 @@
+//! Fault-detection core of gtfdd: operating-point clustering, MIMO ARMAX identification by the
+//! prediction error method, state-space realisation, observer-based residual generators with
+//! disturbance decoupling, and residual evaluation (thresholds, alarms, minimal detectable faults).
+//!
+//! The crate works on plain input-output data from any plant, measured data included; it does not
+//! know the gas turbine. The equations are those of `method.md` (section numbers in the docs).
+
+#![warn(missing_docs)]
+
+pub mod cluster;
+pub mod data;
+pub mod evaluate;
+pub mod ident;
+pub mod model;
+pub mod norms;
+pub mod observer;
+pub mod realise;
+
+mod error;
+
+pub use error::FddError;

@@ -1,0 +1,1 @@
+//! Placeholder: the non-linear single-shaft gas turbine simulator is being written.
