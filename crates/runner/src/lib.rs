@@ -1,1 +1,11 @@
-//! placeholder
+//! The gtfdd scenario runner: scenario files, the paper protocol pipeline, output files and the
+//! Rerun recordings. The `gtfdd` binary is a thin CLI over this library.
+
+#![warn(missing_docs)]
+
+pub mod figures;
+pub mod locate;
+pub mod output;
+pub mod scenario;
+pub mod signal;
+pub mod spec;
