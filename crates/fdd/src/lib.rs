@@ -19,3 +19,9 @@ pub mod realise;
 mod error;
 
 pub use error::FddError;
+pub use norms::{NormError, NormKind, Selection, TransferMatrix, select_optimal_e};
+pub use observer::{
+    DesignError, FaultDirections, GeneratorState, ResidualGenerator, classical, dead_beat,
+    decoupled, direct,
+};
+pub use realise::{StateSpace, realise};
