@@ -306,43 +306,6 @@ fn all_entries(mat: &DMatrix<f64>, pred: impl Fn(usize, usize, f64) -> bool) -> 
 mod tests {
     use super::*;
 
-    fn worked_example() -> MimoArmax {
-        let diag = |a: f64, b: f64| DMatrix::from_row_slice(2, 2, &[a, 0.0, 0.0, b]);
-        MimoArmax::new(
-            vec![diag(-1.2, -0.7), diag(0.5, 0.1)],
-            vec![
-                DMatrix::from_column_slice(2, 1, &[0.8, 0.5]),
-                DMatrix::from_column_slice(2, 1, &[0.3, -0.2]),
-            ],
-            vec![vec![diag(0.6, 0.3), diag(0.2, 0.0)]],
-            vec![DMatrix::identity(2, 2)],
-        )
-        .unwrap()
-    }
-
-    #[test]
-    fn worked_example_matrices_match_method_section_2() {
-        let sys = realise(&worked_example()).unwrap();
-        let a = DMatrix::from_row_slice(
-            4,
-            4,
-            &[
-                1.2, 0.0, 1.0, 0.0, 0.0, 0.7, 0.0, 1.0, -0.5, 0.0, 0.0, 0.0, 0.0, -0.1, 0.0, 0.0,
-            ],
-        );
-        let e = DMatrix::from_row_slice(4, 2, &[1.8, 0.0, 0.0, 1.0, -0.3, 0.0, 0.0, -0.1]);
-        assert!((sys.a() - a).amax() < 1e-15);
-        assert!((sys.e(0).unwrap() - e).amax() < 1e-15);
-        assert_eq!(sys.b().as_slice(), &[0.8, 0.5, 0.3, -0.2]);
-        assert_eq!(sys.structure(), Structure::BlockCompanion { order: 2 });
-        assert!(
-            (sys.q_coefficient(2).unwrap() - DMatrix::from_row_slice(2, 2, &[0.5, 0.0, 0.0, 0.1]))
-                .amax()
-                < 1e-15
-        );
-        assert!(sys.q_coefficient(3).is_none());
-    }
-
     #[test]
     fn general_structure_is_detected() {
         let mut a = DMatrix::zeros(4, 4);

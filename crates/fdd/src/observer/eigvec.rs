@@ -178,13 +178,15 @@ pub fn gain_from_left_eigenvectors(
 
 impl EigvecConfig {
     /// Method.md §3.5c defaults for `n_decoupled` residual directions: decoupling poles
-    /// `linspace(0, 0.3, p)` and completion poles `linspace(0.5, 0.8, n_x - p)`.
+    /// `0.3 i / p` (`i = 1..p`, distinct in `(0, 0.3]`; `λ = 0` is avoided because on the
+    /// realisation of §2 its attainable vectors `[0; h_2]` are orthogonal to every `C^T w`) and
+    /// completion poles `linspace(0.5, 0.8, n_x - p)`.
     #[must_use]
     pub fn with_defaults(sys: &StateSpace, n_decoupled: usize) -> Self {
         let n_x = sys.n_states();
         let p = n_decoupled.min(n_x);
         Self {
-            decoupling_poles: linalg::linspace(0.0, 0.3, p),
+            decoupling_poles: (1..=p).map(|i| 0.3 * i as f64 / p as f64).collect(),
             completion_poles: linalg::linspace(0.5, 0.8, n_x - p),
         }
     }

@@ -1,16 +1,20 @@
 //! The residual generator runtime of method.md §3.1, shared by every design:
 //! `x̂(t+1) = A x̂ + B u + K (y - C x̂)`, `r(t) = W (y - C x̂)`, `x̂(0) = 0` by default.
 //!
-//! The update is evaluated as `x̂(t+1) = A_c x̂ + B u + K y` with `A_c = A - K C`, from one dense
-//! column-major matrix `[A_c | B | K]` applied as a sequence of axpy operations (each over the
-//! `n_x` contiguous entries of a column, which the compiler vectorises). For the block companion
-//! realisation of §2 (`C = [I 0 .. 0]`) only the first block column of `A_c` is stored: the rest is
-//! the block shift, applied as a copy, and the innovation is `y - x̂^(1)`. Records and online use
-//! run the same kernel, so a record processed sample by sample gives the same bits.
+//! The state lives in one buffer `z = [y(t); u(t); x̂(t)]`: a sample is written into its head
+//! (gathered straight from the record columns in batch mode), and the update
+//! `x̂(t+1) = K y + B u + A_c x̂` (`A_c = A - K C`) is one dense product of `[K | B | A_c]` with `z`
+//! (panel kernel of `kernel.rs`) written into the tail of the second buffer; the state columns
+//! come last, which keeps the step-to-step dependency chain short. The residual is
+//! `r = [W | 0 | -H] z`. For the block companion realisation of §2 (`C = [I 0 .. 0]`) only the
+//! first block column of `A_c` is used (the rest is the block shift, added from the old state),
+//! the innovation is `y - x̂^(1)` and `W = I` costs nothing. Records and online steps run the same
+//! kernel, so a record processed sample by sample gives the same bits. A step allocates nothing.
 
 use nalgebra::DMatrix;
 
 use crate::observer::DesignError;
+use crate::observer::kernel::PanelMatrix;
 use crate::observer::linalg;
 use crate::realise::StateSpace;
 
@@ -30,24 +34,30 @@ pub struct ResidualGenerator {
 /// allocates nothing.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GeneratorState {
-    x: Vec<f64>,
-    next: Vec<f64>,
+    /// `[y(t); u(t); x̂(t)]`.
+    z: Vec<f64>,
+    /// The second buffer, receiving `x̂(t+1)`.
+    z_next: Vec<f64>,
+    /// `y - x̂^(1)` (block companion structure with `W != I` only).
     innovation: Vec<f64>,
+    /// `m + r`, where `x̂` starts in `z`.
+    offset: usize,
 }
 
-/// Precomputed column-major data of the per-sample kernel.
+/// Precomputed data of the per-sample kernel.
 #[derive(Debug, Clone, PartialEq)]
 struct Kernel {
     n_x: usize,
     m: usize,
+    r: usize,
     p: usize,
     companion: bool,
-    /// `[A_c[:, 0..m] | B | K]` (companion) or `[A_c | B | K]` (general), column-major.
-    update: Vec<f64>,
-    /// `C` column-major (general structure only).
-    c: Vec<f64>,
-    /// `W` column-major, or `None` when `W = I`.
-    w: Option<Vec<f64>>,
+    /// Length of the operand of `update`: `m + r + m` (companion) or `m + r + n_x` (general).
+    n_operand: usize,
+    /// `[K | B | A_c[:, 0..m]]` (companion) or `[K | B | A_c]` (general).
+    update: PanelMatrix,
+    /// Companion: `W` applied to the innovation, `None` for `W = I`. General: `[W | 0 | -H]`.
+    residual: Option<PanelMatrix>,
 }
 
 impl ResidualGenerator {
@@ -78,28 +88,30 @@ impl ResidualGenerator {
             what: "eigenvalues of A - KC",
         })?;
         let companion = sys.companion_order().is_some();
-        let first_cols = if companion { m } else { n_x };
-        let mut update = Vec::with_capacity(n_x * (first_cols + r + m));
-        update.extend_from_slice(a_c.columns(0, first_cols).into_owned().as_slice());
-        update.extend_from_slice(sys.b().as_slice());
-        update.extend_from_slice(k.as_slice());
-        let w_kernel = if w == DMatrix::identity(m, m) {
-            None
+        let n_state_cols = if companion { m } else { n_x };
+        let mut update = DMatrix::zeros(n_x, m + r + n_state_cols);
+        update.columns_mut(0, m).copy_from(&k);
+        update.columns_mut(m, r).copy_from(sys.b());
+        update
+            .columns_mut(m + r, n_state_cols)
+            .copy_from(&a_c.columns(0, n_state_cols));
+        let residual = if companion {
+            (w != DMatrix::identity(m, m)).then(|| PanelMatrix::new(&w))
         } else {
-            Some(w.as_slice().to_vec())
+            let mut w_h = DMatrix::zeros(w.nrows(), m + r + n_x);
+            w_h.columns_mut(0, m).copy_from(&w);
+            w_h.columns_mut(m + r, n_x).copy_from(&(-(&w * sys.c())));
+            Some(PanelMatrix::new(&w_h))
         };
         let kernel = Kernel {
             n_x,
             m,
+            r,
             p: w.nrows(),
             companion,
-            update,
-            c: if companion {
-                Vec::new()
-            } else {
-                sys.c().as_slice().to_vec()
-            },
-            w: w_kernel,
+            n_operand: m + r + n_state_cols,
+            update: PanelMatrix::new(&update),
+            residual,
         };
         Ok(Self {
             a_c,
@@ -181,10 +193,12 @@ impl ResidualGenerator {
     /// A state with `x̂(0) = 0`.
     #[must_use]
     pub fn initial_state(&self) -> GeneratorState {
+        let len = self.kernel.m + self.kernel.r + self.kernel.n_x;
         GeneratorState {
-            x: vec![0.0; self.kernel.n_x],
-            next: vec![0.0; self.kernel.n_x],
+            z: vec![0.0; len],
+            z_next: vec![0.0; len],
             innovation: vec![0.0; self.kernel.m],
+            offset: self.kernel.m + self.kernel.r,
         }
     }
 
@@ -195,7 +209,8 @@ impl ResidualGenerator {
     pub fn state_from(&self, x0: &[f64]) -> Result<GeneratorState, DesignError> {
         check_sample("x0", x0, self.kernel.n_x, 0)?;
         let mut state = self.initial_state();
-        state.x.copy_from_slice(x0);
+        let offset = self.kernel.m + self.kernel.r;
+        state.z[offset..].copy_from_slice(x0);
         Ok(state)
     }
 
@@ -223,7 +238,8 @@ impl ResidualGenerator {
                 expected: self.kernel.p,
             });
         }
-        self.kernel.step(state, u_t, y_t, r_out);
+        self.kernel.load(state, u_t, y_t);
+        self.kernel.step(state, r_out);
         Ok(())
     }
 
@@ -273,37 +289,74 @@ impl ResidualGenerator {
                 n_output_samples: n_samples,
             });
         }
-        linalg::check_matrix("u", u, n_samples, self.n_inputs())?;
-        linalg::check_matrix("y", y, n_samples, self.kernel.m)?;
-        if out.nrows() != n_samples || out.ncols() != self.kernel.p {
-            return Err(DesignError::Shape {
-                name: "out".to_owned(),
-                rows: out.nrows(),
-                cols: out.ncols(),
-                expected_rows: n_samples,
-                expected_cols: self.kernel.p,
-            });
-        }
+        check_shape("u", u, n_samples, self.kernel.r)?;
+        check_shape("y", y, n_samples, self.kernel.m)?;
+        check_shape("out", out, n_samples, self.kernel.p)?;
         if n_samples == 0 {
             return Ok(());
         }
-        let u_cols: Vec<&[f64]> = u.as_slice().chunks_exact(n_samples).collect();
-        let y_cols: Vec<&[f64]> = y.as_slice().chunks_exact(n_samples).collect();
+        let (m, r, p) = (self.kernel.m, self.kernel.r, self.kernel.p);
+        let offset = m + r;
+        let row_len = offset + self.kernel.n_x;
+        // Blocks of samples are transposed into rows `[y(t); u(t); x̂(t)]`; the kernel reads row t
+        // and writes x̂(t+1) into the tail of row t+1, so nothing is copied per sample.
+        let mut rows = vec![0.0; (BLOCK + 1) * row_len];
+        let mut residuals = vec![0.0; BLOCK * p];
+        let mut innovation = vec![0.0; m];
+        rows[offset..row_len].copy_from_slice(&state.z[offset..]);
+        let channels: Vec<(&str, &[f64])> = y
+            .as_slice()
+            .chunks_exact(n_samples)
+            .map(|col| ("y", col))
+            .chain(u.as_slice().chunks_exact(n_samples).map(|col| ("u", col)))
+            .collect();
         let mut out_cols: Vec<&mut [f64]> =
             out.as_mut_slice().chunks_exact_mut(n_samples).collect();
-        let mut u_t = vec![0.0; self.n_inputs()];
-        let mut y_t = vec![0.0; self.kernel.m];
-        let mut r_t = vec![0.0; self.kernel.p];
-        for t in 0..n_samples {
-            gather(&u_cols, t, &mut u_t);
-            gather(&y_cols, t, &mut y_t);
-            self.kernel.step(state, &u_t, &y_t, &mut r_t);
-            for (col, &r_j) in out_cols.iter_mut().zip(&r_t) {
-                if let Some(slot) = col.get_mut(t) {
-                    *slot = r_j;
+        for start in (0..n_samples).step_by(BLOCK) {
+            let len = BLOCK.min(n_samples - start);
+            for (channel_idx, &(name, col)) in channels.iter().enumerate() {
+                let segment = &col[start..start + len];
+                if !linalg::all_finite(segment) {
+                    let (t, _) = segment
+                        .iter()
+                        .enumerate()
+                        .find(|(_, v)| !v.is_finite())
+                        .unwrap_or((0, &0.0));
+                    let col_idx = if name == "y" {
+                        channel_idx
+                    } else {
+                        channel_idx - m
+                    };
+                    return Err(DesignError::NonFinite {
+                        name: name.to_owned(),
+                        row: start + t,
+                        col: col_idx,
+                    });
+                }
+                for (row, &value) in rows.chunks_exact_mut(row_len).zip(segment) {
+                    if let Some(slot) = row.get_mut(channel_idx) {
+                        *slot = value;
+                    }
                 }
             }
+            for (t, r_t) in residuals.chunks_exact_mut(p).take(len).enumerate() {
+                let (current, following) = rows.split_at_mut((t + 1) * row_len);
+                let row = &current[t * row_len..];
+                self.kernel
+                    .step_row(row, &mut following[offset..row_len], &mut innovation, r_t);
+            }
+            for (col_idx, col) in out_cols.iter_mut().enumerate() {
+                for (slot, r_t) in col[start..start + len]
+                    .iter_mut()
+                    .zip(residuals.chunks_exact(p))
+                {
+                    *slot = r_t.get(col_idx).copied().unwrap_or(0.0);
+                }
+            }
+            // Carry x̂ of the first sample of the next block to row 0.
+            rows.copy_within(len * row_len + offset..(len + 1) * row_len, offset);
         }
+        state.z[offset..].copy_from_slice(&rows[offset..row_len]);
         Ok(())
     }
 
@@ -319,11 +372,15 @@ impl ResidualGenerator {
     }
 
     fn check_state(&self, state: &GeneratorState) -> Result<(), DesignError> {
-        if state.x.len() != self.kernel.n_x || state.next.len() != self.kernel.n_x {
+        let len = self.kernel.m + self.kernel.r + self.kernel.n_x;
+        if state.z.len() != len
+            || state.z_next.len() != len
+            || state.offset != self.kernel.m + self.kernel.r
+        {
             return Err(DesignError::Length {
                 name: "state".to_owned(),
-                len: state.x.len(),
-                expected: self.kernel.n_x,
+                len: state.z.len(),
+                expected: len,
             });
         }
         if state.innovation.len() != self.kernel.m {
@@ -341,82 +398,89 @@ impl GeneratorState {
     /// The current estimate `x̂(t)`.
     #[must_use]
     pub fn x(&self) -> &[f64] {
-        &self.x
+        self.z.get(self.offset..).unwrap_or(&[])
     }
 }
 
 impl Kernel {
-    /// One step on validated lengths. Fixed accumulation order.
+    /// Writes a sample into the head `[y; u]` of the state buffer.
     #[inline]
-    fn step(&self, state: &mut GeneratorState, u: &[f64], y: &[f64], r_out: &mut [f64]) {
-        let n_x = self.n_x;
-        let m = self.m;
+    fn load(&self, state: &mut GeneratorState, u: &[f64], y: &[f64]) {
+        let (z_y, z_rest) = state.z.split_at_mut(self.m);
+        z_y.copy_from_slice(y);
+        if let Some(z_u) = z_rest.get_mut(..self.r) {
+            z_u.copy_from_slice(u);
+        }
+    }
+
+    /// One step of the online state: the sample is in the head of `z`.
+    #[inline]
+    fn step(&self, state: &mut GeneratorState, r_out: &mut [f64]) {
+        let offset = self.m + self.r;
         let GeneratorState {
-            x,
-            next,
+            z,
+            z_next,
             innovation,
+            ..
         } = state;
-        // Innovation e = y - C x̂.
+        self.step_row(z, &mut z_next[offset..], innovation, r_out);
+        std::mem::swap(z, z_next);
+    }
+
+    /// The kernel: reads `row = [y(t); u(t); x̂(t)]`, writes `r(t)` and `x̂(t+1)`. Fixed
+    /// accumulation order; `innovation` is scratch of length `m`.
+    #[inline]
+    fn step_row(&self, row: &[f64], x_next: &mut [f64], innovation: &mut [f64], r_out: &mut [f64]) {
+        let m = self.m;
+        let (head, x) = row.split_at(m + self.r);
         if self.companion {
-            for ((e_k, &y_k), &x_k) in innovation.iter_mut().zip(y).zip(x.iter()) {
-                *e_k = y_k - x_k;
-            }
-        } else {
-            innovation.copy_from_slice(y);
-            for (col, &x_j) in self.c.chunks_exact(m).zip(x.iter()) {
-                for (e_k, &c_kj) in innovation.iter_mut().zip(col) {
-                    *e_k -= c_kj * x_j;
+            let y = &head[..m];
+            match &self.residual {
+                None => {
+                    for ((r_k, &y_k), &x_k) in r_out.iter_mut().zip(y).zip(x) {
+                        *r_k = y_k - x_k;
+                    }
+                }
+                Some(w) => {
+                    for ((e_k, &y_k), &x_k) in innovation.iter_mut().zip(y).zip(x) {
+                        *e_k = y_k - x_k;
+                    }
+                    w.mul_into(innovation, r_out);
                 }
             }
-        }
-        // Residual r = W e.
-        match &self.w {
-            None => r_out.copy_from_slice(innovation),
-            Some(w) => {
-                r_out.fill(0.0);
-                for (col, &e_k) in w.chunks_exact(self.p).zip(innovation.iter()) {
-                    axpy(r_out, col, e_k);
-                }
-            }
-        }
-        // Update x̂(t+1) = A_c x̂ + B u + K y.
-        let mut cols = self.update.chunks_exact(n_x);
-        if self.companion {
-            let (head, tail) = next.split_at_mut(n_x - m);
-            head.copy_from_slice(&x[m..]);
-            tail.fill(0.0);
-            for (col, &x_j) in cols.by_ref().zip(&x[..m]) {
-                axpy(next, col, x_j);
+            self.update.mul_into(&row[..self.n_operand], x_next);
+            for (n_i, &x_shift) in x_next.iter_mut().zip(&x[m..]) {
+                *n_i += x_shift;
             }
         } else {
-            next.fill(0.0);
-            for (col, &x_j) in cols.by_ref().zip(x.iter()) {
-                axpy(next, col, x_j);
+            if let Some(w_h) = &self.residual {
+                w_h.mul_into(row, r_out);
             }
+            self.update.mul_into(row, x_next);
         }
-        for (col, &u_l) in cols.by_ref().zip(u) {
-            axpy(next, col, u_l);
-        }
-        for (col, &y_k) in cols.zip(y) {
-            axpy(next, col, y_k);
-        }
-        std::mem::swap(x, next);
     }
 }
 
-/// `acc += col * scale`, elementwise over the common length.
-#[inline(always)]
-fn axpy(acc: &mut [f64], col: &[f64], scale: f64) {
-    for (a, &c) in acc.iter_mut().zip(col) {
-        *a += c * scale;
-    }
-}
+/// Rows of a block in batch mode.
+const BLOCK: usize = 128;
 
-/// Copies sample `t` of every column into `out`.
-#[inline(always)]
-fn gather(cols: &[&[f64]], t: usize, out: &mut [f64]) {
-    for (slot, col) in out.iter_mut().zip(cols) {
-        *slot = col.get(t).copied().unwrap_or(0.0);
+/// Checks the shape of a record or an output matrix.
+fn check_shape(
+    name: &str,
+    mat: &DMatrix<f64>,
+    rows: usize,
+    cols: usize,
+) -> Result<(), DesignError> {
+    if mat.nrows() == rows && mat.ncols() == cols {
+        Ok(())
+    } else {
+        Err(DesignError::Shape {
+            name: name.to_owned(),
+            rows: mat.nrows(),
+            cols: mat.ncols(),
+            expected_rows: rows,
+            expected_cols: cols,
+        })
     }
 }
 

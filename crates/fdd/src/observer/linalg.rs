@@ -31,6 +31,9 @@ pub(crate) fn check_matrix(
 
 /// Checks that every entry is finite; the error names the first offending row and column.
 pub(crate) fn check_finite(name: &str, mat: &DMatrix<f64>) -> Result<(), DesignError> {
+    if all_finite(mat.as_slice()) {
+        return Ok(());
+    }
     match mat.iter().position(|v| !v.is_finite()) {
         None => Ok(()),
         Some(idx) => Err(DesignError::NonFinite {
@@ -39,6 +42,20 @@ pub(crate) fn check_finite(name: &str, mat: &DMatrix<f64>) -> Result<(), DesignE
             col: idx / mat.nrows().max(1),
         }),
     }
+}
+
+/// Whether every value is finite, without early exit so that the loop vectorises: `v * 0` is
+/// 0 for a finite `v` and NaN otherwise, and a NaN survives the sums.
+pub(crate) fn all_finite(values: &[f64]) -> bool {
+    let (chunks, rest) = values.as_chunks::<8>();
+    let mut acc = [0.0; 8];
+    for chunk in chunks {
+        for (a, v) in acc.iter_mut().zip(chunk) {
+            *a += v * 0.0;
+        }
+    }
+    let tail: f64 = rest.iter().map(|v| v * 0.0).sum();
+    acc.iter().sum::<f64>() + tail == 0.0
 }
 
 /// Eigenvalues of a square matrix (Schur form with a bounded number of iterations).

@@ -13,6 +13,7 @@ mod eigvec;
 mod error;
 mod fault;
 mod generator;
+mod kernel;
 pub(crate) mod linalg;
 mod placement;
 
