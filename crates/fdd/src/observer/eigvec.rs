@@ -48,7 +48,8 @@ pub struct EigvecConfig {
 /// Result of the approximate left-eigenvector assignment of method.md §3.5c.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EigvecDiagnostic {
-    /// The generator with `K = -V^{-T} W_v^T` and `W = H_a C^+` (so that `H = W C` exactly).
+    /// The generator with `K = -V^{-T} W_v^T` and `W = H_a C^+` (`H_a` the assigned rows); its
+    /// `H = W C` is the part of `H_a` in the row space of `C`, not `H_a` itself (§3.4).
     pub generator: ResidualGenerator,
     /// Desired rows `h_i^d = C^T w_i^d` (`p x n_x`).
     pub h_desired: DMatrix<f64>,

@@ -1,15 +1,16 @@
 //! The residual generator runtime of method.md §3.1, shared by every design:
 //! `x̂(t+1) = A x̂ + B u + K (y - C x̂)`, `r(t) = W (y - C x̂)`, `x̂(0) = 0` by default.
 //!
-//! The state lives in one buffer `z = [y(t); u(t); x̂(t)]`: a sample is written into its head
-//! (gathered straight from the record columns in batch mode), and the update
-//! `x̂(t+1) = K y + B u + A_c x̂` (`A_c = A - K C`) is one dense product of `[K | B | A_c]` with `z`
-//! (panel kernel of `kernel.rs`) written into the tail of the second buffer; the state columns
-//! come last, which keeps the step-to-step dependency chain short. The residual is
-//! `r = [W | 0 | -H] z`. For the block companion realisation of §2 (`C = [I 0 .. 0]`) only the
-//! first block column of `A_c` is used (the rest is the block shift, added from the old state),
-//! the innovation is `y - x̂^(1)` and `W = I` costs nothing. Records and online steps run the same
-//! kernel, so a record processed sample by sample gives the same bits. A step allocates nothing.
+//! The kernel reads one row `[y(t); u(t); x̂(t)]` and writes `r(t)` and `x̂(t+1)`: the update
+//! `x̂(t+1) = K y + B u + A_c x̂` (`A_c = A - K C`) is one dense product of `[K | B | A_c]` with the
+//! row (panel kernel of `kernel.rs`), the state columns last, which keeps the step-to-step
+//! dependency chain short; the residual is `r = [W | 0 | -H]` times the row. For the block
+//! companion realisation of §2 (`C = [I 0 .. 0]`) only the first block column of `A_c` is used
+//! (the rest is the block shift, added from the old state), the innovation is `y - x̂^(1)` and
+//! `W = I` costs nothing. Online, the row is the state buffer with the sample written into its
+//! head; over a record, blocks of 128 samples are transposed into rows and the kernel writes
+//! `x̂(t+1)` straight into the tail of the next row. Both run the same kernel, so a record
+//! processed sample by sample gives the same bits. Nothing is allocated per sample.
 
 use nalgebra::DMatrix;
 
@@ -273,7 +274,8 @@ impl ResidualGenerator {
     /// (preallocated, reusable across records).
     ///
     /// # Errors
-    /// As [`Self::run_from`], and [`DesignError::Shape`] if `out` is not `N x p`.
+    /// As [`Self::run_from`], and [`DesignError::Shape`] if `out` is not `N x p`. On an error
+    /// `state` is unchanged and the content of `out` is unspecified.
     pub fn run_into(
         &self,
         state: &mut GeneratorState,
