@@ -481,3 +481,33 @@ fn unstable_candidates_are_skipped_and_bad_input_is_an_error() {
         Err(NormError::Design(_))
     ));
 }
+
+#[test]
+fn the_matched_innovation_design_has_the_smallest_disturbance_h2() {
+    // With K = E_j the residual is the innovation d itself, the minimum-variance one-step
+    // prediction error: any other gain adds filtered past disturbances (method.md §3.5a).
+    let model = three_region_model();
+    let sys = realise(&model).unwrap();
+    let others = [
+        classical(&sys, &default_poles(6)).unwrap(),
+        dead_beat(&sys).unwrap(),
+    ];
+    for j in 0..3 {
+        let matched = h2_norm(
+            &TransferMatrix::disturbance(&sys, &decoupled_for_region(&sys, j).unwrap(), j).unwrap(),
+        )
+        .unwrap();
+        for i in (0..3).filter(|&i| i != j) {
+            let mismatched = decoupled_for_region(&sys, i).unwrap();
+            assert!(
+                matched
+                    < h2_norm(&TransferMatrix::disturbance(&sys, &mismatched, j).unwrap()).unwrap()
+            );
+        }
+        for other in &others {
+            assert!(
+                matched < h2_norm(&TransferMatrix::disturbance(&sys, other, j).unwrap()).unwrap()
+            );
+        }
+    }
+}
