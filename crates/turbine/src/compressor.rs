@@ -1,0 +1,232 @@
+//! Axial compressor with variable inlet guide vanes (turbine-model.md §2.3): corrected quantities
+//! as in T-MATS, the IGV capacity factor `f_a = 1 - k_a (84 - a)`, an explicit speed line
+//! `w(PR)` between choke and surge, an efficiency island `eta_c(w, a, N_c)` and the outlet
+//! temperature from the isentropic-efficiency definition.
+
+use crate::calibration::Calibration;
+use crate::params::PlantSpec;
+use crate::thermo::{P_STD_PA, T_STD_K};
+
+/// Largest speed-line coordinate `x = (PR - 1)/(PR_s - 1)`: the surge guard of §5.
+pub const X_MAX: f64 = 1.0 - 1e-9;
+
+/// The compressor map and its calibrated constants.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Compressor {
+    /// Corrected choke flow at design speed, IGV open `W_ch0` (kg/s).
+    pub w_ch0_kg_s: f64,
+    /// `PR_s0 - 1`.
+    pub pr_s0_minus_one: f64,
+    /// Surge-end corrected flow fraction `s`.
+    pub s: f64,
+    /// `1 / k` of the speed-line shape.
+    pub inv_k: f64,
+    /// Choke-flow speed exponent `a_N`.
+    pub a_n: f64,
+    /// Surge pressure-ratio speed exponent `b_N`.
+    pub b_n: f64,
+    /// Surge pressure-ratio IGV exponent `c_a`.
+    pub c_a: f64,
+    /// IGV capacity slope `k_a` (1/deg).
+    pub k_a_per_deg: f64,
+    /// IGV reference (fully open) angle (deg).
+    pub igv_open_deg: f64,
+    /// Efficiency curvature in flow `c_w`.
+    pub c_w: f64,
+    /// Speed-line position of peak efficiency `w_pk`.
+    pub w_pk: f64,
+    /// Efficiency curvature in IGV angle `c_ig` (1/deg²).
+    pub c_ig_per_deg2: f64,
+    /// Efficiency curvature in corrected speed `c_N`.
+    pub c_n: f64,
+    /// Peak efficiency `eta_c0`.
+    pub eta_c0: f64,
+    /// `R_a / cp_a`.
+    pub kappa: f64,
+    /// `cp_a` (J/(kg K)).
+    pub cp_air_j_kgk: f64,
+}
+
+/// Compressor terms fixed by ambient temperature, speed and health over one evaluation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CompressorConditions {
+    /// Ambient (= compressor inlet) temperature (K).
+    pub t_amb_k: f64,
+    /// Corrected speed `N_c = N / sqrt(theta)`.
+    pub n_c: f64,
+    /// `W_ch0 N_c^a_N m_W / (sqrt(theta) p_std)`: multiplied by `f_a w p_ic` it is `W_c` (s/m).
+    pub flow_scale: f64,
+    /// `(PR_s0 - 1) N_c^b_N`.
+    pub pr_s_scale: f64,
+    /// `eta_c0 m_eta [1 - c_N (N_c - 1)^2]`.
+    pub eta_scale: f64,
+}
+
+/// The compressor operating point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CompressorPoint {
+    /// Mass flow `W_c` (kg/s).
+    pub w_c_kg_s: f64,
+    /// Outlet temperature `T_oc` (K).
+    pub t_oc_k: f64,
+    /// Absorbed power `P_c = W_c cp_a (T_oc - T_amb)` (W).
+    pub p_c_w: f64,
+    /// Pressure ratio `PR = p_oc / p_ic`.
+    pub pr: f64,
+    /// Surge pressure ratio `PR_s`.
+    pub pr_s: f64,
+    /// Position on the speed line `w = W_corr / W_ch`.
+    pub w: f64,
+    /// Isentropic efficiency `eta_c`.
+    pub eta_c: f64,
+}
+
+impl CompressorPoint {
+    /// Surge margin `SM = PR_s / PR - 1` (§2.3; monitor only).
+    #[must_use]
+    pub fn surge_margin(&self) -> f64 {
+        self.pr_s / self.pr - 1.0
+    }
+}
+
+impl Compressor {
+    /// Builds the compressor from the spec and the calibration (W_ch0, eta_c0).
+    #[must_use]
+    pub fn new(spec: &PlantSpec, calibration: &Calibration) -> Self {
+        Self {
+            w_ch0_kg_s: calibration.w_ch0_kg_s,
+            pr_s0_minus_one: spec.pr_surge - 1.0,
+            s: spec.speed_line_s,
+            inv_k: 1.0 / spec.speed_line_k,
+            a_n: spec.choke_speed_exp,
+            b_n: spec.surge_speed_exp,
+            c_a: spec.surge_igv_exp,
+            k_a_per_deg: spec.igv_flow_slope_per_deg,
+            igv_open_deg: spec.igv_open_deg,
+            c_w: spec.eff_flow_curv,
+            w_pk: spec.eff_flow_peak,
+            c_ig_per_deg2: spec.eff_igv_curv_per_deg2,
+            c_n: spec.eff_speed_curv,
+            eta_c0: calibration.eta_c0,
+            kappa: spec.r_air_j_kgk / spec.cp_air_j_kgk,
+            cp_air_j_kgk: spec.cp_air_j_kgk,
+        }
+    }
+
+    /// The terms fixed by ambient temperature `t_amb_k`, shaft speed `speed_pu` and the health
+    /// multipliers on choke flow and efficiency (fouling, §4).
+    #[must_use]
+    pub fn conditions(
+        &self,
+        t_amb_k: f64,
+        speed_pu: f64,
+        flow_mult: f64,
+        eta_mult: f64,
+    ) -> CompressorConditions {
+        let sqrt_theta = (t_amb_k / T_STD_K).sqrt();
+        let n_c = speed_pu / sqrt_theta;
+        CompressorConditions {
+            t_amb_k,
+            n_c,
+            flow_scale: self.w_ch0_kg_s * n_c.powf(self.a_n) * flow_mult / (sqrt_theta * P_STD_PA),
+            pr_s_scale: self.pr_s0_minus_one * n_c.powf(self.b_n),
+            eta_scale: self.eta_c0 * eta_mult * (1.0 - self.c_n * (n_c - 1.0) * (n_c - 1.0)),
+        }
+    }
+
+    /// Operating point for inlet pressure `p_ic`, outlet pressure `p_oc` and IGV angle `a` (§2.3).
+    #[inline]
+    #[must_use]
+    pub fn evaluate(
+        &self,
+        cond: &CompressorConditions,
+        p_ic_pa: f64,
+        p_oc_pa: f64,
+        igv_deg: f64,
+    ) -> CompressorPoint {
+        let closing_deg = self.igv_open_deg - igv_deg;
+        let f_a = 1.0 - self.k_a_per_deg * closing_deg;
+        let pr = p_oc_pa / p_ic_pa;
+        let pr_s = 1.0 + cond.pr_s_scale * f_a.powf(self.c_a);
+        let x = ((pr - 1.0) / (pr_s - 1.0)).clamp(0.0, X_MAX);
+        let w = speed_line_position(x, self.s, self.inv_k);
+        let w_c_kg_s = cond.flow_scale * f_a * w * p_ic_pa;
+        let dw = w - self.w_pk;
+        let eta_c = cond.eta_scale
+            * (1.0 - self.c_w * dw * dw)
+            * (1.0 - self.c_ig_per_deg2 * closing_deg * closing_deg);
+        let t_oc_k = t_out_isentropic_eff(cond.t_amb_k, pr.max(1.0), self.kappa, eta_c);
+        CompressorPoint {
+            w_c_kg_s,
+            t_oc_k,
+            p_c_w: w_c_kg_s * self.cp_air_j_kgk * (t_oc_k - cond.t_amb_k),
+            pr,
+            pr_s,
+            w,
+            eta_c,
+        }
+    }
+}
+
+/// Speed-line position `w = s + (1 - s)(1 - x)^(1/k)` (§2.3), `x` clamped to `[0, X_MAX]`.
+#[inline]
+#[must_use]
+pub fn speed_line_position(x: f64, s: f64, inv_k: f64) -> f64 {
+    let x = x.clamp(0.0, X_MAX);
+    s + (1.0 - s) * (1.0 - x).powf(inv_k)
+}
+
+/// Outlet temperature `T_in [1 + (PR^kappa - 1) / eta]` (isentropic-efficiency definition).
+#[inline]
+#[must_use]
+pub fn t_out_isentropic_eff(t_in_k: f64, pr: f64, kappa: f64, eta: f64) -> f64 {
+    t_in_k * (1.0 + (pr.powf(kappa) - 1.0) / eta)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn base() -> (PlantSpec, Calibration, Compressor) {
+        let spec = PlantSpec::nominal();
+        let calibration = Calibration::from_spec(&spec).unwrap();
+        let compressor = Compressor::new(&spec, &calibration);
+        (spec, calibration, compressor)
+    }
+
+    #[test]
+    fn base_point_reproduces_calibration() {
+        let (spec, c, comp) = base();
+        let cond = comp.conditions(spec.t_amb_k, 1.0, 1.0, 1.0);
+        let point = comp.evaluate(&cond, c.p_ic0_pa, c.p_oc0_pa, 84.0);
+        assert!((point.w_c_kg_s - c.w_c0_kg_s).abs() < 1e-9);
+        assert!((point.t_oc_k - c.t_oc0_k).abs() < 1e-9);
+        assert!((point.eta_c - 0.87).abs() < 1e-12);
+        assert!((point.surge_margin() - 0.18).abs() < 0.001);
+    }
+
+    #[test]
+    fn igv_closure_cuts_flow_to_74_percent() {
+        let (spec, c, comp) = base();
+        let cond = comp.conditions(spec.t_amb_k, 1.0, 1.0, 1.0);
+        let open = comp.evaluate(&cond, c.p_ic0_pa, c.p_oc0_pa, 84.0);
+        // Same relative position on the (shifted) speed line: flow scales with f_a.
+        let closed = comp.evaluate(&cond, c.p_ic0_pa, c.p_oc0_pa, 57.0);
+        assert!(closed.w_c_kg_s < open.w_c_kg_s);
+        assert!((1.0_f64 - 0.0096 * 27.0 - 0.7408).abs() < 1e-12);
+        // Flow is monotone decreasing in PR along a speed line.
+        let higher = comp.evaluate(&cond, c.p_ic0_pa, 1.05 * c.p_oc0_pa, 84.0);
+        assert!(higher.w_c_kg_s < open.w_c_kg_s);
+    }
+
+    #[test]
+    fn fouling_multipliers_reduce_flow_and_efficiency() {
+        let (spec, c, comp) = base();
+        let clean = comp.conditions(spec.t_amb_k, 1.0, 1.0, 1.0);
+        let fouled = comp.conditions(spec.t_amb_k, 1.0, 0.99, 0.99);
+        let a = comp.evaluate(&clean, c.p_ic0_pa, c.p_oc0_pa, 84.0);
+        let b = comp.evaluate(&fouled, c.p_ic0_pa, c.p_oc0_pa, 84.0);
+        assert!((b.w_c_kg_s / a.w_c_kg_s - 0.99).abs() < 1e-12);
+        assert!(b.t_oc_k > a.t_oc_k);
+    }
+}

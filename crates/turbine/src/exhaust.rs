@@ -1,0 +1,63 @@
+//! Exhaust plenum, diffuser and stack (turbine-model.md §2.6 and eq. 1.3): the stack passes
+//! `W_ex = C_ex sqrt(rho_ot) phi(p_ot - p_amb)` with `rho_ot = p_ot / (R_g T_ot)`, and the plenum
+//! pressure obeys `dp_ot/dt = gamma_g R_g T_ot (W_t - W_ex) / V_ex`.
+
+use crate::calibration::Calibration;
+use crate::params::PlantSpec;
+use crate::thermo::phi;
+
+/// The exhaust plenum and stack.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Exhaust {
+    /// Stack coefficient `C_ex` (SI, with `phi`).
+    pub c_ex: f64,
+    /// Smoothing pressure squared `d^2` (Pa²).
+    pub d2_pa2: f64,
+    /// `1 / R_g` (kg K/J).
+    pub inv_r_gas: f64,
+    /// `gamma_g R_g / V_ex`; times `T_ot` it is the plenum filling gain.
+    pub fill_per_k: f64,
+}
+
+impl Exhaust {
+    /// Builds the exhaust from the spec and the calibrated `C_ex`.
+    #[must_use]
+    pub fn new(spec: &PlantSpec, calibration: &Calibration) -> Self {
+        Self {
+            c_ex: calibration.c_ex,
+            d2_pa2: spec.phi_smoothing_pa * spec.phi_smoothing_pa,
+            inv_r_gas: 1.0 / spec.r_gas_j_kgk,
+            fill_per_k: spec.gamma_gas * spec.r_gas_j_kgk / spec.v_ex_m3,
+        }
+    }
+
+    /// Stack flow `W_ex` (kg/s) (§2.6).
+    #[inline]
+    #[must_use]
+    pub fn flow(&self, p_ot_pa: f64, t_ot_k: f64, p_amb_pa: f64) -> f64 {
+        let rho_ot = p_ot_pa * self.inv_r_gas / t_ot_k;
+        self.c_ex * rho_ot.sqrt() * phi(p_ot_pa - p_amb_pa, self.d2_pa2)
+    }
+
+    /// Plenum pressure derivative `dp_ot/dt` (Pa/s) (eq. 1.3).
+    #[inline]
+    #[must_use]
+    pub fn dp_ot_dt(&self, t_ot_k: f64, w_t_kg_s: f64, w_ex_kg_s: f64) -> f64 {
+        self.fill_per_k * t_ot_k * (w_t_kg_s - w_ex_kg_s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn base_flow_gives_25_mbar_loss() {
+        let spec = PlantSpec::nominal();
+        let calibration = Calibration::from_spec(&spec).unwrap();
+        let exhaust = Exhaust::new(&spec, &calibration);
+        let w = exhaust.flow(spec.p_amb_pa + 2500.0, spec.base_t_ot_k, spec.p_amb_pa);
+        assert!((w - spec.base_w_ex_kg_s).abs() < 1e-9);
+        assert!(exhaust.flow(spec.p_amb_pa, 800.0, spec.p_amb_pa).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,121 @@
+//! Turbine expander, cooling lumped (turbine-model.md §2.5): Stodola-ellipse flow
+//! `W_t = K_t p_3 / sqrt(T_3) sqrt(1 - PR_t^-2)`, isentropic drop
+//! `dh_is = cp_g T_3 (1 - PR_t^(-R_g/cp_g))`, a parabolic velocity-ratio efficiency
+//! `eta_t = eta_t0 [1 - c_t (nu - 1)^2]`, `nu = N sqrt(dh_is0 / dh_is)`, and the expansion
+//! temperature `T_t,exp = T_3 - eta_t dh_is / cp_g`. (File named `expander` to avoid clashing with
+//! the crate name.)
+
+use crate::calibration::Calibration;
+use crate::params::PlantSpec;
+
+/// Lowest turbine pressure ratio used in the flow law (guard of §5).
+pub const PR_T_MIN: f64 = 1.0001;
+
+/// The turbine expander.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Expander {
+    /// Stodola coefficient `K_t` (kg K^0.5/(s Pa)).
+    pub k_t: f64,
+    /// `cp_g` (J/(kg K)).
+    pub cp_gas_j_kgk: f64,
+    /// `R_g / cp_g`.
+    pub kappa: f64,
+    /// Base isentropic drop `dh_is0` (J/kg).
+    pub dh_is0_j_kg: f64,
+    /// Peak efficiency `eta_t0`.
+    pub eta_t0: f64,
+    /// Efficiency curvature `c_t`.
+    pub c_t: f64,
+}
+
+/// The turbine operating point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExpanderPoint {
+    /// Mass flow `W_t` (kg/s).
+    pub w_t_kg_s: f64,
+    /// Pressure ratio `PR_t = p_3 / p_ot` (guarded at [`PR_T_MIN`]).
+    pub pr_t: f64,
+    /// Isentropic enthalpy drop `dh_is` (J/kg).
+    pub dh_is_j_kg: f64,
+    /// Isentropic efficiency `eta_t`.
+    pub eta_t: f64,
+    /// Expansion outlet temperature `T_t,exp` before heat soak (K).
+    pub t_exp_k: f64,
+    /// Power `P_t = W_t cp_g (T_3 - T_t,exp)` (W).
+    pub p_t_w: f64,
+}
+
+impl Expander {
+    /// Builds the expander from the calibration (K_t, dh_is0, eta_t0, cp_g).
+    #[must_use]
+    pub fn new(spec: &PlantSpec, calibration: &Calibration) -> Self {
+        Self {
+            k_t: calibration.k_t,
+            cp_gas_j_kgk: calibration.cp_gas_j_kgk,
+            kappa: spec.r_gas_j_kgk / calibration.cp_gas_j_kgk,
+            dh_is0_j_kg: calibration.dh_is0_j_kg,
+            eta_t0: calibration.eta_t0,
+            c_t: spec.eff_turbine_curv,
+        }
+    }
+
+    /// Operating point for inlet `p_3`, `T_3`, back pressure `p_ot`, speed `N` and the health
+    /// multipliers on `K_t` and `eta_t`.
+    #[inline]
+    #[must_use]
+    pub fn evaluate(
+        &self,
+        p_3_pa: f64,
+        t_3_k: f64,
+        p_ot_pa: f64,
+        speed_pu: f64,
+        k_t_mult: f64,
+        eta_t_mult: f64,
+    ) -> ExpanderPoint {
+        let pr_t = (p_3_pa / p_ot_pa).max(PR_T_MIN);
+        let inv_pr_sq = 1.0 / (pr_t * pr_t);
+        let w_t_kg_s = self.k_t * k_t_mult * p_3_pa / t_3_k.sqrt() * (1.0 - inv_pr_sq).sqrt();
+        let dh_is_j_kg = self.cp_gas_j_kgk * t_3_k * (1.0 - pr_t.powf(-self.kappa));
+        let nu = speed_pu * (self.dh_is0_j_kg / dh_is_j_kg).sqrt();
+        let eta_t = self.eta_t0 * eta_t_mult * (1.0 - self.c_t * (nu - 1.0) * (nu - 1.0));
+        let drop_k = eta_t * dh_is_j_kg / self.cp_gas_j_kgk;
+        ExpanderPoint {
+            w_t_kg_s,
+            pr_t,
+            dh_is_j_kg,
+            eta_t,
+            t_exp_k: t_3_k - drop_k,
+            p_t_w: w_t_kg_s * self.cp_gas_j_kgk * drop_k,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn base_point_reproduces_calibration() {
+        let spec = PlantSpec::nominal();
+        let c = Calibration::from_spec(&spec).unwrap();
+        let turbine = Expander::new(&spec, &c);
+        let point = turbine.evaluate(c.p_30_pa, c.t_30_k, c.p_ot0_pa, 1.0, 1.0, 1.0);
+        assert!((point.w_t_kg_s - c.w_t0_kg_s).abs() < 1e-9);
+        assert!((point.t_exp_k - spec.base_t_ot_k).abs() < 1e-9);
+        assert!((point.p_t_w - c.p_t0_w).abs() < 1e-3);
+        assert!((point.eta_t - c.eta_t0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn flow_is_nearly_choked() {
+        let spec = PlantSpec::nominal();
+        let c = Calibration::from_spec(&spec).unwrap();
+        let turbine = Expander::new(&spec, &c);
+        let a = turbine.evaluate(c.p_30_pa, c.t_30_k, c.p_ot0_pa, 1.0, 1.0, 1.0);
+        let b = turbine.evaluate(c.p_30_pa, c.t_30_k, 1.02 * c.p_ot0_pa, 1.0, 1.0, 1.0);
+        let sensitivity = (b.w_t_kg_s / a.w_t_kg_s - 1.0) / 0.02;
+        assert!(sensitivity < 0.0 && sensitivity > -0.02, "{sensitivity}");
+        let none = turbine.evaluate(c.p_ot0_pa, c.t_30_k, c.p_ot0_pa, 1.0, 1.0, 1.0);
+        assert!(none.pr_t == PR_T_MIN && none.w_t_kg_s > 0.0);
+    }
+}
