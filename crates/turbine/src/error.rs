@@ -150,16 +150,3 @@ pub(crate) fn check_finite_input(name: &'static str, value: f64) -> Result<()> {
         })
     }
 }
-
-/// Checks that `value` is finite, else returns [`TurbineError::InvalidConfig`].
-pub(crate) fn check_finite_config(name: &'static str, value: f64) -> Result<()> {
-    if value.is_finite() {
-        Ok(())
-    } else {
-        Err(TurbineError::InvalidConfig {
-            name,
-            value,
-            reason: "must be finite",
-        })
-    }
-}
