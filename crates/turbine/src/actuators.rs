@@ -130,37 +130,79 @@ impl Actuators {
     }
 
     /// Evaluates `path` at the equally spaced times `t_j = j dt`, `j = 0..out.len()`, writing
-    /// `(a, z_v, W_f)` into `out`; three exponentials in all, then products.
+    /// `(a, z_v, W_f)` into `out`.
     pub fn sample_path(&self, path: &ActuatorPath, dt_secs: f64, out: &mut [[f64; 3]]) {
-        let q_a = (-dt_secs / self.tau_a_secs).exp();
-        let q_v = (-dt_secs / self.tau_v_secs).exp();
-        let q_f = (-dt_secs / self.tau_fs_secs).exp();
-        let band = self.rate_deg_s * self.tau_a_secs;
-        let start_error = path.igv_target_deg - path.igv_start_deg;
-        // exp(-(t - t1)/tau_a) = exp(t1/tau_a) q_a^j; exp(t1/tau_a) <= exp(Ts/tau_a) is harmless.
-        let ramp_shift = (path.ramp_end_secs / self.tau_a_secs).exp();
-        let (mut pow_a, mut pow_v, mut pow_f) = (1.0, 1.0, 1.0);
-        for (j, slot) in out.iter_mut().enumerate() {
-            let t = j as f64 * dt_secs;
-            let igv = if path.ramp_sign == 0.0 {
-                path.igv_target_deg - start_error * pow_a
-            } else if t <= path.ramp_end_secs {
-                path.igv_start_deg + path.ramp_sign * self.rate_deg_s * t
-            } else {
-                path.igv_target_deg - path.ramp_sign * band * ramp_shift * pow_a
-            };
-            let z_v = path.fuel_target + path.valve_coef * pow_v;
-            let w_f = if path.equal_lags {
-                path.fuel_target
-                    + (path.flow_valve_coef + path.flow_own_coef * t / self.tau_v_secs) * pow_v
-            } else {
-                path.fuel_target + path.flow_valve_coef * pow_v + path.flow_own_coef * pow_f
-            };
-            *slot = [igv, z_v, w_f];
-            pow_a *= q_a;
-            pow_v *= q_v;
-            pow_f *= q_f;
+        let mut sampler = self.sampler(path, dt_secs);
+        for slot in out.iter_mut() {
+            *slot = sampler.next_point();
         }
+    }
+
+    /// A sampler of `path` at `t_j = j dt`, `j = 0, 1, ...`: four exponentials in all, then
+    /// products only.
+    #[must_use]
+    pub fn sampler(&self, path: &ActuatorPath, dt_secs: f64) -> PathSampler {
+        PathSampler {
+            path: *path,
+            dt_secs,
+            rate_deg_s: self.rate_deg_s,
+            band_deg: self.rate_deg_s * self.tau_a_secs,
+            inv_tau_v: 1.0 / self.tau_v_secs,
+            q_a: (-dt_secs / self.tau_a_secs).exp(),
+            q_v: (-dt_secs / self.tau_v_secs).exp(),
+            q_f: (-dt_secs / self.tau_fs_secs).exp(),
+            // exp(-(t - t1)/tau_a) = exp(t1/tau_a) q_a^j; exp(t1/tau_a) <= exp(Ts/tau_a) is harmless.
+            ramp_shift: (path.ramp_end_secs / self.tau_a_secs).exp(),
+            j: 0,
+            pow_a: 1.0,
+            pow_v: 1.0,
+            pow_f: 1.0,
+        }
+    }
+}
+
+/// Sequential evaluation of an [`ActuatorPath`] on a uniform time grid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PathSampler {
+    path: ActuatorPath,
+    dt_secs: f64,
+    rate_deg_s: f64,
+    band_deg: f64,
+    inv_tau_v: f64,
+    q_a: f64,
+    q_v: f64,
+    q_f: f64,
+    ramp_shift: f64,
+    j: usize,
+    pow_a: f64,
+    pow_v: f64,
+    pow_f: f64,
+}
+
+impl PathSampler {
+    /// `(a, z_v, W_f)` at the next grid time (the first call gives `t = 0`).
+    #[inline]
+    pub fn next_point(&mut self) -> [f64; 3] {
+        let p = &self.path;
+        let t = self.j as f64 * self.dt_secs;
+        let igv = if p.ramp_sign == 0.0 {
+            p.igv_target_deg - (p.igv_target_deg - p.igv_start_deg) * self.pow_a
+        } else if t <= p.ramp_end_secs {
+            p.igv_start_deg + p.ramp_sign * self.rate_deg_s * t
+        } else {
+            p.igv_target_deg - p.ramp_sign * self.band_deg * self.ramp_shift * self.pow_a
+        };
+        let z_v = p.fuel_target + p.valve_coef * self.pow_v;
+        let w_f = if p.equal_lags {
+            p.fuel_target + (p.flow_valve_coef + p.flow_own_coef * t * self.inv_tau_v) * self.pow_v
+        } else {
+            p.fuel_target + p.flow_valve_coef * self.pow_v + p.flow_own_coef * self.pow_f
+        };
+        self.j += 1;
+        self.pow_a *= self.q_a;
+        self.pow_v *= self.q_v;
+        self.pow_f *= self.q_f;
+        [igv, z_v, w_f]
     }
 }
 

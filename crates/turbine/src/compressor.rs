@@ -27,6 +27,8 @@ pub struct Compressor {
     pub b_n: f64,
     /// Surge pressure-ratio IGV exponent `c_a`.
     pub c_a: f64,
+    /// Whether `c_a == 1` (then `f_a^c_a` needs no power function).
+    c_a_is_one: bool,
     /// IGV capacity slope `k_a` (1/deg).
     pub k_a_per_deg: f64,
     /// IGV reference (fully open) angle (deg).
@@ -101,6 +103,7 @@ impl Compressor {
             a_n: spec.choke_speed_exp,
             b_n: spec.surge_speed_exp,
             c_a: spec.surge_igv_exp,
+            c_a_is_one: spec.surge_igv_exp == 1.0,
             k_a_per_deg: spec.igv_flow_slope_per_deg,
             igv_open_deg: spec.igv_open_deg,
             c_w: spec.eff_flow_curv,
@@ -125,11 +128,13 @@ impl Compressor {
     ) -> CompressorConditions {
         let sqrt_theta = (t_amb_k / T_STD_K).sqrt();
         let n_c = speed_pu / sqrt_theta;
+        // At exactly design corrected speed the powers are one: skip the power function.
+        let pow = |e: f64| if n_c == 1.0 { 1.0 } else { n_c.powf(e) };
         CompressorConditions {
             t_amb_k,
             n_c,
-            flow_scale: self.w_ch0_kg_s * n_c.powf(self.a_n) * flow_mult / (sqrt_theta * P_STD_PA),
-            pr_s_scale: self.pr_s0_minus_one * n_c.powf(self.b_n),
+            flow_scale: self.w_ch0_kg_s * pow(self.a_n) * flow_mult / (sqrt_theta * P_STD_PA),
+            pr_s_scale: self.pr_s0_minus_one * pow(self.b_n),
             eta_scale: self.eta_c0 * eta_mult * (1.0 - self.c_n * (n_c - 1.0) * (n_c - 1.0)),
         }
     }
@@ -147,7 +152,12 @@ impl Compressor {
         let closing_deg = self.igv_open_deg - igv_deg;
         let f_a = 1.0 - self.k_a_per_deg * closing_deg;
         let pr = p_oc_pa / p_ic_pa;
-        let pr_s = 1.0 + cond.pr_s_scale * f_a.powf(self.c_a);
+        let f_a_pow = if self.c_a_is_one {
+            f_a
+        } else {
+            f_a.powf(self.c_a)
+        };
+        let pr_s = 1.0 + cond.pr_s_scale * f_a_pow;
         let x = ((pr - 1.0) / (pr_s - 1.0)).clamp(0.0, X_MAX);
         let w = speed_line_position(x, self.s, self.inv_k);
         let w_c_kg_s = cond.flow_scale * f_a * w * p_ic_pa;
@@ -169,18 +179,21 @@ impl Compressor {
 }
 
 /// Speed-line position `w = s + (1 - s)(1 - x)^(1/k)` (§2.3), `x` clamped to `[0, X_MAX]`.
+/// Evaluated as `exp(ln(1 - x) / k)` (faster than `powf` or a software `cbrt`).
 #[inline]
 #[must_use]
 pub fn speed_line_position(x: f64, s: f64, inv_k: f64) -> f64 {
-    let x = x.clamp(0.0, X_MAX);
-    s + (1.0 - s) * (1.0 - x).powf(inv_k)
+    let y = 1.0 - x.clamp(0.0, X_MAX);
+    let root = (inv_k * y.ln()).exp();
+    s + (1.0 - s) * root
 }
 
-/// Outlet temperature `T_in [1 + (PR^kappa - 1) / eta]` (isentropic-efficiency definition).
+/// Outlet temperature `T_in [1 + (PR^kappa - 1) / eta]` (isentropic-efficiency definition),
+/// with `PR^kappa = exp(kappa ln PR)`.
 #[inline]
 #[must_use]
 pub fn t_out_isentropic_eff(t_in_k: f64, pr: f64, kappa: f64, eta: f64) -> f64 {
-    t_in_k * (1.0 + (pr.powf(kappa) - 1.0) / eta)
+    t_in_k * (1.0 + ((kappa * pr.ln()).exp() - 1.0) / eta)
 }
 
 #[cfg(test)]

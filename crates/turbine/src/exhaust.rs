@@ -4,7 +4,6 @@
 
 use crate::calibration::Calibration;
 use crate::params::PlantSpec;
-use crate::thermo::phi;
 
 /// The exhaust plenum and stack.
 #[derive(Debug, Clone, PartialEq)]
@@ -35,8 +34,10 @@ impl Exhaust {
     #[inline]
     #[must_use]
     pub fn flow(&self, p_ot_pa: f64, t_ot_k: f64, p_amb_pa: f64) -> f64 {
-        let rho_ot = p_ot_pa * self.inv_r_gas / t_ot_k;
-        self.c_ex * rho_ot.sqrt() * phi(p_ot_pa - p_amb_pa, self.d2_pa2)
+        // sqrt(rho) phi(dp) = dp sqrt(rho / sqrt(dp^2 + d^2)): one division, two roots.
+        let dp = p_ot_pa - p_amb_pa;
+        let root = (dp * dp + self.d2_pa2).sqrt();
+        self.c_ex * dp * (p_ot_pa * self.inv_r_gas / (t_ot_k * root)).sqrt()
     }
 
     /// Plenum pressure derivative `dp_ot/dt` (Pa/s) (eq. 1.3).
@@ -57,6 +58,9 @@ mod tests {
         let calibration = Calibration::from_spec(&spec).unwrap();
         let exhaust = Exhaust::new(&spec, &calibration);
         let w = exhaust.flow(spec.p_amb_pa + 2500.0, spec.base_t_ot_k, spec.p_amb_pa);
+        let rho = (spec.p_amb_pa + 2500.0) / (spec.r_gas_j_kgk * spec.base_t_ot_k);
+        let direct = calibration.c_ex * rho.sqrt() * crate::thermo::phi(2500.0, 2500.0);
+        assert!((w - direct).abs() < 1e-9);
         assert!((w - spec.base_w_ex_kg_s).abs() < 1e-9);
         assert!(exhaust.flow(spec.p_amb_pa, 800.0, spec.p_amb_pa).abs() < 1e-12);
     }

@@ -20,6 +20,8 @@ pub struct Expander {
     pub cp_gas_j_kgk: f64,
     /// `R_g / cp_g`.
     pub kappa: f64,
+    /// `1 / cp_g`.
+    pub inv_cp_gas: f64,
     /// Base isentropic drop `dh_is0` (J/kg).
     pub dh_is0_j_kg: f64,
     /// Peak efficiency `eta_t0`.
@@ -53,6 +55,7 @@ impl Expander {
             k_t: calibration.k_t,
             cp_gas_j_kgk: calibration.cp_gas_j_kgk,
             kappa: spec.r_gas_j_kgk / calibration.cp_gas_j_kgk,
+            inv_cp_gas: 1.0 / calibration.cp_gas_j_kgk,
             dh_is0_j_kg: calibration.dh_is0_j_kg,
             eta_t0: calibration.eta_t0,
             c_t: spec.eff_turbine_curv,
@@ -72,13 +75,14 @@ impl Expander {
         k_t_mult: f64,
         eta_t_mult: f64,
     ) -> ExpanderPoint {
-        let pr_t = (p_3_pa / p_ot_pa).max(PR_T_MIN);
-        let inv_pr_sq = 1.0 / (pr_t * pr_t);
-        let w_t_kg_s = self.k_t * k_t_mult * p_3_pa / t_3_k.sqrt() * (1.0 - inv_pr_sq).sqrt();
-        let dh_is_j_kg = self.cp_gas_j_kgk * t_3_k * (1.0 - pr_t.powf(-self.kappa));
+        // r = 1/PR_t, so that PR_t^-2 = r^2 and ln PR_t = -ln r: one division for both.
+        let r = (p_ot_pa / p_3_pa).min(1.0 / PR_T_MIN);
+        let pr_t = 1.0 / r;
+        let w_t_kg_s = self.k_t * k_t_mult * p_3_pa * ((1.0 - r * r) / t_3_k).sqrt();
+        let dh_is_j_kg = self.cp_gas_j_kgk * t_3_k * (1.0 - (self.kappa * r.ln()).exp());
         let nu = speed_pu * (self.dh_is0_j_kg / dh_is_j_kg).sqrt();
         let eta_t = self.eta_t0 * eta_t_mult * (1.0 - self.c_t * (nu - 1.0) * (nu - 1.0));
-        let drop_k = eta_t * dh_is_j_kg / self.cp_gas_j_kgk;
+        let drop_k = eta_t * dh_is_j_kg * self.inv_cp_gas;
         ExpanderPoint {
             w_t_kg_s,
             pr_t,

@@ -47,7 +47,7 @@ impl HeatSoak {
     #[must_use]
     pub fn evaluate(&self, w_t_kg_s: f64, t_exp_k: f64, t_m_k: f64) -> HeatSoakPoint {
         let w_t = w_t_kg_s.max(1e-6);
-        let ha = self.ha0_w_k * (w_t * self.inv_w_t0).powf(self.flow_exp);
+        let ha = self.ha0_w_k * (self.flow_exp * (w_t * self.inv_w_t0).ln()).exp();
         let q_m_w = ha * (t_exp_k - t_m_k);
         HeatSoakPoint {
             q_m_w,

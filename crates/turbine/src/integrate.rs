@@ -5,7 +5,7 @@
 //! inside RK4 stages. Physical failures (surge, flame-out, NaN, `m_b <= 0`) come back as
 //! [`TurbineError::Unphysical`].
 
-use crate::actuators::ActuatorTargets;
+use crate::actuators::{ActuatorTargets, PathSampler};
 use crate::error::{Result, TurbineError, Unphysical, check_finite_input};
 use crate::expander::PR_T_MIN;
 use crate::plant::{Algebraic, Exogenous, N_STATES, Plant, PlantState, idx};
@@ -53,14 +53,35 @@ impl IntegratorSettings {
         Self::rk4(10)
     }
 
-    /// The fast setting used by the benchmark and the runner: exact actuators, RK4 on the rest
-    /// with h = 0.02 s (5 sub-steps). It agrees with RK4 at h = 0.002 s to 1e-5 relative on
-    /// every recorded signal (integration test `integrate::fast_setting_matches_fine_reference`).
+    /// The fast setting for the default (§3.1) plenum volumes, used by the benchmark: exact
+    /// actuators, RK4 on the rest with h = 1/30 s (3 sub-steps, `|lambda h| = 1.9` for the inlet
+    /// plenum mode, inside RK4's stability interval of 2.785). It agrees with RK4 at h = 0.002 s to
+    /// better than 1e-5 relative on every recorded signal (integration test
+    /// `integrate::fast_setting_matches_fine_reference`). For other volumes use
+    /// [`IntegratorSettings::fast_for`].
     #[must_use]
     pub fn fast() -> Self {
         Self {
             method: Method::Rk4ExactActuators,
-            sub_steps: 5,
+            sub_steps: 3,
+        }
+    }
+
+    /// The fast setting scaled to `plant`: exact actuators and the fewest sub-steps (at least
+    /// 3) that keep `|lambda h| <= 1.9` for the fastest plenum/sensor rate of the plant at base load
+    /// (smaller volumes give faster plenum modes, §5).
+    #[must_use]
+    pub fn fast_for(plant: &Plant) -> Self {
+        let rate = plant.fastest_rate_per_secs();
+        let needed = (SAMPLE_TIME_SECS * rate / 1.9).ceil();
+        let sub_steps = if needed.is_finite() {
+            (needed as usize).clamp(3, MAX_SUB_STEPS)
+        } else {
+            MAX_SUB_STEPS
+        };
+        Self {
+            method: Method::Rk4ExactActuators,
+            sub_steps,
         }
     }
 
@@ -180,47 +201,45 @@ impl<'a> Stepper<'a> {
         let n = self.settings.sub_steps;
         let h = self.settings.step_secs();
         let exact = self.settings.method == Method::Rk4ExactActuators;
-        let mut path = [[0.0; 3]; 2 * MAX_SUB_STEPS + 1];
-        if exact {
-            let actuator_path = plant.actuators.path(x[idx::IGV], x[idx::Z_V], x[idx::W_F], targets);
-            plant
-                .actuators
-                .sample_path(&actuator_path, 0.5 * h, &mut path[..=2 * n]);
-        }
-        // Actuator positions seen by the process at half-step point `j`.
-        let drive = |xs: &[f64; N_STATES], j: usize| -> (f64, f64) {
-            if exact {
-                (path[j][0], path[j][2])
-            } else {
-                (xs[idx::IGV], xs[idx::W_F])
-            }
-        };
+        // Exact actuator positions at the half-step grid (only with `Rk4ExactActuators`).
+        let mut sampler = exact.then(|| {
+            let path = plant.actuators.path(x[idx::IGV], x[idx::Z_V], x[idx::W_F], targets);
+            plant.actuators.sampler(&path, 0.5 * h)
+        });
+        let mut at_start = sampler.as_mut().map(PathSampler::next_point);
         let mut first_point = None;
-        for step_idx in 0..n {
-            let j = 2 * step_idx;
-            let (a1, w1) = drive(&x, j);
+        for _ in 0..n {
+            let (mid, end) = match sampler.as_mut() {
+                Some(s) => (Some(s.next_point()), Some(s.next_point())),
+                None => (None, None),
+            };
+            // Actuator positions seen by the process: exact values, or the RK4 stage states.
+            let drive = |xs: &[f64; N_STATES], exact_point: Option<[f64; 3]>| {
+                exact_point.map_or((xs[idx::IGV], xs[idx::W_F]), |p| (p[0], p[2]))
+            };
+            let (a1, w1) = drive(&x, at_start);
             let (k1, alg) = plant.rhs(&ctx, &x, a1, w1, targets);
             if first_point.is_none() {
                 first_point = Some(alg);
             }
             let x2 = axpy(&x, 0.5 * h, &k1);
-            let (a2, w2) = drive(&x2, j + 1);
+            let (a2, w2) = drive(&x2, mid);
             let (k2, _) = plant.rhs(&ctx, &x2, a2, w2, targets);
             let x3 = axpy(&x, 0.5 * h, &k2);
-            let (a3, w3) = drive(&x3, j + 1);
+            let (a3, w3) = drive(&x3, mid);
             let (k3, _) = plant.rhs(&ctx, &x3, a3, w3, targets);
             let x4 = axpy(&x, h, &k3);
-            let (a4, w4) = drive(&x4, j + 2);
+            let (a4, w4) = drive(&x4, end);
             let (k4, _) = plant.rhs(&ctx, &x4, a4, w4, targets);
             for i in 0..N_STATES {
                 x[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
             }
-        }
-        if exact {
-            let end = path[2 * n];
-            x[idx::IGV] = end[0];
-            x[idx::Z_V] = end[1];
-            x[idx::W_F] = end[2];
+            if let Some(p) = end {
+                x[idx::IGV] = p[0];
+                x[idx::Z_V] = p[1];
+                x[idx::W_F] = p[2];
+            }
+            at_start = end;
         }
         let Some(point) = first_point else {
             return Err(TurbineError::InvalidConfig {

@@ -484,6 +484,34 @@ impl Plant {
         (dx, alg)
     }
 
+    /// Largest diagonal rate `|d f_i / d x_i|` (1/s) of the process and sensor states at the
+    /// base-load point (the inlet plenum, about 57 1/s with the §3.1 volumes); infinity if the
+    /// base point cannot be trimmed.
+    #[must_use]
+    pub fn fastest_rate_per_secs(&self) -> f64 {
+        let exo = Exogenous::nominal(&self.spec);
+        let Ok(steady) = self.trim(self.spec.igv_open_deg, self.calibration.m_f0_kg_s, &exo) else {
+            return f64::INFINITY;
+        };
+        let targets = ActuatorTargets {
+            igv_deg: steady.igv_deg,
+            fuel_kg_s: steady.m_f_kg_s,
+        };
+        let x0 = steady.state.to_array();
+        let base = self.derivative(&steady.state, &targets, &exo, Connection::Grid);
+        let mut fastest = self.sensors.inv_tau_p;
+        for i in [idx::P_IC, idx::M_B, idx::T_3, idx::P_OT] {
+            let mut x = x0;
+            let dx = 1e-6 * x0[i].abs();
+            x[i] += dx;
+            let perturbed = self.derivative(&PlantState::from_array(&x), &targets, &exo, Connection::Grid);
+            if let (Ok(a), Ok(b)) = (&base, perturbed) {
+                fastest = fastest.max(((b[i] - a[i]) / dx).abs());
+            }
+        }
+        fastest
+    }
+
     /// All algebraic quantities of `state` under `exo` (e.g. to inspect a trimmed point).
     ///
     /// # Errors

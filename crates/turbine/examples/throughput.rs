@@ -1,0 +1,37 @@
+//! Throughput probe: simulates the identification programme with noise and prints samples per
+//! second of wall time. Run under `perf stat -e task-clock` to get CPU time on a loaded machine:
+//! `cargo run --release -p turbine --example throughput -- <sub_steps> <exact 0|1> <seconds>`.
+
+use std::time::Instant;
+
+use turbine::{
+    Disturbances, IntegratorSettings, LoadProgramme, Method, NoiseSpec, Plant, PlantSpec, Programme,
+    SignalMeans, simulate,
+};
+
+fn main() -> Result<(), turbine::TurbineError> {
+    let args: Vec<String> = std::env::args().collect();
+    let arg = |i: usize, default: f64| args.get(i).and_then(|a| a.parse().ok()).unwrap_or(default);
+    let sub_steps = arg(1, 4.0) as usize;
+    let method = if arg(2, 1.0) > 0.5 {
+        Method::Rk4ExactActuators
+    } else {
+        Method::Rk4
+    };
+    let duration_secs = arg(3, 6000.0);
+    let plant = Plant::new(PlantSpec::nominal())?;
+    let load = LoadProgramme::staircase(&[1.0, 0.8, 0.6], 600.0, 10.0)?;
+    let programme = Programme::identification(load, duration_secs, 1);
+    let sigmas = NoiseSpec::section_3_4().resolve(&SignalMeans::base_load(&plant))?;
+    let integrator = IntegratorSettings { method, sub_steps };
+    let start = Instant::now();
+    let record = simulate(&plant, &programme, &Disturbances::none(), &[], &sigmas, 7, &integrator)?;
+    let secs = start.elapsed().as_secs_f64();
+    println!(
+        "{} samples in {secs:.3} s wall: {:.0} samples/s ({:.2} us/sample)",
+        record.len(),
+        record.len() as f64 / secs,
+        1e6 * secs / record.len() as f64
+    );
+    Ok(())
+}
