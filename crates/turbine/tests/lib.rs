@@ -6,3 +6,7 @@ mod dynamics;
 mod integrate;
 #[path = "suite/steady_state.rs"]
 mod steady_state;
+#[path = "suite/faults.rs"]
+mod faults;
+#[path = "suite/simulate.rs"]
+mod simulate;
