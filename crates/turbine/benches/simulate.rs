@@ -7,7 +7,8 @@ use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use turbine::{
-    Disturbances, IntegratorSettings, LoadProgramme, NoiseSpec, Plant, PlantSpec, Programme, SignalMeans, simulate,
+    Disturbances, IntegratorSettings, LoadProgramme, NoiseSpec, Plant, PlantSpec, Programme,
+    SignalMeans, simulate,
 };
 
 const DURATION_SECS: f64 = 600.0;

@@ -5,8 +5,8 @@
 use std::time::Instant;
 
 use turbine::{
-    Disturbances, IntegratorSettings, LoadProgramme, Method, NoiseSpec, Plant, PlantSpec, Programme,
-    SignalMeans, simulate,
+    Disturbances, IntegratorSettings, LoadProgramme, Method, NoiseSpec, Plant, PlantSpec,
+    Programme, SignalMeans, simulate,
 };
 
 fn main() -> Result<(), turbine::TurbineError> {
@@ -25,7 +25,15 @@ fn main() -> Result<(), turbine::TurbineError> {
     let sigmas = NoiseSpec::section_3_4().resolve(&SignalMeans::base_load(&plant))?;
     let integrator = IntegratorSettings { method, sub_steps };
     let start = Instant::now();
-    let record = simulate(&plant, &programme, &Disturbances::none(), &[], &sigmas, 7, &integrator)?;
+    let record = simulate(
+        &plant,
+        &programme,
+        &Disturbances::none(),
+        &[],
+        &sigmas,
+        7,
+        &integrator,
+    )?;
     let secs = start.elapsed().as_secs_f64();
     println!(
         "{} samples in {secs:.3} s wall: {:.0} samples/s ({:.2} us/sample)",

@@ -210,7 +210,12 @@ impl PathSampler {
 mod tests {
     use super::*;
 
-    fn rk4_reference(act: &Actuators, x0: [f64; 3], targets: &ActuatorTargets, t_end: f64) -> [f64; 3] {
+    fn rk4_reference(
+        act: &Actuators,
+        x0: [f64; 3],
+        targets: &ActuatorTargets,
+        t_end: f64,
+    ) -> [f64; 3] {
         let n = 100_000;
         let h = t_end / n as f64;
         let f = |x: [f64; 3]| {

@@ -1,4 +1,4 @@
-//! Base-load calibration (turbine-model.md §3.2): every derived constant of §3.1 tagged [D]
+//! Base-load calibration (turbine-model.md §3.2): every derived constant of §3.1 tagged "D"
 //! (cp_g, W_ch0, eta_c0, C_in, G0, K_t, dh_is0, eta_t0, C_ex, L0, P_sh0...) is computed here from the
 //! published base-load data in [`PlantSpec`], so that the model passes exactly through the
 //! base-load point: inputs (IGV open, base fuel flow) give the published P_e, T_ot and W_ex.

@@ -117,7 +117,14 @@ mod tests {
         let m_b = comb.mass(c.p_oc0_pa, c.t_30_k);
         assert!((comb.pressure(m_b, c.t_30_k) - c.p_oc0_pa).abs() < 1e-6);
         assert!((comb.exit_pressure(c.w_c0_kg_s, c.t_oc0_k, c.p_oc0_pa) - c.p_30_pa).abs() < 1e-6);
-        let rates = comb.rates(c.w_c0_kg_s, c.t_oc0_k, c.m_f0_kg_s, c.w_t0_kg_s, m_b, c.t_30_k);
+        let rates = comb.rates(
+            c.w_c0_kg_s,
+            c.t_oc0_k,
+            c.m_f0_kg_s,
+            c.w_t0_kg_s,
+            m_b,
+            c.t_30_k,
+        );
         assert!(rates.dm_b_dt.abs() < 1e-12);
         assert!(rates.dt_3_dt.abs() < 1e-6, "{}", rates.dt_3_dt);
     }
@@ -128,7 +135,14 @@ mod tests {
         let c = Calibration::from_spec(&spec).unwrap();
         let comb = Combustor::new(&spec, &c);
         let m_b = comb.mass(c.p_oc0_pa, c.t_30_k);
-        let rates = comb.rates(c.w_c0_kg_s, c.t_oc0_k, 1.05 * c.m_f0_kg_s, c.w_t0_kg_s, m_b, c.t_30_k);
+        let rates = comb.rates(
+            c.w_c0_kg_s,
+            c.t_oc0_k,
+            1.05 * c.m_f0_kg_s,
+            c.w_t0_kg_s,
+            m_b,
+            c.t_30_k,
+        );
         assert!(rates.dt_3_dt > 0.0 && rates.dm_b_dt > 0.0);
     }
 }

@@ -68,7 +68,13 @@ impl Profile {
     }
 
     fn validate(&self, name: &'static str) -> Result<()> {
-        let bad = |value, reason| Err(TurbineError::InvalidConfig { name, value, reason });
+        let bad = |value, reason| {
+            Err(TurbineError::InvalidConfig {
+                name,
+                value,
+                reason,
+            })
+        };
         let finite = |vals: &[f64]| vals.iter().copied().find(|v| !v.is_finite());
         match *self {
             Profile::Zero => Ok(()),
@@ -178,14 +184,20 @@ mod tests {
     #[test]
     fn profiles_evaluate_as_documented() {
         assert_eq!(Profile::Zero.at(5.0), 0.0);
-        let step = Profile::Step { at_secs: 2.0, value: 3.0 };
+        let step = Profile::Step {
+            at_secs: 2.0,
+            value: 3.0,
+        };
         assert_eq!((step.at(1.9), step.at(2.0)), (0.0, 3.0));
         let ramp = Profile::Ramp {
             start_secs: 10.0,
             end_secs: 20.0,
             value: 2.0,
         };
-        assert_eq!((ramp.at(0.0), ramp.at(15.0), ramp.at(30.0)), (0.0, 1.0, 2.0));
+        assert_eq!(
+            (ramp.at(0.0), ramp.at(15.0), ramp.at(30.0)),
+            (0.0, 1.0, 2.0)
+        );
         let sine = Profile::Sine {
             amplitude: 2.0,
             period_secs: 40.0,

@@ -53,7 +53,9 @@ pub enum TurbineError {
         value: f64,
     },
     /// The Newton trim of the steady state did not converge.
-    #[error("steady-state trim did not converge after {iterations} iterations (residual {residual:e})")]
+    #[error(
+        "steady-state trim did not converge after {iterations} iterations (residual {residual:e})"
+    )]
     TrimNotConverged {
         /// Newton iterations performed.
         iterations: usize,

@@ -108,17 +108,24 @@ impl Fault {
     /// [`TurbineError::InvalidConfig`] for non-finite times or sizes, an end before the onset, or
     /// a zero/non-finite reference mean where one is needed.
     pub fn resolve(&self, means: &SignalMeans) -> Result<ResolvedFault> {
-        let bad = |name, value, reason| Err(TurbineError::InvalidConfig { name, value, reason });
+        let bad = |name, value, reason| {
+            Err(TurbineError::InvalidConfig {
+                name,
+                value,
+                reason,
+            })
+        };
         if !self.onset_secs.is_finite() {
             return bad("fault_onset_secs", self.onset_secs, "must be finite");
         }
-        if let Some(end) = self.end_secs {
-            if !(end.is_finite() && end > self.onset_secs) {
-                return bad("fault_end_secs", end, "must be finite and after the onset");
-            }
+        if let Some(end) = self.end_secs
+            && !(end.is_finite() && end > self.onset_secs)
+        {
+            return bad("fault_end_secs", end, "must be finite and after the onset");
         }
         let mean = means.get(self.target.signal());
-        let needs_mean = matches!(self.size, FaultSize::PercentOfMean(_)) || self.kind == FaultKind::Gain;
+        let needs_mean =
+            matches!(self.size, FaultSize::PercentOfMean(_)) || self.kind == FaultKind::Gain;
         if needs_mean && !(mean.is_finite() && mean.abs() > 0.0) {
             return bad("fault_reference_mean", mean, "must be finite and non-zero");
         }

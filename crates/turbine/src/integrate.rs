@@ -158,7 +158,11 @@ impl<'a> Stepper<'a> {
     ///
     /// # Errors
     /// [`TurbineError::InvalidConfig`] for an invalid sub-step count.
-    pub fn new(plant: &'a Plant, settings: IntegratorSettings, connection: Connection) -> Result<Self> {
+    pub fn new(
+        plant: &'a Plant,
+        settings: IntegratorSettings,
+        connection: Connection,
+    ) -> Result<Self> {
         settings.validate()?;
         Ok(Self {
             plant,
@@ -187,7 +191,12 @@ impl<'a> Stepper<'a> {
     /// mechanical range, negative fuel) or exogenous value; [`TurbineError::Unphysical`] for surge,
     /// flame-out, no turbine flow, non-finite states or a non-positive combustor mass. On error
     /// `state` is left unchanged.
-    pub fn step(&self, state: &mut SimState, targets: &ActuatorTargets, exo: &Exogenous) -> Result<Sample> {
+    pub fn step(
+        &self,
+        state: &mut SimState,
+        targets: &ActuatorTargets,
+        exo: &Exogenous,
+    ) -> Result<Sample> {
         self.check_targets(targets)?;
         exo.validate()?;
         let t_secs = state.time_secs();
@@ -203,7 +212,9 @@ impl<'a> Stepper<'a> {
         let exact = self.settings.method == Method::Rk4ExactActuators;
         // Exact actuator positions at the half-step grid (only with `Rk4ExactActuators`).
         let mut sampler = exact.then(|| {
-            let path = plant.actuators.path(x[idx::IGV], x[idx::Z_V], x[idx::W_F], targets);
+            let path = plant
+                .actuators
+                .path(x[idx::IGV], x[idx::Z_V], x[idx::W_F], targets);
             plant.actuators.sampler(&path, 0.5 * h)
         });
         let mut at_start = sampler.as_mut().map(PathSampler::next_point);
@@ -301,13 +312,20 @@ fn check_state(x: &[f64; N_STATES], t_secs: f64) -> Result<()> {
     if !(x[idx::M_B] > 0.0) {
         return Err(TurbineError::Unphysical {
             t_secs,
-            what: Unphysical::NonPositiveMass { m_b_kg: x[idx::M_B] },
+            what: Unphysical::NonPositiveMass {
+                m_b_kg: x[idx::M_B],
+            },
         });
     }
     Ok(())
 }
 
-fn check_point(point: &Algebraic, lean_limit: f64, connection: Connection, t_secs: f64) -> Result<()> {
+fn check_point(
+    point: &Algebraic,
+    lean_limit: f64,
+    connection: Connection,
+    t_secs: f64,
+) -> Result<()> {
     let unphysical = |what| Err(TurbineError::Unphysical { t_secs, what });
     let margin = point.compressor.surge_margin();
     if !(margin > 0.0) {

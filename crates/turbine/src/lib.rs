@@ -7,6 +7,8 @@
 //! Pure library: no I/O, deterministic given the seeds.
 
 #![warn(missing_docs)]
+// `!(a < b)` comparisons are deliberate: they reject NaN along with out-of-range values.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod actuators;
 pub mod calibration;
@@ -36,7 +38,9 @@ pub use actuators::{ActuatorTargets, Actuators};
 pub use calibration::Calibration;
 pub use disturbances::{Disturbances, Profile};
 pub use error::{TurbineError, Unphysical};
-pub use faults::{Actuator, Fault, FaultKind, FaultSize, FaultTarget, ResolvedFault, resolve_faults};
+pub use faults::{
+    Actuator, Fault, FaultKind, FaultSize, FaultTarget, ResolvedFault, resolve_faults,
+};
 pub use integrate::{IntegratorSettings, Method, SAMPLE_TIME_SECS, Sample, SimState, Stepper};
 pub use noise::{NoiseLevel, NoiseSigmas, NoiseSpec, NoiseStream};
 pub use params::{Constraint, ParamInfo, PlantSpec};

@@ -82,7 +82,7 @@ macro_rules! plant_params {
         /// ...) are not here: [`crate::Calibration`] computes them from the base-load data below.
         #[derive(Debug, Clone, PartialEq)]
         pub struct PlantSpec {
-            $( #[doc = concat!($doc, " [", $unit, "]")] pub $field: f64, )*
+            $( #[doc = concat!($doc, "; unit: ", $unit)] pub $field: f64, )*
         }
 
         const PARAMS: &[ParamInfo] = &[
@@ -125,60 +125,60 @@ macro_rules! plant_params {
 plant_params! {
     p_amb_pa: "Pa" = 101_325.0, Positive, "ambient pressure of the base-load data (ISO), p_amb";
     t_amb_k: "K" = 288.15, Positive, "ambient temperature of the base-load data (ISO), T_amb";
-    base_p_e_w: "W" = 41.89e6, Positive, "base-load electrical power P_e [S11]";
-    base_eta_el: "-" = 0.320, OpenUnit, "base-load electrical efficiency (heat rate 11 247 kJ/kWh) [S11]";
-    base_t_ot_k: "K" = 819.15, Positive, "base-load exhaust temperature T_ot (546 C) [S11]; also the IGV isotherm of §4";
-    base_w_ex_kg_s: "kg/s" = 145.83, Positive, "base-load exhaust flow W_ex = W_t0 (525 t/h) [S11]";
-    base_pr: "-" = 12.2, AboveOne, "compressor pressure ratio at base load [A]";
-    base_eta_c: "-" = 0.87, OpenUnit, "compressor isentropic efficiency at base load [A]";
-    base_dp_inlet_pa: "Pa" = 1000.0, Positive, "intake pressure loss at base load (10 mbar) [S14]";
-    base_dp_exhaust_pa: "Pa" = 2500.0, Positive, "exhaust duct/stack pressure loss at base load (25 mbar) [S14]";
-    base_eta_mech: "-" = 0.971, OpenUnit, "bearings x load gear x generator efficiency at base load; closes the energy balance for cp_g [D/A]";
-    r_air_j_kgk: "J/(kg K)" = 287.05, Positive, "gas constant of air R_a [A]";
-    cp_air_j_kgk: "J/(kg K)" = 1005.0, Positive, "specific heat of air cp_a [A]";
-    gamma_air: "-" = 1.400, AboveOne, "isentropic filling factor of the inlet plenum gamma_a [A]";
-    r_gas_j_kgk: "J/(kg K)" = 287.0, Positive, "gas constant of the combustion gas R_g [D]";
-    gamma_gas: "-" = 1.346, AboveOne, "isentropic filling factor of the exhaust plenum gamma_g [D]";
-    lhv_j_kg: "J/kg" = 47.0e6, Positive, "lower heating value of the natural gas LHV [A]";
-    eta_burner: "-" = 0.99, UnitInterval, "combustion efficiency eta_b [A]";
-    combustor_dp_frac: "-" = 0.035, OpenUnit, "combustor pressure loss dp/p at base eps0 [A]";
-    pr_surge: "-" = 14.4, AboveOne, "speed-line top (surge) pressure ratio at design speed and IGV open PR_s0 [A]";
-    speed_line_s: "-" = 0.88, OpenUnit, "corrected flow at the surge end of the speed line, fraction of choke s [A]";
-    speed_line_k: "-" = 3.0, Positive, "speed-line shape exponent k (w = s + (1-s)(1-x)^(1/k)) [A]";
-    choke_speed_exp: "-" = 1.2, Finite, "choke-flow speed exponent a_N [A]";
-    surge_speed_exp: "-" = 2.0, Finite, "surge pressure-ratio speed exponent b_N [A]";
-    surge_igv_exp: "-" = 1.0, Finite, "surge pressure-ratio IGV exponent c_a [A]";
-    eff_flow_curv: "-" = 8.0, NonNegative, "compressor efficiency curvature in flow c_w [A]";
-    eff_flow_peak: "-" = 0.94, Positive, "speed-line position of peak efficiency w_pk [A]";
-    eff_igv_curv_per_deg2: "1/deg^2" = 4.1e-5, NonNegative, "compressor efficiency curvature in IGV angle c_ig [A]";
-    eff_speed_curv: "-" = 0.5, NonNegative, "compressor efficiency curvature in corrected speed c_N [A]";
-    igv_flow_slope_per_deg: "1/deg" = 0.0096, NonNegative, "IGV capacity slope k_a (f_a = 1 - k_a (84 - a)) [D]";
-    igv_open_deg: "deg" = 84.0, Finite, "IGV fully open (base load) angle; reference of f_a and eta_c [S12]";
-    igv_min_load_deg: "deg" = 57.0, Finite, "minimum IGV angle in loaded operation (schedule lower bound) [S12]";
-    igv_min_deg: "deg" = 34.0, Finite, "IGV mechanical minimum (start-up) angle; actuator clamp [S12]";
-    igv_max_deg: "deg" = 86.0, Finite, "IGV mechanical maximum angle; actuator clamp [A]";
-    eff_turbine_curv: "-" = 1.0, NonNegative, "turbine efficiency curvature in velocity ratio c_t [A]";
-    phi_smoothing_pa: "Pa" = 50.0, Positive, "smoothing pressure d of the duct-flow law phi [A]";
-    v_in_m3: "m^3" = 150.0, Positive, "inlet plenum volume V_in [A]";
-    v_b_m3: "m^3" = 10.0, Positive, "lumped compressor-discharge/combustor volume V_b [A]";
-    v_ex_m3: "m^3" = 300.0, Positive, "exhaust plenum volume V_ex [A]";
-    ha0_w_k: "W/K" = 20.0e3, NonNegative, "hot-section heat-transfer conductance at base flow hA0 [A]";
-    c_m_j_k: "J/K" = 2.4e6, Positive, "hot-section metal heat capacity C_m [A]";
-    ha_flow_exp: "-" = 0.8, Finite, "flow exponent of the heat-transfer conductance [A]";
-    loss_l2_w: "W" = 0.80e6, NonNegative, "load-dependent mechanical/generator loss at base L2 [A]";
-    tau_a_secs: "s" = 0.5, Positive, "IGV actuator time constant tau_a [A]";
-    r_a_deg_s: "deg/s" = 5.0, Positive, "IGV actuator rate limit r_a [A]";
-    tau_v_secs: "s" = 0.2, Positive, "fuel valve positioner time constant tau_v [S6]";
-    tau_fs_secs: "s" = 0.1, Positive, "fuel control/manifold time constant tau_fs [S6]";
-    tau_p_secs: "s" = 0.05, Positive, "pressure transmitter time constant tau_p [A]";
-    tau_toc_secs: "s" = 2.5, Positive, "compressor-discharge thermocouple time constant tau_Toc [A]";
-    k_rs: "-" = 0.8, ClosedUnit, "radiation-shield direct fraction K_rs [S6]";
-    tau_rs_secs: "s" = 15.0, Positive, "radiation-shield time constant tau_rs [S6]";
-    tau_tc_secs: "s" = 2.5, Positive, "exhaust thermocouple time constant tau_tc [S6]";
-    tau_pe_secs: "s" = 0.2, Positive, "power transducer time constant tau_P [A]";
-    inertia_h_secs: "s" = 5.0, Positive, "shaft inertia constant H (islanded only) [A]";
-    s_base_va: "VA" = 50.0e6, Positive, "generator rating S_b (islanded only) [A]";
-    lean_limit_far: "-" = 0.003, NonNegative, "lean blow-out fuel-air ratio W_f/W_c; below it the run ends with a flame-out [A]";
+    base_p_e_w: "W" = 41.89e6, Positive, "base-load electrical power P_e (source S11)";
+    base_eta_el: "-" = 0.320, OpenUnit, "base-load electrical efficiency (heat rate 11 247 kJ/kWh) (source S11)";
+    base_t_ot_k: "K" = 819.15, Positive, "base-load exhaust temperature T_ot (546 C) (source S11); also the IGV isotherm of §4";
+    base_w_ex_kg_s: "kg/s" = 145.83, Positive, "base-load exhaust flow W_ex = W_t0 (525 t/h) (source S11)";
+    base_pr: "-" = 12.2, AboveOne, "compressor pressure ratio at base load (assumed)";
+    base_eta_c: "-" = 0.87, OpenUnit, "compressor isentropic efficiency at base load (assumed)";
+    base_dp_inlet_pa: "Pa" = 1000.0, Positive, "intake pressure loss at base load (10 mbar) (source S14)";
+    base_dp_exhaust_pa: "Pa" = 2500.0, Positive, "exhaust duct/stack pressure loss at base load (25 mbar) (source S14)";
+    base_eta_mech: "-" = 0.971, OpenUnit, "bearings x load gear x generator efficiency at base load; closes the energy balance for cp_g (derived/assumed)";
+    r_air_j_kgk: "J/(kg K)" = 287.05, Positive, "gas constant of air R_a (assumed)";
+    cp_air_j_kgk: "J/(kg K)" = 1005.0, Positive, "specific heat of air cp_a (assumed)";
+    gamma_air: "-" = 1.400, AboveOne, "isentropic filling factor of the inlet plenum gamma_a (assumed)";
+    r_gas_j_kgk: "J/(kg K)" = 287.0, Positive, "gas constant of the combustion gas R_g (derived)";
+    gamma_gas: "-" = 1.346, AboveOne, "isentropic filling factor of the exhaust plenum gamma_g (derived)";
+    lhv_j_kg: "J/kg" = 47.0e6, Positive, "lower heating value of the natural gas LHV (assumed)";
+    eta_burner: "-" = 0.99, UnitInterval, "combustion efficiency eta_b (assumed)";
+    combustor_dp_frac: "-" = 0.035, OpenUnit, "combustor pressure loss dp/p at base eps0 (assumed)";
+    pr_surge: "-" = 14.4, AboveOne, "speed-line top (surge) pressure ratio at design speed and IGV open PR_s0 (assumed)";
+    speed_line_s: "-" = 0.88, OpenUnit, "corrected flow at the surge end of the speed line, fraction of choke s (assumed)";
+    speed_line_k: "-" = 3.0, Positive, "speed-line shape exponent k (w = s + (1-s)(1-x)^(1/k)) (assumed)";
+    choke_speed_exp: "-" = 1.2, Finite, "choke-flow speed exponent a_N (assumed)";
+    surge_speed_exp: "-" = 2.0, Finite, "surge pressure-ratio speed exponent b_N (assumed)";
+    surge_igv_exp: "-" = 1.0, Finite, "surge pressure-ratio IGV exponent c_a (assumed)";
+    eff_flow_curv: "-" = 8.0, NonNegative, "compressor efficiency curvature in flow c_w (assumed)";
+    eff_flow_peak: "-" = 0.94, Positive, "speed-line position of peak efficiency w_pk (assumed)";
+    eff_igv_curv_per_deg2: "1/deg^2" = 4.1e-5, NonNegative, "compressor efficiency curvature in IGV angle c_ig (assumed)";
+    eff_speed_curv: "-" = 0.5, NonNegative, "compressor efficiency curvature in corrected speed c_N (assumed)";
+    igv_flow_slope_per_deg: "1/deg" = 0.0096, NonNegative, "IGV capacity slope k_a (f_a = 1 - k_a (84 - a)) (derived)";
+    igv_open_deg: "deg" = 84.0, Finite, "IGV fully open (base load) angle; reference of f_a and eta_c (source S12)";
+    igv_min_load_deg: "deg" = 57.0, Finite, "minimum IGV angle in loaded operation (schedule lower bound) (source S12)";
+    igv_min_deg: "deg" = 34.0, Finite, "IGV mechanical minimum (start-up) angle; actuator clamp (source S12)";
+    igv_max_deg: "deg" = 86.0, Finite, "IGV mechanical maximum angle; actuator clamp (assumed)";
+    eff_turbine_curv: "-" = 1.0, NonNegative, "turbine efficiency curvature in velocity ratio c_t (assumed)";
+    phi_smoothing_pa: "Pa" = 50.0, Positive, "smoothing pressure d of the duct-flow law phi (assumed)";
+    v_in_m3: "m^3" = 150.0, Positive, "inlet plenum volume V_in (assumed)";
+    v_b_m3: "m^3" = 10.0, Positive, "lumped compressor-discharge/combustor volume V_b (assumed)";
+    v_ex_m3: "m^3" = 300.0, Positive, "exhaust plenum volume V_ex (assumed)";
+    ha0_w_k: "W/K" = 20.0e3, NonNegative, "hot-section heat-transfer conductance at base flow hA0 (assumed)";
+    c_m_j_k: "J/K" = 2.4e6, Positive, "hot-section metal heat capacity C_m (assumed)";
+    ha_flow_exp: "-" = 0.8, Finite, "flow exponent of the heat-transfer conductance (assumed)";
+    loss_l2_w: "W" = 0.80e6, NonNegative, "load-dependent mechanical/generator loss at base L2 (assumed)";
+    tau_a_secs: "s" = 0.5, Positive, "IGV actuator time constant tau_a (assumed)";
+    r_a_deg_s: "deg/s" = 5.0, Positive, "IGV actuator rate limit r_a (assumed)";
+    tau_v_secs: "s" = 0.2, Positive, "fuel valve positioner time constant tau_v (source S6)";
+    tau_fs_secs: "s" = 0.1, Positive, "fuel control/manifold time constant tau_fs (source S6)";
+    tau_p_secs: "s" = 0.05, Positive, "pressure transmitter time constant tau_p (assumed)";
+    tau_toc_secs: "s" = 2.5, Positive, "compressor-discharge thermocouple time constant tau_Toc (assumed)";
+    k_rs: "-" = 0.8, ClosedUnit, "radiation-shield direct fraction K_rs (source S6)";
+    tau_rs_secs: "s" = 15.0, Positive, "radiation-shield time constant tau_rs (source S6)";
+    tau_tc_secs: "s" = 2.5, Positive, "exhaust thermocouple time constant tau_tc (source S6)";
+    tau_pe_secs: "s" = 0.2, Positive, "power transducer time constant tau_P (assumed)";
+    inertia_h_secs: "s" = 5.0, Positive, "shaft inertia constant H (islanded only) (assumed)";
+    s_base_va: "VA" = 50.0e6, Positive, "generator rating S_b (islanded only) (assumed)";
+    lean_limit_far: "-" = 0.003, NonNegative, "lean blow-out fuel-air ratio W_f/W_c; below it the run ends with a flame-out (assumed)";
 }
 
 impl PlantSpec {
@@ -271,10 +271,18 @@ impl PlantSpec {
             ));
         }
         if !(self.base_t_ot_k > self.t_amb_k) {
-            return Err(invalid("base_t_ot_k", self.base_t_ot_k, "must exceed t_amb_k"));
+            return Err(invalid(
+                "base_t_ot_k",
+                self.base_t_ot_k,
+                "must exceed t_amb_k",
+            ));
         }
         if !(self.r_air_j_kgk < self.cp_air_j_kgk) {
-            return Err(invalid("r_air_j_kgk", self.r_air_j_kgk, "must be below cp_air_j_kgk"));
+            return Err(invalid(
+                "r_air_j_kgk",
+                self.r_air_j_kgk,
+                "must be below cp_air_j_kgk",
+            ));
         }
         Ok(())
     }
@@ -324,7 +332,10 @@ mod tests {
             spec.set("no_such_param", 1.0),
             Err(TurbineError::UnknownParameter { .. })
         ));
-        assert_eq!(spec.v_b_m3, 12.5, "a rejected set leaves the value unchanged");
+        assert_eq!(
+            spec.v_b_m3, 12.5,
+            "a rejected set leaves the value unchanged"
+        );
     }
 
     #[test]

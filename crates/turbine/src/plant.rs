@@ -363,12 +363,10 @@ impl Plant {
         let exo = &ctx.exo;
         let cond = match ctx.connection {
             Connection::Grid => ctx.compressor,
-            Connection::Islanded => self.compressor.conditions(
-                exo.t_amb_k,
-                speed_pu,
-                exo.flow_mult,
-                exo.eta_c_mult,
-            ),
+            Connection::Islanded => {
+                self.compressor
+                    .conditions(exo.t_amb_k, speed_pu, exo.flow_mult, exo.eta_c_mult)
+            }
         };
         // 2.1 inlet duct, 2.2 combustor pressure, 2.3 compressor.
         let w_in_kg_s = self.inlet.flow(ctx.inlet_coef, exo.p_amb_pa, p_ic_pa);
@@ -388,7 +386,9 @@ impl Plant {
         );
         // 1.5 heat soak.
         let heat_soak = match t_m_k {
-            Some(t_m) => self.heat_soak.evaluate(expander.w_t_kg_s, expander.t_exp_k, t_m),
+            Some(t_m) => self
+                .heat_soak
+                .evaluate(expander.w_t_kg_s, expander.t_exp_k, t_m),
             None => HeatSoakPoint {
                 q_m_w: 0.0,
                 t_ot_k: expander.t_exp_k,
@@ -504,7 +504,12 @@ impl Plant {
             let mut x = x0;
             let dx = 1e-6 * x0[i].abs();
             x[i] += dx;
-            let perturbed = self.derivative(&PlantState::from_array(&x), &targets, &exo, Connection::Grid);
+            let perturbed = self.derivative(
+                &PlantState::from_array(&x),
+                &targets,
+                &exo,
+                Connection::Grid,
+            );
             if let (Ok(a), Ok(b)) = (&base, perturbed) {
                 fastest = fastest.max(((b[i] - a[i]) / dx).abs());
             }

@@ -39,7 +39,13 @@ impl LoadProgramme {
     /// [`TurbineError::InvalidConfig`] for no points, non-finite values, decreasing times or a
     /// load outside `[0, 1]`.
     pub fn new(points: Vec<LoadPoint>) -> Result<Self> {
-        let bad = |name, value, reason| Err(TurbineError::InvalidConfig { name, value, reason });
+        let bad = |name, value, reason| {
+            Err(TurbineError::InvalidConfig {
+                name,
+                value,
+                reason,
+            })
+        };
         if points.is_empty() {
             return bad("load_points", 0.0, "need at least one point");
         }
@@ -51,7 +57,11 @@ impl LoadProgramme {
                 return bad("load_pu", p.load_pu, "must lie in [0, 1]");
             }
             if i > 0 && p.time_secs < points[i - 1].time_secs {
-                return bad("load_time_secs", p.time_secs, "times must be non-decreasing");
+                return bad(
+                    "load_time_secs",
+                    p.time_secs,
+                    "times must be non-decreasing",
+                );
             }
         }
         Ok(Self { points })
@@ -186,9 +196,19 @@ impl Excitation {
     }
 
     fn validate(&self) -> Result<()> {
-        let bad = |name, value, reason| Err(TurbineError::InvalidConfig { name, value, reason });
+        let bad = |name, value, reason| {
+            Err(TurbineError::InvalidConfig {
+                name,
+                value,
+                reason,
+            })
+        };
         if !(self.clock_secs.is_finite() && self.clock_secs > 0.0) {
-            return bad("excitation_clock_secs", self.clock_secs, "must be finite and > 0");
+            return bad(
+                "excitation_clock_secs",
+                self.clock_secs,
+                "must be finite and > 0",
+            );
         }
         let a = match self.amplitude {
             Amplitude::Absolute(a) | Amplitude::RelativeToSchedule(a) => a,
@@ -197,9 +217,11 @@ impl Excitation {
             return bad("excitation_amplitude", a, "must be finite and >= 0");
         }
         match self.kind {
-            ExcitationKind::Prbs { register_bits } if !(5..=16).contains(&register_bits) => {
-                bad("prbs_register_bits", f64::from(register_bits), "must lie in [5, 16]")
-            }
+            ExcitationKind::Prbs { register_bits } if !(5..=16).contains(&register_bits) => bad(
+                "prbs_register_bits",
+                f64::from(register_bits),
+                "must lie in [5, 16]",
+            ),
             ExcitationKind::Multilevel { levels } if levels < 2 => {
                 bad("multilevel_levels", f64::from(levels), "must be at least 2")
             }
@@ -238,13 +260,16 @@ pub struct Supervisor {
 
 impl Supervisor {
     /// §4b: fuel Kp = 0.01 kg/s/MW, Ki = 0.02 kg/s/MW/s; IGV Kp = 0.1 deg/K, Ki = 0.02 deg/(K s)
-    /// [A]; IGV saturated to [57, 84] deg; fuel to [0.2, 1.2] of base; `T_iso` = the isotherm.
+    /// (assumed); IGV saturated to `[57, 84]` deg; fuel to `[0.2, 1.2]` of base; `T_iso` = the isotherm.
     #[must_use]
     pub fn section_4b(plant: &Plant) -> Self {
         let spec = plant.spec();
         let m_f0 = plant.calibration().m_f0_kg_s;
         Self {
-            fuel: PiGains { kp: 0.01e-6, ki: 0.02e-6 },
+            fuel: PiGains {
+                kp: 0.01e-6,
+                ki: 0.02e-6,
+            },
             igv: PiGains { kp: 0.1, ki: 0.02 },
             t_iso_k: plant.isotherm_k(),
             igv_min_deg: spec.igv_min_load_deg,
@@ -365,7 +390,10 @@ impl Programme {
                 reason: "must be finite, > 0 and at most 1e8 s",
             });
         }
-        for exc in [&self.igv_excitation, &self.fuel_excitation].into_iter().flatten() {
+        for exc in [&self.igv_excitation, &self.fuel_excitation]
+            .into_iter()
+            .flatten()
+        {
             exc.validate()?;
         }
         if let Operation::ClosedLoop(sup) = &self.operation {
@@ -468,7 +496,11 @@ pub(crate) struct SupervisorState {
 
 impl SupervisorState {
     /// Integrators preset so that the first command equals `initial` (bumpless start).
-    pub(crate) fn bumpless(sup: &Supervisor, scheduled: &ScheduledInputs, initial: [f64; 2]) -> Self {
+    pub(crate) fn bumpless(
+        sup: &Supervisor,
+        scheduled: &ScheduledInputs,
+        initial: [f64; 2],
+    ) -> Self {
         let preset = |gain: f64, offset: f64| if gain > 0.0 { offset / gain } else { 0.0 };
         Self {
             igv_integral: preset(sup.igv.ki, initial[0] - scheduled.igv_deg),
@@ -491,13 +523,16 @@ impl SupervisorState {
         let e_p = p_set_w - p_meas_w;
         let raw_fuel = scheduled.m_f_kg_s + sup.fuel.kp * e_p + sup.fuel.ki * self.fuel_integral;
         let fuel = raw_fuel.clamp(sup.fuel_min_kg_s, sup.fuel_max_kg_s);
-        if !((raw_fuel >= sup.fuel_max_kg_s && e_p > 0.0) || (raw_fuel <= sup.fuel_min_kg_s && e_p < 0.0)) {
+        if !((raw_fuel >= sup.fuel_max_kg_s && e_p > 0.0)
+            || (raw_fuel <= sup.fuel_min_kg_s && e_p < 0.0))
+        {
             self.fuel_integral += e_p * dt_secs;
         }
         let e_t = t_ot_meas_k - sup.t_iso_k;
         let raw_igv = scheduled.igv_deg + sup.igv.kp * e_t + sup.igv.ki * self.igv_integral;
         let igv = raw_igv.clamp(sup.igv_min_deg, sup.igv_max_deg);
-        if !((raw_igv >= sup.igv_max_deg && e_t > 0.0) || (raw_igv <= sup.igv_min_deg && e_t < 0.0)) {
+        if !((raw_igv >= sup.igv_max_deg && e_t > 0.0) || (raw_igv <= sup.igv_min_deg && e_t < 0.0))
+        {
             self.igv_integral += e_t * dt_secs;
         }
         [igv, fuel]
@@ -549,7 +584,10 @@ mod tests {
         let mut generator = ExcitationGenerator::new(Some(exc), 5);
         for k in 0..50 {
             let v = generator.value(k as f64, 2.0);
-            assert!([-0.2, 0.0, 0.2].iter().any(|l| (v - l).abs() < 1e-12), "{v}");
+            assert!(
+                [-0.2, 0.0, 0.2].iter().any(|l| (v - l).abs() < 1e-12),
+                "{v}"
+            );
         }
     }
 }

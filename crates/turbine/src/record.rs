@@ -146,6 +146,18 @@ impl Trajectory {
         self.time_secs.is_empty()
     }
 
+    /// The noise-free signals of sample `k` in [`Signal`] order (commands, then true outputs);
+    /// `None` past the end.
+    #[must_use]
+    pub fn signals_at(&self, k: usize) -> Option<[f64; N_SIGNALS]> {
+        let mut values = [0.0; N_SIGNALS];
+        let columns = self.commanded_inputs.iter().chain(&self.true_outputs);
+        for (v, col) in values.iter_mut().zip(columns) {
+            *v = *col.get(k)?;
+        }
+        Some(values)
+    }
+
     pub(crate) fn with_capacity(n: usize) -> Self {
         let col = || Vec::with_capacity(n);
         Self {
@@ -158,7 +170,14 @@ impl Trajectory {
         }
     }
 
-    pub(crate) fn push(&mut self, t: f64, load: f64, command: [f64; 2], actuators: [f64; 2], outputs: [f64; 6]) {
+    pub(crate) fn push(
+        &mut self,
+        t: f64,
+        load: f64,
+        command: [f64; 2],
+        actuators: [f64; 2],
+        outputs: [f64; 6],
+    ) {
         self.time_secs.push(t);
         self.load_pu.push(load);
         for i in 0..N_INPUTS {
@@ -187,7 +206,9 @@ impl Record {
     /// Whether some fault is active at sample `k`.
     #[must_use]
     pub fn any_fault_active(&self, k: usize) -> bool {
-        self.fault_active.iter().any(|col| col.get(k).copied().unwrap_or(false))
+        self.fault_active
+            .iter()
+            .any(|col| col.get(k).copied().unwrap_or(false))
     }
 
     /// Measured column of `signal`.
@@ -229,12 +250,13 @@ impl SignalMeans {
                 col.iter().sum::<f64>() / col.len() as f64
             }
         };
+        let columns = trajectory
+            .commanded_inputs
+            .iter()
+            .chain(&trajectory.true_outputs);
         let mut values = [0.0; N_SIGNALS];
-        for i in 0..N_INPUTS {
-            values[i] = mean(&trajectory.commanded_inputs[i]);
-        }
-        for i in 0..N_OUTPUTS {
-            values[N_INPUTS + i] = mean(&trajectory.true_outputs[i]);
+        for (v, col) in values.iter_mut().zip(columns) {
+            *v = mean(col);
         }
         Self { values }
     }

@@ -118,11 +118,13 @@ impl LoadSchedule {
     /// Load (p.u.) at the end of the isotherm, where the IGV reaches its minimum loaded angle.
     #[must_use]
     pub fn knee_load_pu(&self) -> f64 {
-        self.loads_pu.get(self.knee_idx).copied().unwrap_or(f64::NAN)
+        self.loads_pu
+            .get(self.knee_idx)
+            .copied()
+            .unwrap_or(f64::NAN)
     }
 
     /// The tabulated nodes `(L, a*, M_f*)`.
-    #[must_use]
     pub fn nodes(&self) -> impl Iterator<Item = (f64, f64, f64)> + '_ {
         self.loads_pu
             .iter()
@@ -148,8 +150,22 @@ impl LoadSchedule {
             p => p - 1,
         };
         ScheduledInputs {
-            igv_deg: hermite(&self.loads_pu, &self.igv_deg, &self.igv_slopes, self.knee_idx, i, l),
-            m_f_kg_s: hermite(&self.loads_pu, &self.m_f_kg_s, &self.m_f_slopes, self.knee_idx, i, l),
+            igv_deg: hermite(
+                &self.loads_pu,
+                &self.igv_deg,
+                &self.igv_slopes,
+                self.knee_idx,
+                i,
+                l,
+            ),
+            m_f_kg_s: hermite(
+                &self.loads_pu,
+                &self.m_f_kg_s,
+                &self.m_f_slopes,
+                self.knee_idx,
+                i,
+                l,
+            ),
         }
     }
 }

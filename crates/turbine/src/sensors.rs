@@ -83,7 +83,10 @@ mod tests {
         let y = [1.0e5, 1.2e6, 1.03e5, 630.0, 819.0, 4.0e7];
         let s = Sensors::steady(&y);
         assert!(sensors.rates(&y, &s).iter().all(|r| *r == 0.0));
-        assert_eq!(Sensors::readings(&s), [1.0e5, 1.2e6, 1.03e5, 630.0, 819.0, 4.0e7]);
+        assert_eq!(
+            Sensors::readings(&s),
+            [1.0e5, 1.2e6, 1.03e5, 630.0, 819.0, 4.0e7]
+        );
         // A step of T_ot: the thermocouple moves towards K_rs of the step first.
         let mut y2 = y;
         y2[4] += 10.0;

@@ -82,7 +82,11 @@ mod tests {
         let c = Calibration::from_spec(&spec).unwrap();
         let shaft = Shaft::new(&spec, &c);
         let point = shaft.evaluate(c.p_t0_w, c.p_c0_w);
-        assert!((point.p_e_w - spec.base_p_e_w).abs() < 1e-3, "{}", point.p_e_w);
+        assert!(
+            (point.p_e_w - spec.base_p_e_w).abs() < 1e-3,
+            "{}",
+            point.p_e_w
+        );
         assert!((point.p_e_w / point.p_sh_w - 0.971).abs() < 1e-9);
         // One MW of surplus accelerates a 5 s x 50 MVA shaft at 1/500 p.u./s.
         assert!((shaft.dn_dt(1.0e6, 0.0, 1.0) - 0.002).abs() < 1e-12);

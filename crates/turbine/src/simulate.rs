@@ -47,7 +47,14 @@ pub fn simulate_trajectory(
             reason: "sensor faults belong to measure",
         });
     }
-    let mut run = Run::new(plant, programme, disturbances, actuator_faults, integrator, None)?;
+    let mut run = Run::new(
+        plant,
+        programme,
+        disturbances,
+        actuator_faults,
+        integrator,
+        None,
+    )?;
     for k in 0..programme.n_samples() {
         run.open_loop_sample(k)?;
     }
@@ -82,15 +89,14 @@ pub fn measure(
     let mut stream = NoiseStream::new(noise, seed);
     let mut faults = SensorFaults::new(sensor_faults);
     let mut measured = Measured::with_capacity(n);
-    for k in 0..n {
-        let t = trajectory.time_secs[k];
-        let mut values = [0.0; N_SIGNALS];
-        for i in 0..N_INPUTS {
-            values[i] = trajectory.commanded_inputs[i][k];
-        }
-        for i in 0..N_OUTPUTS {
-            values[N_INPUTS + i] = trajectory.true_outputs[i][k];
-        }
+    for (k, t) in trajectory.time_secs.iter().copied().enumerate() {
+        let Some(mut values) = trajectory.signals_at(k) else {
+            return Err(TurbineError::InvalidConfig {
+                name: "trajectory",
+                value: k as f64,
+                reason: "columns shorter than the time column",
+            });
+        };
         let draws = stream.next_sample();
         faults.measure(t, &mut values, &draws, 0..N_SIGNALS);
         measured.push(&values);
@@ -127,7 +133,8 @@ pub fn simulate(
                 .copied()
                 .filter(|f| matches!(f.fault.target, FaultTarget::Sensor(_)))
                 .collect();
-            let trajectory = simulate_trajectory(plant, programme, disturbances, &actuator, integrator)?;
+            let trajectory =
+                simulate_trajectory(plant, programme, disturbances, &actuator, integrator)?;
             let mut record = measure(&trajectory, &sensor, noise, seed)?;
             record.fault_active = fault_flags(faults, &record.time_secs);
             record.faults = faults.to_vec();
@@ -178,11 +185,8 @@ impl Measured {
     }
 
     fn push(&mut self, values: &[f64; N_SIGNALS]) {
-        for i in 0..N_INPUTS {
-            self.inputs[i].push(values[i]);
-        }
-        for i in 0..N_OUTPUTS {
-            self.outputs[i].push(values[N_INPUTS + i]);
+        for (col, v) in self.inputs.iter_mut().chain(&mut self.outputs).zip(values) {
+            col.push(*v);
         }
     }
 
@@ -236,10 +240,15 @@ impl<'a> Run<'a> {
         let load0 = programme.load.load_at(0.0);
         let scheduled = plant.schedule().inputs(load0);
         let (steady, supervisor, noise) = match closed_loop {
-            None => (plant.trim(scheduled.igv_deg, scheduled.m_f_kg_s, &exo0)?, None, None),
+            None => (
+                plant.trim(scheduled.igv_deg, scheduled.m_f_kg_s, &exo0)?,
+                None,
+                None,
+            ),
             Some((sup, sigmas, seed)) => {
                 let steady = plant.trim_load(load0, &exo0)?;
-                let state = SupervisorState::bumpless(sup, &scheduled, [steady.igv_deg, steady.m_f_kg_s]);
+                let state =
+                    SupervisorState::bumpless(sup, &scheduled, [steady.igv_deg, steady.m_f_kg_s]);
                 (steady, Some(state), Some(NoiseStream::new(sigmas, seed)))
             }
         };
@@ -281,15 +290,30 @@ impl<'a> Run<'a> {
     }
 
     /// Adds the excitation, clamps to the physical range, drives the actuators, steps.
-    fn apply(&mut self, k: usize, t: f64, load: f64, base_command: [f64; 2], scheduled: [f64; 2]) -> Result<()> {
+    fn apply(
+        &mut self,
+        k: usize,
+        t: f64,
+        load: f64,
+        base_command: [f64; 2],
+        scheduled: [f64; 2],
+    ) -> Result<()> {
         let actuators = &self.plant.actuators;
         let command = [
             actuators.clamp_igv(base_command[0] + self.igv_excitation.value(t, scheduled[0])),
             (base_command[1] + self.fuel_excitation.value(t, scheduled[1])).max(0.0),
         ];
-        let exo = Run::exogenous_at(self.plant, self.programme, self.disturbances, &self.nominal, t);
+        let exo = Run::exogenous_at(
+            self.plant,
+            self.programme,
+            self.disturbances,
+            &self.nominal,
+            t,
+        );
         let positions = [self.state.plant.igv_deg, self.state.plant.z_v_kg_s];
-        let targets = self.actuator_faults.targets(t, command, positions, actuators);
+        let targets = self
+            .actuator_faults
+            .targets(t, command, positions, actuators);
         debug_assert_eq!(self.state.sample_idx, k as u64);
         let sample = self.stepper.step(&mut self.state, &targets, &exo)?;
         self.trajectory.push(
@@ -310,14 +334,22 @@ impl<'a> Run<'a> {
     }
 
     /// Measures, controls, steps; returns the measured signals of sample `k`.
-    fn closed_loop_sample(&mut self, k: usize, supervisor: &Supervisor) -> Result<[f64; N_SIGNALS]> {
+    fn closed_loop_sample(
+        &mut self,
+        k: usize,
+        supervisor: &Supervisor,
+    ) -> Result<[f64; N_SIGNALS]> {
         let t = k as f64 * SAMPLE_TIME_SECS;
         let load = self.programme.load.load_at(t);
         let s = self.plant.schedule().inputs(load);
-        let draws = self.noise.as_mut().map_or([0.0; N_SIGNALS], NoiseStream::next_sample);
+        let draws = self
+            .noise
+            .as_mut()
+            .map_or([0.0; N_SIGNALS], NoiseStream::next_sample);
         let mut values = [0.0; N_SIGNALS];
         values[N_INPUTS..].copy_from_slice(&self.state.plant.readings());
-        self.sensor_faults.measure(t, &mut values, &draws, N_INPUTS..N_SIGNALS);
+        self.sensor_faults
+            .measure(t, &mut values, &draws, N_INPUTS..N_SIGNALS);
         let p_set = load * self.plant.base_power_w();
         let control = match self.supervisor.as_mut() {
             Some(state) => state.command(
@@ -334,7 +366,8 @@ impl<'a> Run<'a> {
         let idx = self.trajectory.len() - 1;
         values[0] = self.trajectory.commanded_inputs[0][idx];
         values[1] = self.trajectory.commanded_inputs[1][idx];
-        self.sensor_faults.measure(t, &mut values, &draws, 0..N_INPUTS);
+        self.sensor_faults
+            .measure(t, &mut values, &draws, 0..N_INPUTS);
         Ok(values)
     }
 }

@@ -155,7 +155,14 @@ impl Plant {
             Ok(steady) => TrimGuess::from_steady(steady),
             Err(_) => cold,
         };
-        let iso = self.trim_with(&TrimProblem::PowerOnIsotherm { p_e_w, t_ot_k: t_iso }, &guess, exo)?;
+        let iso = self.trim_with(
+            &TrimProblem::PowerOnIsotherm {
+                p_e_w,
+                t_ot_k: t_iso,
+            },
+            &guess,
+            exo,
+        )?;
         if iso.igv_deg <= spec.igv_open_deg {
             return Ok(iso);
         }
@@ -222,7 +229,11 @@ impl Plant {
             let mut lambda = 1.0;
             let mut accepted = false;
             for _ in 0..40 {
-                let mut trial: Vec<f64> = z.iter().zip(dz.iter()).map(|(a, d)| a + lambda * d).collect();
+                let mut trial: Vec<f64> = z
+                    .iter()
+                    .zip(dz.iter())
+                    .map(|(a, d)| a + lambda * d)
+                    .collect();
                 scales.clamp(self, problem, &mut trial);
                 let r_trial = self.residual(problem, &scales, exo, &trial);
                 let norm_trial = inf_norm(&r_trial);
@@ -243,22 +254,10 @@ impl Plant {
             }
         }
         let (p_ic, p_oc, t_3, p_ot, igv_deg, m_f_kg_s) = scales.physical(problem, &z);
-        let ctx = self.context(exo, Connection::Grid);
         let m_b = self.combustor.mass(p_oc, t_3);
-        let steady_point =
-            self.algebraic(&ctx, p_ic, m_b, t_3, p_ot, None, igv_deg, m_f_kg_s, exo.grid_speed_pu);
-        let t_m = steady_point.expander.t_exp_k;
-        let point = self.algebraic(
-            &ctx,
-            p_ic,
-            m_b,
-            t_3,
-            p_ot,
-            Some(t_m),
-            igv_deg,
-            m_f_kg_s,
-            exo.grid_speed_pu,
-        );
+        let unknowns = [p_ic, p_oc, t_3, p_ot, igv_deg, m_f_kg_s];
+        let t_m = self.steady_algebraic(exo, unknowns, None).expander.t_exp_k;
+        let point = self.steady_algebraic(exo, unknowns, Some(t_m));
         let state = PlantState {
             p_ic_pa: p_ic,
             m_b_kg: m_b,
@@ -322,12 +321,40 @@ impl Plant {
         }
     }
 
-    /// Scaled steady residual for the scaled unknowns `z`.
-    fn residual(&self, problem: &TrimProblem, scales: &Scales, exo: &Exogenous, z: &[f64]) -> Vec<f64> {
-        let (p_ic, p_oc, t_3, p_ot, igv_deg, m_f) = scales.physical(problem, z);
+    /// Algebraic quantities (grid-connected) for `[p_ic, p_oc, T_3, p_ot, igv, m_f]`; `t_m_k = None`
+    /// settles the heat soak.
+    fn steady_algebraic(
+        &self,
+        exo: &Exogenous,
+        unknowns: [f64; 6],
+        t_m_k: Option<f64>,
+    ) -> Algebraic {
+        let [p_ic, p_oc, t_3, p_ot, igv_deg, m_f] = unknowns;
         let ctx = self.context(exo, Connection::Grid);
         let m_b = self.combustor.mass(p_oc, t_3);
-        let alg = self.algebraic(&ctx, p_ic, m_b, t_3, p_ot, None, igv_deg, m_f, exo.grid_speed_pu);
+        self.algebraic(
+            &ctx,
+            p_ic,
+            m_b,
+            t_3,
+            p_ot,
+            t_m_k,
+            igv_deg,
+            m_f,
+            exo.grid_speed_pu,
+        )
+    }
+
+    /// Scaled steady residual for the scaled unknowns `z`.
+    fn residual(
+        &self,
+        problem: &TrimProblem,
+        scales: &Scales,
+        exo: &Exogenous,
+        z: &[f64],
+    ) -> Vec<f64> {
+        let (p_ic, p_oc, t_3, p_ot, igv_deg, m_f) = scales.physical(problem, z);
+        let alg = self.steady_algebraic(exo, [p_ic, p_oc, t_3, p_ot, igv_deg, m_f], None);
         let w_c = alg.compressor.w_c_kg_s;
         let w_t = alg.expander.w_t_kg_s;
         let energy = w_c * self.combustor.air.enthalpy(alg.compressor.t_oc_k)
@@ -341,7 +368,9 @@ impl Plant {
         ];
         match *problem {
             TrimProblem::Inputs { .. } => {}
-            TrimProblem::PowerAtIgv { p_e_w, .. } => r.push((alg.shaft.p_e_w - p_e_w) / scales.power),
+            TrimProblem::PowerAtIgv { p_e_w, .. } => {
+                r.push((alg.shaft.p_e_w - p_e_w) / scales.power)
+            }
             TrimProblem::PowerOnIsotherm { p_e_w, t_ot_k } => {
                 r.push((alg.shaft.p_e_w - p_e_w) / scales.power);
                 r.push((alg.heat_soak.t_ot_k - t_ot_k) / scales.temperature);
@@ -437,7 +466,9 @@ impl Scales {
         }
         let (i_igv, i_mf) = match problem {
             TrimProblem::Inputs { .. } => (None, None),
-            TrimProblem::PowerAtIgv { .. } | TrimProblem::ExhaustTemperatureAtIgv { .. } => (None, Some(4)),
+            TrimProblem::PowerAtIgv { .. } | TrimProblem::ExhaustTemperatureAtIgv { .. } => {
+                (None, Some(4))
+            }
             TrimProblem::PowerOnIsotherm { .. } => (Some(4), Some(5)),
         };
         if let Some(v) = i_igv.and_then(|i| z.get_mut(i)) {
@@ -460,7 +491,13 @@ impl Scales {
 }
 
 fn inf_norm(r: &[f64]) -> f64 {
-    r.iter().fold(0.0_f64, |acc, v| if v.is_nan() { f64::NAN } else { acc.max(v.abs()) })
+    r.iter().fold(0.0_f64, |acc, v| {
+        if v.is_nan() {
+            f64::NAN
+        } else {
+            acc.max(v.abs())
+        }
+    })
 }
 
 #[cfg(test)]
@@ -483,9 +520,21 @@ mod tests {
     fn invalid_inputs_are_typed_errors() {
         let plant = Plant::new(PlantSpec::nominal()).unwrap();
         let exo = Exogenous::nominal(plant.spec());
-        assert!(matches!(plant.trim(f64::NAN, 2.0, &exo), Err(TurbineError::InvalidInput { .. })));
-        assert!(matches!(plant.trim(90.0, 2.0, &exo), Err(TurbineError::InvalidInput { .. })));
-        assert!(matches!(plant.trim(84.0, -1.0, &exo), Err(TurbineError::InvalidInput { .. })));
-        assert!(matches!(plant.trim_load(1.2, &exo), Err(TurbineError::LoadOutOfRange { .. })));
+        assert!(matches!(
+            plant.trim(f64::NAN, 2.0, &exo),
+            Err(TurbineError::InvalidInput { .. })
+        ));
+        assert!(matches!(
+            plant.trim(90.0, 2.0, &exo),
+            Err(TurbineError::InvalidInput { .. })
+        ));
+        assert!(matches!(
+            plant.trim(84.0, -1.0, &exo),
+            Err(TurbineError::InvalidInput { .. })
+        ));
+        assert!(matches!(
+            plant.trim_load(1.2, &exo),
+            Err(TurbineError::LoadOutOfRange { .. })
+        ));
     }
 }

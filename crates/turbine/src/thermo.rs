@@ -79,7 +79,9 @@ mod tests {
             r_j_kgk: 287.0,
         };
         assert_eq!(gas.enthalpy(T_REF_K), 0.0);
-        assert!((gas.internal_energy(1000.0) - (1116.0 * (1000.0 - T_REF_K) - 287_000.0)).abs() < 1e-9);
+        assert!(
+            (gas.internal_energy(1000.0) - (1116.0 * (1000.0 - T_REF_K) - 287_000.0)).abs() < 1e-9
+        );
         assert!((gas.cv() - 829.0).abs() < 1e-12);
     }
 }

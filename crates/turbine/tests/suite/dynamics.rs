@@ -1,16 +1,16 @@
 //! Step responses of §3.5, islanded operation, long excited operation and typed failures.
 
+use crate::common::at_base_load;
 use turbine::{
-    ActuatorTargets, Connection, Disturbances, Exogenous, IntegratorSettings, LoadProgramme, Plant, PlantSpec,
-    Programme, SimState, Stepper, TurbineError, Unphysical, simulate_trajectory,
+    ActuatorTargets, Connection, Disturbances, Exogenous, IntegratorSettings, LoadProgramme, Plant,
+    PlantSpec, Programme, Stepper, TurbineError, Unphysical, simulate_trajectory,
 };
 
 /// Sensed outputs after holding `targets` from the base-load steady state, at the given times.
 fn step_response(plant: &Plant, targets: ActuatorTargets, times_secs: &[f64]) -> Vec<[f64; 6]> {
     let exo = Exogenous::nominal(plant.spec());
-    let base = plant.trim(84.0, plant.calibration().m_f0_kg_s, &exo).unwrap();
-    let stepper = Stepper::new(plant, IntegratorSettings::spec_default(), Connection::Grid).unwrap();
-    let mut state = SimState::new(base.state);
+    let (stepper, mut state, _) =
+        at_base_load(plant, IntegratorSettings::spec_default(), Connection::Grid);
     let mut out = Vec::new();
     for t in times_secs {
         while state.time_secs() < t - 1e-9 {
@@ -51,21 +51,29 @@ fn igv_closure_raises_exhaust_temperature() {
     };
     let y = step_response(&plant, targets, &[3.0, 300.0]);
     let late = y[1];
-    assert!((late[1] - 12.2397e5) / 1e5 < -0.15, "p_oc falls by about 0.27 bar");
+    assert!(
+        (late[1] - 12.2397e5) / 1e5 < -0.15,
+        "p_oc falls by about 0.27 bar"
+    );
     assert!(late[0] - 1.00325e5 > 20.0, "p_ic rises by about 0.57 mbar");
     let dt_ot = late[4] - 819.15;
-    assert!(dt_ot > 7.0 && dt_ot < 20.0, "T_ot rises by about 13 K: {dt_ot}");
+    assert!(
+        dt_ot > 7.0 && dt_ot < 20.0,
+        "T_ot rises by about 13 K: {dt_ot}"
+    );
     let dp_e = (late[5] - 41.89e6) / 1e6;
-    assert!(dp_e > 0.0 && dp_e < 0.4, "P_e rises by about 0.09 MW: {dp_e}");
+    assert!(
+        dp_e > 0.0 && dp_e < 0.4,
+        "P_e rises by about 0.09 MW: {dp_e}"
+    );
 }
 
 #[test]
 fn islanded_shaft_slows_down_under_extra_load() {
     let plant = Plant::new(PlantSpec::nominal()).unwrap();
     let mut exo = Exogenous::nominal(plant.spec());
-    let base = plant.trim(84.0, plant.calibration().m_f0_kg_s, &exo).unwrap();
-    let stepper = Stepper::new(&plant, IntegratorSettings::fast(), Connection::Islanded).unwrap();
-    let mut state = SimState::new(base.state);
+    let (stepper, mut state, base) =
+        at_base_load(&plant, IntegratorSettings::fast(), Connection::Islanded);
     let targets = ActuatorTargets {
         igv_deg: 84.0,
         fuel_kg_s: base.m_f_kg_s,
@@ -85,9 +93,8 @@ fn islanded_shaft_slows_down_under_extra_load() {
 fn fuel_cut_is_a_typed_flame_out_and_state_is_kept() {
     let plant = Plant::new(PlantSpec::nominal()).unwrap();
     let exo = Exogenous::nominal(plant.spec());
-    let base = plant.trim(84.0, plant.calibration().m_f0_kg_s, &exo).unwrap();
-    let stepper = Stepper::new(&plant, IntegratorSettings::fast(), Connection::Grid).unwrap();
-    let mut state = SimState::new(base.state);
+    let (stepper, mut state, _) =
+        at_base_load(&plant, IntegratorSettings::fast(), Connection::Grid);
     let targets = ActuatorTargets {
         igv_deg: 84.0,
         fuel_kg_s: 0.0,
@@ -109,10 +116,15 @@ fn fuel_cut_is_a_typed_flame_out_and_state_is_kept() {
 fn invalid_targets_and_exogenous_values_are_typed_errors() {
     let plant = Plant::new(PlantSpec::nominal()).unwrap();
     let exo = Exogenous::nominal(plant.spec());
-    let base = plant.trim(84.0, plant.calibration().m_f0_kg_s, &exo).unwrap();
-    let stepper = Stepper::new(&plant, IntegratorSettings::fast(), Connection::Grid).unwrap();
-    let mut state = SimState::new(base.state);
-    let bad_targets = [(f64::NAN, 2.0), (90.0, 2.0), (20.0, 2.0), (84.0, -0.1), (84.0, f64::INFINITY)];
+    let (stepper, mut state, _) =
+        at_base_load(&plant, IntegratorSettings::fast(), Connection::Grid);
+    let bad_targets = [
+        (f64::NAN, 2.0),
+        (90.0, 2.0),
+        (20.0, 2.0),
+        (84.0, -0.1),
+        (84.0, f64::INFINITY),
+    ];
     for (igv_deg, fuel_kg_s) in bad_targets {
         let targets = ActuatorTargets { igv_deg, fuel_kg_s };
         assert!(matches!(
@@ -153,7 +165,14 @@ fn twenty_four_hours_of_excited_operation_stay_physical() {
         },
         ..Disturbances::none()
     };
-    let traj = simulate_trajectory(&plant, &programme, &disturbances, &[], &IntegratorSettings::fast()).unwrap();
+    let traj = simulate_trajectory(
+        &plant,
+        &programme,
+        &disturbances,
+        &[],
+        &IntegratorSettings::fast(),
+    )
+    .unwrap();
     assert_eq!(traj.len(), 864_000);
     let ranges = [
         (0.98e5, 1.02e5),
@@ -164,8 +183,19 @@ fn twenty_four_hours_of_excited_operation_stay_physical() {
         (0.0, 50.0e6),
     ];
     for (col, (lo, hi)) in traj.true_outputs.iter().zip(ranges) {
-        assert!(col.iter().all(|v| v.is_finite() && *v > lo && *v < hi), "range {lo}..{hi}");
+        assert!(
+            col.iter().all(|v| v.is_finite() && *v > lo && *v < hi),
+            "range {lo}..{hi}"
+        );
     }
-    assert!(traj.actuator_positions[0].iter().all(|a| (34.0..=86.0).contains(a)));
-    assert!(traj.actuator_positions[1].iter().all(|f| *f > 0.5 && *f < 3.5));
+    assert!(
+        traj.actuator_positions[0]
+            .iter()
+            .all(|a| (34.0..=86.0).contains(a))
+    );
+    assert!(
+        traj.actuator_positions[1]
+            .iter()
+            .all(|f| *f > 0.5 && *f < 3.5)
+    );
 }

@@ -1,23 +1,35 @@
 //! Each fault kind changes exactly the signal it names, from its onset on.
 
+use crate::common::{ALL_KINDS, fault_free};
 use turbine::{
-    Actuator, Disturbances, Fault, FaultKind, FaultSize, FaultTarget, IntegratorSettings, LoadProgramme,
-    NoiseSpec, Plant, PlantSpec, Programme, Record, ResolvedFault, Signal, SignalMeans, measure, simulate,
-    simulate_trajectory,
+    Actuator, Disturbances, Fault, FaultKind, FaultSize, FaultTarget, IntegratorSettings,
+    LoadProgramme, NoiseSpec, Plant, Programme, Record, ResolvedFault, Signal, SignalMeans,
+    measure, simulate, simulate_trajectory,
 };
 
 const ONSET_SECS: f64 = 20.0;
 const ONSET_IDX: usize = 200;
 
 fn setup() -> (Plant, Programme) {
-    let plant = Plant::new(PlantSpec::nominal()).unwrap();
+    let plant = crate::common::nominal_plant();
     let load = LoadProgramme::constant(0.8).unwrap();
     (plant, Programme::identification(load, 40.0, 2))
 }
 
 fn record(plant: &Plant, programme: &Programme, faults: &[ResolvedFault]) -> Record {
-    let sigmas = NoiseSpec::section_3_4().resolve(&SignalMeans::base_load(plant)).unwrap();
-    simulate(plant, programme, &Disturbances::none(), faults, &sigmas, 5, &IntegratorSettings::fast()).unwrap()
+    let sigmas = NoiseSpec::section_3_4()
+        .resolve(&SignalMeans::base_load(plant))
+        .unwrap();
+    simulate(
+        plant,
+        programme,
+        &Disturbances::none(),
+        faults,
+        &sigmas,
+        5,
+        &IntegratorSettings::fast(),
+    )
+    .unwrap()
 }
 
 fn fault(target: FaultTarget, kind: FaultKind, size: FaultSize) -> Fault {
@@ -34,30 +46,50 @@ fn fault(target: FaultTarget, kind: FaultKind, size: FaultSize) -> Fault {
 fn sensor_faults_change_only_their_signal_from_the_onset() {
     let (plant, programme) = setup();
     let healthy = record(&plant, &programme, &[]);
-    let traj =
-        simulate_trajectory(&plant, &programme, &Disturbances::none(), &[], &IntegratorSettings::fast()).unwrap();
+    let traj = fault_free(&plant, &programme);
     let means = SignalMeans::from_trajectory(&traj);
     for signal in Signal::ALL {
-        for kind in [FaultKind::Bias, FaultKind::Drift, FaultKind::Gain, FaultKind::StuckAt] {
+        for kind in ALL_KINDS {
             let size = if kind == FaultKind::StuckAt {
                 FaultSize::Absolute(0.0)
             } else {
                 FaultSize::PercentOfMean(1.0)
             };
-            let f = fault(FaultTarget::Sensor(signal), kind, size).resolve(&means).unwrap();
+            let f = fault(FaultTarget::Sensor(signal), kind, size)
+                .resolve(&means)
+                .unwrap();
             let faulty = record(&plant, &programme, &[f]);
             assert_eq!(faulty.true_outputs, healthy.true_outputs);
             assert_eq!(faulty.commanded_inputs, healthy.commanded_inputs);
             for other in Signal::ALL {
                 let (a, b) = (faulty.measured(other), healthy.measured(other));
                 if other == signal {
-                    assert_eq!(a[..ONSET_IDX], b[..ONSET_IDX], "{kind:?} on {}", signal.name());
-                    assert!(a[ONSET_IDX + 1..].iter().zip(&b[ONSET_IDX + 1..]).all(|(x, y)| x != y));
+                    assert_eq!(
+                        a[..ONSET_IDX],
+                        b[..ONSET_IDX],
+                        "{kind:?} on {}",
+                        signal.name()
+                    );
+                    assert!(
+                        a[ONSET_IDX + 1..]
+                            .iter()
+                            .zip(&b[ONSET_IDX + 1..])
+                            .all(|(x, y)| x != y)
+                    );
                 } else {
-                    assert_eq!(a, b, "{kind:?} on {} leaked into {}", signal.name(), other.name());
+                    assert_eq!(
+                        a,
+                        b,
+                        "{kind:?} on {} leaked into {}",
+                        signal.name(),
+                        other.name()
+                    );
                 }
             }
-            assert_eq!(faulty.fault_active[0].iter().position(|x| *x), Some(ONSET_IDX));
+            assert_eq!(
+                faulty.fault_active[0].iter().position(|x| *x),
+                Some(ONSET_IDX)
+            );
             if kind == FaultKind::StuckAt {
                 let m = faulty.measured(signal);
                 assert!(m[ONSET_IDX..].iter().all(|v| *v == m[ONSET_IDX]));
@@ -66,7 +98,9 @@ fn sensor_faults_change_only_their_signal_from_the_onset() {
             if kind == FaultKind::Bias {
                 let k = ONSET_IDX + 50;
                 let shift = faulty.measured(signal)[k] - healthy.measured(signal)[k];
-                assert!((shift - 0.01 * means.get(signal).abs()).abs() < 1e-6 * means.get(signal).abs());
+                assert!(
+                    (shift - 0.01 * means.get(signal).abs()).abs() < 1e-6 * means.get(signal).abs()
+                );
             }
         }
     }
@@ -78,13 +112,15 @@ fn actuator_faults_change_the_plant_but_not_the_logged_input() {
     let healthy = record(&plant, &programme, &[]);
     let means = SignalMeans::base_load(&plant);
     for actuator in [Actuator::Igv, Actuator::Fuel] {
-        for kind in [FaultKind::Bias, FaultKind::Drift, FaultKind::Gain, FaultKind::StuckAt] {
+        for kind in ALL_KINDS {
             let size = if kind == FaultKind::StuckAt {
                 FaultSize::Absolute(0.0)
             } else {
                 FaultSize::PercentOfMean(2.0)
             };
-            let f = fault(FaultTarget::Actuator(actuator), kind, size).resolve(&means).unwrap();
+            let f = fault(FaultTarget::Actuator(actuator), kind, size)
+                .resolve(&means)
+                .unwrap();
             let faulty = record(&plant, &programme, &[f]);
             let name = format!("{kind:?} on {actuator:?}");
             assert_eq!(faulty.commanded_inputs, healthy.commanded_inputs, "{name}");
@@ -93,18 +129,33 @@ fn actuator_faults_change_the_plant_but_not_the_logged_input() {
                 Actuator::Igv => 0,
                 Actuator::Fuel => 1,
             };
-            let (a, b) = (&faulty.actuator_positions[col], &healthy.actuator_positions[col]);
+            let (a, b) = (
+                &faulty.actuator_positions[col],
+                &healthy.actuator_positions[col],
+            );
             assert_eq!(a[..=ONSET_IDX], b[..=ONSET_IDX], "{name}");
-            assert!(a[ONSET_IDX + 1..].iter().zip(&b[ONSET_IDX + 1..]).any(|(x, y)| x != y), "{name}");
+            assert!(
+                a[ONSET_IDX + 1..]
+                    .iter()
+                    .zip(&b[ONSET_IDX + 1..])
+                    .any(|(x, y)| x != y),
+                "{name}"
+            );
             assert_eq!(
                 faulty.actuator_positions[1 - col],
                 healthy.actuator_positions[1 - col],
                 "{name}"
             );
             for i in 0..6 {
-                assert_eq!(faulty.true_outputs[i][..=ONSET_IDX], healthy.true_outputs[i][..=ONSET_IDX]);
+                assert_eq!(
+                    faulty.true_outputs[i][..=ONSET_IDX],
+                    healthy.true_outputs[i][..=ONSET_IDX]
+                );
             }
-            assert_ne!(faulty.true_outputs[5], healthy.true_outputs[5], "{name} moves P_e");
+            assert_ne!(
+                faulty.true_outputs[5], healthy.true_outputs[5],
+                "{name} moves P_e"
+            );
         }
     }
 }
@@ -115,7 +166,11 @@ fn faults_end_and_actuator_faults_stay_out_of_measure() {
     let means = SignalMeans::base_load(&plant);
     let bias = Fault {
         end_secs: Some(30.0),
-        ..fault(FaultTarget::Sensor(Signal::POt), FaultKind::Bias, FaultSize::Absolute(100.0))
+        ..fault(
+            FaultTarget::Sensor(Signal::POt),
+            FaultKind::Bias,
+            FaultSize::Absolute(100.0),
+        )
     }
     .resolve(&means)
     .unwrap();
@@ -124,12 +179,24 @@ fn faults_end_and_actuator_faults_stay_out_of_measure() {
     let (a, b) = (faulty.measured(Signal::POt), healthy.measured(Signal::POt));
     assert!((a[250] - b[250] - 100.0).abs() < 1e-9);
     assert_eq!(a[300..], b[300..]);
-    let igv = fault(FaultTarget::Actuator(Actuator::Igv), FaultKind::Bias, FaultSize::Absolute(1.0))
-        .resolve(&means)
-        .unwrap();
-    let traj =
-        simulate_trajectory(&plant, &programme, &Disturbances::none(), &[], &IntegratorSettings::fast()).unwrap();
+    let igv = fault(
+        FaultTarget::Actuator(Actuator::Igv),
+        FaultKind::Bias,
+        FaultSize::Absolute(1.0),
+    )
+    .resolve(&means)
+    .unwrap();
+    let traj = fault_free(&plant, &programme);
     let sigmas = NoiseSpec::none().resolve(&means).unwrap();
     assert!(measure(&traj, &[igv], &sigmas, 1).is_err());
-    assert!(simulate_trajectory(&plant, &programme, &Disturbances::none(), &[bias], &IntegratorSettings::fast()).is_err());
+    assert!(
+        simulate_trajectory(
+            &plant,
+            &programme,
+            &Disturbances::none(),
+            &[bias],
+            &IntegratorSettings::fast()
+        )
+        .is_err()
+    );
 }

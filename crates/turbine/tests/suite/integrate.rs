@@ -2,15 +2,24 @@
 //! 60 s transient with excitation on both inputs and a load ramp.
 
 use turbine::{
-    Disturbances, IntegratorSettings, LoadPoint, LoadProgramme, Method, Plant, PlantSpec, Programme, Trajectory,
-    simulate_trajectory,
+    Disturbances, IntegratorSettings, LoadPoint, LoadProgramme, Method, Plant, PlantSpec,
+    Programme, Trajectory, simulate_trajectory,
 };
 
 fn transient(plant: &Plant, integrator: &IntegratorSettings) -> Trajectory {
     let load = LoadProgramme::new(vec![
-        LoadPoint { time_secs: 0.0, load_pu: 1.0 },
-        LoadPoint { time_secs: 5.0, load_pu: 1.0 },
-        LoadPoint { time_secs: 25.0, load_pu: 0.7 },
+        LoadPoint {
+            time_secs: 0.0,
+            load_pu: 1.0,
+        },
+        LoadPoint {
+            time_secs: 5.0,
+            load_pu: 1.0,
+        },
+        LoadPoint {
+            time_secs: 25.0,
+            load_pu: 0.7,
+        },
     ])
     .unwrap();
     let mut programme = Programme::identification(load, 60.0, 11);
@@ -46,7 +55,9 @@ fn rk4_h_001_matches_h_0002_to_1e5() {
     assert!(err < 1e-5, "{err}");
     // The transient is a real one: P_e moves by more than 20 %.
     let p_e = &fine.true_outputs[5];
-    let (lo, hi) = p_e.iter().fold((f64::MAX, f64::MIN), |(l, h), v| (l.min(*v), h.max(*v)));
+    let (lo, hi) = p_e
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(l, h), v| (l.min(*v), h.max(*v)));
     assert!((hi - lo) / hi > 0.2);
 }
 

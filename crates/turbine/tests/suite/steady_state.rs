@@ -4,8 +4,12 @@ use turbine::{Exogenous, Plant, PlantSpec};
 
 /// Table 3.3 rows: load, alpha, M_f, p_ic [bar], p_oc [bar], p_ot [bar], T_oc, T_ot, P_e [MW].
 const TABLE_3_3: [[f64; 9]; 4] = [
-    [1.0, 84.0, 2.785, 1.0033, 12.240, 1.0383, 633.6, 819.2, 41.89],
-    [0.8, 69.6, 2.349, 1.0057, 10.433, 1.0321, 605.8, 819.1, 33.51],
+    [
+        1.0, 84.0, 2.785, 1.0033, 12.240, 1.0383, 633.6, 819.2, 41.89,
+    ],
+    [
+        0.8, 69.6, 2.349, 1.0057, 10.433, 1.0321, 605.8, 819.1, 33.51,
+    ],
     [0.6, 57.0, 1.931, 1.0076, 8.834, 1.0273, 581.7, 813.5, 25.13],
     [0.4, 57.0, 1.533, 1.0076, 8.320, 1.0259, 571.3, 730.8, 16.76],
 ];
@@ -29,7 +33,11 @@ fn table_3_3_is_reproduced_within_half_a_percent() {
         ];
         for (k, (g, want)) in got.iter().zip(&row[1..]).enumerate() {
             let rel = (g - want).abs() / want;
-            eprintln!("load {} signal {k}: {g:.5} vs {want} ({:.3} %)", row[0], 100.0 * rel);
+            eprintln!(
+                "load {} signal {k}: {g:.5} vs {want} ({:.3} %)",
+                row[0],
+                100.0 * rel
+            );
             assert!(rel < 0.005, "load {} signal {k}: {g} vs {want}", row[0]);
         }
     }
@@ -71,7 +79,10 @@ fn trim_converges_from_a_cold_guess_at_every_load() {
         assert!((again.point.p_oc_pa - steady.point.p_oc_pa).abs() < 1e-3);
     }
     let knee = plant.schedule().knee_load_pu();
-    assert!(knee > 0.6 && knee < 0.64, "isotherm ends near 62 % load: {knee}");
+    assert!(
+        knee > 0.6 && knee < 0.64,
+        "isotherm ends near 62 % load: {knee}"
+    );
 }
 
 #[test]
@@ -82,7 +93,10 @@ fn schedule_interpolates_the_trimmed_points() {
         let exact = plant.trim_load(load, &exo).unwrap();
         let scheduled = plant.schedule().inputs(load);
         assert!((scheduled.igv_deg - exact.igv_deg).abs() < 0.02, "{load}");
-        assert!((scheduled.m_f_kg_s / exact.m_f_kg_s - 1.0).abs() < 1e-4, "{load}");
+        assert!(
+            (scheduled.m_f_kg_s / exact.m_f_kg_s - 1.0).abs() < 1e-4,
+            "{load}"
+        );
     }
 }
 
@@ -138,5 +152,8 @@ fn static_gains_match_section_3_5_and_are_load_dependent() {
             }
         }
     }
-    assert!(n_nonlinear >= 3, "only {n_nonlinear} gains change by more than 20 %");
+    assert!(
+        n_nonlinear >= 3,
+        "only {n_nonlinear} gains change by more than 20 %"
+    );
 }
