@@ -2,9 +2,56 @@
 //! implementing `turbine-model.md`: component maps joined by inter-component volumes, heat soak,
 //! actuator and sensor dynamics, base-load calibration, steady-state trim and load schedule,
 //! fixed-step integration at 0.1 s samples, measurement noise, fault catalogue, unknown-input
-//! disturbances, and open- and closed-loop operating programmes.
+//! disturbances, and open- and closed-loop operating programmes. Pure library: no I/O,
+//! deterministic given the seeds.
 //!
-//! Pure library: no I/O, deterministic given the seeds.
+//! # Code map
+//! - Parameters and calibration: [`params`] ([`PlantSpec`], keyed by name with units),
+//!   [`calibration`] (the §3.2 derived constants).
+//! - Components (§2), one per file: [`inlet`], [`compressor`], [`combustor`], [`expander`] (the
+//!   turbine), [`heat_soak`], [`exhaust`], [`shaft`] (generator, losses, islanded speed),
+//!   [`actuators`], [`sensors`]; gas properties in [`thermo`].
+//! - Assembly: [`plant`] ([`Plant`], [`PlantState`], [`Exogenous`], the right-hand side).
+//! - Steady state: [`steady_state`] (Newton trim, [`Plant::trim_load`] with the isotherm logic),
+//!   [`schedule`] (the open-loop `a*(L)`, `M_f*(L)` of table 3.3).
+//! - Time stepping: [`integrate`] ([`Stepper::step`], RK4 at 0.1 s samples).
+//! - Experiments: [`programme`] (load programme, PRBS/multilevel excitation, supervisory PI
+//!   control), [`disturbances`], [`faults`], [`noise`], [`record`] and [`mod@simulate`] (stage 1
+//!   [`simulate_trajectory`], stage 2 [`measure`], one call [`simulate()`]).
+//!
+//! # Example
+//! ```
+//! use turbine::{
+//!     Disturbances, Fault, FaultKind, FaultSize, FaultTarget, IntegratorSettings, LoadProgramme,
+//!     NoiseSpec, Plant, PlantSpec, Programme, Signal, SignalMeans, measure, simulate_trajectory,
+//! };
+//!
+//! let mut spec = PlantSpec::nominal();
+//! spec.set("v_b_m3", 10.0)?;
+//! let plant = Plant::new(spec)?;
+//! let load = LoadProgramme::staircase(&[1.0, 0.8], 5.0, 2.0)?;
+//! let programme = Programme::identification(load, 20.0, 1);
+//! let settings = IntegratorSettings::fast();
+//! // Stage 1: one noise-free trajectory ...
+//! let trajectory = simulate_trajectory(&plant, &programme, &Disturbances::none(), &[], &settings)?;
+//! let means = SignalMeans::from_trajectory(&trajectory);
+//! let bias = Fault {
+//!     target: FaultTarget::Sensor(Signal::POt),
+//!     kind: FaultKind::Bias,
+//!     onset_secs: 10.0,
+//!     end_secs: None,
+//!     size: FaultSize::PercentOfMean(1.0),
+//! }
+//! .resolve(&means)?;
+//! // ... stage 2: many noise seeds and sensor faults.
+//! let sigmas = NoiseSpec::section_3_4().scaled(0.3).resolve(&means)?;
+//! for seed in 0..3 {
+//!     let record = measure(&trajectory, &[bias], &sigmas, seed)?;
+//!     assert_eq!(record.len(), 200);
+//!     assert!(record.fault_active[0][100] && !record.fault_active[0][99]);
+//! }
+//! # Ok::<(), turbine::TurbineError>(())
+//! ```
 
 #![warn(missing_docs)]
 // `!(a < b)` comparisons are deliberate: they reject NaN along with out-of-range values.
