@@ -537,4 +537,20 @@ mod tests {
             Err(TurbineError::LoadOutOfRange { .. })
         ));
     }
+
+    #[test]
+    fn infeasible_target_is_a_typed_non_convergence() {
+        let plant = Plant::new(PlantSpec::nominal()).unwrap();
+        let exo = Exogenous::nominal(plant.spec());
+        // Three times base power with the IGV at its minimum loaded angle does not exist.
+        let problem = TrimProblem::PowerAtIgv {
+            igv_deg: 57.0,
+            p_e_w: 3.0 * 41.89e6,
+        };
+        let result = plant.trim_with(&problem, &TrimGuess::cold(&plant, &exo), &exo);
+        assert!(
+            matches!(result, Err(TurbineError::TrimNotConverged { residual, .. }) if residual > 1e-12),
+            "{result:?}"
+        );
+    }
 }

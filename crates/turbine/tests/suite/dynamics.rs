@@ -113,6 +113,32 @@ fn fuel_cut_is_a_typed_flame_out_and_state_is_kept() {
 }
 
 #[test]
+fn overfuelling_with_closed_igv_is_a_typed_surge() {
+    let plant = crate::common::nominal_plant();
+    let exo = Exogenous::nominal(plant.spec());
+    let (stepper, mut state, base) =
+        at_base_load(&plant, IntegratorSettings::fast(), Connection::Grid);
+    // No steady state exists beyond about 1.5 x base fuel at 57 deg: the speed line tops out.
+    let targets = ActuatorTargets {
+        igv_deg: 57.0,
+        fuel_kg_s: 2.0 * base.m_f_kg_s,
+    };
+    let err = (0..600)
+        .find_map(|_| stepper.step(&mut state, &targets, &exo).err())
+        .unwrap();
+    assert!(
+        matches!(
+            err,
+            TurbineError::Unphysical {
+                what: Unphysical::Surge { margin },
+                t_secs,
+            } if margin <= 0.0 && t_secs > 0.0
+        ),
+        "{err:?}"
+    );
+}
+
+#[test]
 fn invalid_targets_and_exogenous_values_are_typed_errors() {
     let plant = Plant::new(PlantSpec::nominal()).unwrap();
     let exo = Exogenous::nominal(plant.spec());
