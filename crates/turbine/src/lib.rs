@@ -102,5 +102,5 @@ pub use record::{
 };
 pub use schedule::{LoadSchedule, ScheduledInputs};
 pub use shaft::Connection;
-pub use simulate::{fault_flags, measure, simulate, simulate_trajectory};
+pub use simulate::{fault_flags, measure, measure_signals, simulate, simulate_trajectory};
 pub use steady_state::{SteadyState, TrimGuess, TrimProblem};

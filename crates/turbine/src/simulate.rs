@@ -75,6 +75,28 @@ pub fn measure(
     noise: &NoiseSigmas,
     seed: u64,
 ) -> Result<Record> {
+    let [a, m, y1, y2, y3, y4, y5, y6] = measure_signals(trajectory, sensor_faults, noise, seed)?;
+    let measured = Measured {
+        inputs: [a, m],
+        outputs: [y1, y2, y3, y4, y5, y6],
+    };
+    let mut all_faults = trajectory.actuator_faults.clone();
+    all_faults.extend_from_slice(sensor_faults);
+    Ok(measured.into_record(trajectory.clone(), all_faults))
+}
+
+/// Stage 2 without copying the trajectory: only the eight measured columns, in
+/// [`crate::Signal`] order (`[alpha, m_f, p_ic, p_oc, p_ot, t_oc, t_ot, p_e]`), exactly as in
+/// [`measure`]. The cheap path for Monte Carlo over many noise seeds.
+///
+/// # Errors
+/// As [`measure`].
+pub fn measure_signals(
+    trajectory: &Trajectory,
+    sensor_faults: &[ResolvedFault],
+    noise: &NoiseSigmas,
+    seed: u64,
+) -> Result<[Vec<f64>; N_SIGNALS]> {
     if let Some(f) = sensor_faults
         .iter()
         .find(|f| matches!(f.fault.target, FaultTarget::Actuator(_)))
@@ -88,7 +110,7 @@ pub fn measure(
     let n = trajectory.len();
     let mut stream = NoiseStream::new(noise, seed);
     let mut faults = SensorFaults::new(sensor_faults);
-    let mut measured = Measured::with_capacity(n);
+    let mut columns: [Vec<f64>; N_SIGNALS] = std::array::from_fn(|_| Vec::with_capacity(n));
     for (k, t) in trajectory.time_secs.iter().copied().enumerate() {
         let Some(mut values) = trajectory.signals_at(k) else {
             return Err(TurbineError::InvalidConfig {
@@ -99,11 +121,11 @@ pub fn measure(
         };
         let draws = stream.next_sample();
         faults.measure(t, &mut values, &draws, 0..N_SIGNALS);
-        measured.push(&values);
+        for (col, v) in columns.iter_mut().zip(values) {
+            col.push(v);
+        }
     }
-    let mut all_faults = trajectory.actuator_faults.clone();
-    all_faults.extend_from_slice(sensor_faults);
-    Ok(measured.into_record(trajectory.clone(), all_faults))
+    Ok(columns)
 }
 
 /// Simulates a whole programme (open or closed loop) with faults of every kind and measurement

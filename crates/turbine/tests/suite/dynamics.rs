@@ -32,40 +32,39 @@ fn fuel_step_raises_power_fast_and_exhaust_temperature_slowly() {
     let y = step_response(&plant, targets, &[1.5, 2.0, 9.0, 59.0]);
     // P_e 41.89 -> 44.62 MW within about 1 s (valve, manifold, plenum and transducer lags).
     let p_e = y[0][5] / 1e6;
-    assert!((p_e - 44.62).abs() < 0.3, "P_e after 1.5 s: {p_e}");
+    assert!((p_e - 44.62).abs() < 0.05, "P_e after 1.5 s: {p_e}");
     let dp_oc = (y[3][1] - 12.2397e5) / 1e5;
-    assert!(dp_oc > 0.1 && dp_oc < 0.25, "p_oc rise {dp_oc} bar");
+    assert!((dp_oc - 0.16).abs() < 0.02, "p_oc rise {dp_oc} bar");
     // Sensed T_ot: 7 K in 2 s, 17 K in 9 s, 21 K in 59 s (shield and heat soak).
     let rise: Vec<f64> = [1, 2, 3].iter().map(|i| y[*i][4] - 819.15).collect();
     for (got, want) in rise.iter().zip([7.0, 17.0, 21.0]) {
-        assert!((got / want - 1.0).abs() < 0.3, "T_ot rise {got} vs {want}");
+        assert!((got / want - 1.0).abs() < 0.1, "T_ot rise {got} vs {want}");
     }
 }
 
 #[test]
 fn igv_closure_raises_exhaust_temperature() {
-    let plant = Plant::new(PlantSpec::nominal()).unwrap();
+    let plant = crate::common::nominal_plant();
     let targets = ActuatorTargets {
         igv_deg: 81.0,
         fuel_kg_s: plant.calibration().m_f0_kg_s,
     };
-    let y = step_response(&plant, targets, &[3.0, 300.0]);
+    let y = step_response(&plant, targets, &[1.0, 59.0]);
     let late = y[1];
-    assert!(
-        (late[1] - 12.2397e5) / 1e5 < -0.15,
-        "p_oc falls by about 0.27 bar"
-    );
-    assert!(late[0] - 1.00325e5 > 20.0, "p_ic rises by about 0.57 mbar");
+    // §3.5: p_oc -0.27 bar, p_ic +0.57 mbar, T_ot +13 K, P_e +0.37 MW transient then +0.09 MW.
+    let dp_oc = (late[1] - 12.2397e5) / 1e5;
+    assert!((dp_oc + 0.27).abs() < 0.02, "p_oc {dp_oc} bar");
+    let dp_ic = (late[0] - 1.00325e5) / 100.0;
+    assert!((dp_ic - 0.57).abs() < 0.05, "p_ic {dp_ic} mbar");
     let dt_ot = late[4] - 819.15;
+    assert!((dt_ot - 13.0).abs() < 1.5, "T_ot {dt_ot} K");
+    let transient = (y[0][5] - 41.89e6) / 1e6;
+    let settled = (late[5] - 41.89e6) / 1e6;
     assert!(
-        dt_ot > 7.0 && dt_ot < 20.0,
-        "T_ot rises by about 13 K: {dt_ot}"
+        transient > 0.2 && transient < 0.45,
+        "P_e transient {transient} MW"
     );
-    let dp_e = (late[5] - 41.89e6) / 1e6;
-    assert!(
-        dp_e > 0.0 && dp_e < 0.4,
-        "P_e rises by about 0.09 MW: {dp_e}"
-    );
+    assert!((settled - 0.09).abs() < 0.03, "P_e settled {settled} MW");
 }
 
 #[test]

@@ -65,6 +65,10 @@ fn one_trajectory_serves_many_seeds() {
     assert_eq!(traj.len(), 600);
     let staged = measure(&traj, &[], &sigmas, 42).unwrap();
     assert_eq!(staged, run(&plant, &programme, 42));
+    let columns = turbine::measure_signals(&traj, &[], &sigmas, 42).unwrap();
+    for s in Signal::ALL {
+        assert_eq!(columns[s.index()], staged.measured(s));
+    }
 }
 
 #[test]
