@@ -10,7 +10,9 @@ use crate::params::PlantSpec;
 pub enum Connection {
     /// Synchronous with the grid: `N = f_grid / 50` is an input, 15 states.
     Grid,
-    /// Islanded on a load: the shaft speed is the 16th state, driven by the load power.
+    /// Islanded on a load: the shaft speed is the 16th state, driven by the load power. There is
+    /// no speed governor in this crate: an open-loop programme whose fuel does not match the load
+    /// lets the speed drift until the run ends with a typed [`crate::Unphysical`] error.
     Islanded,
 }
 
