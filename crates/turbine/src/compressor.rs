@@ -5,7 +5,7 @@
 
 use crate::calibration::Calibration;
 use crate::params::PlantSpec;
-use crate::thermo::{P_STD_PA, T_STD_K};
+use crate::thermo::{P_STD_PA, PowerNear, T_STD_K};
 
 /// Largest speed-line coordinate `x = (PR - 1)/(PR_s - 1)`: the surge guard of §5.
 pub const X_MAX: f64 = 1.0 - 1e-9;
@@ -83,6 +83,14 @@ pub struct CompressorPoint {
     pub eta_c: f64,
 }
 
+/// The two pressure-ratio powers of the compressor, `(1 - x)^(1/k)` and `PR^(R_a/cp_a)`, reused
+/// across the stages of a sub-step (see [`PowerNear`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CompressorPowers {
+    root: PowerNear,
+    pressure_ratio: PowerNear,
+}
+
 impl CompressorPoint {
     /// Surge margin `SM = PR_s / PR - 1` (§2.3; monitor only).
     #[must_use]
@@ -139,8 +147,16 @@ impl Compressor {
         }
     }
 
+    /// Power evaluators for [`Compressor::evaluate_with`].
+    #[must_use]
+    pub fn powers(&self) -> CompressorPowers {
+        CompressorPowers {
+            root: PowerNear::new(self.inv_k),
+            pressure_ratio: PowerNear::new(self.kappa),
+        }
+    }
+
     /// Operating point for inlet pressure `p_ic`, outlet pressure `p_oc` and IGV angle `a` (§2.3).
-    #[inline]
     #[must_use]
     pub fn evaluate(
         &self,
@@ -148,6 +164,21 @@ impl Compressor {
         p_ic_pa: f64,
         p_oc_pa: f64,
         igv_deg: f64,
+    ) -> CompressorPoint {
+        self.evaluate_with(cond, p_ic_pa, p_oc_pa, igv_deg, &mut self.powers(), true)
+    }
+
+    /// As [`Compressor::evaluate`], with the powers taken from `powers` (exact if `refresh`).
+    #[inline]
+    #[must_use]
+    pub fn evaluate_with(
+        &self,
+        cond: &CompressorConditions,
+        p_ic_pa: f64,
+        p_oc_pa: f64,
+        igv_deg: f64,
+        powers: &mut CompressorPowers,
+        refresh: bool,
     ) -> CompressorPoint {
         let closing_deg = self.igv_open_deg - igv_deg;
         let f_a = 1.0 - self.k_a_per_deg * closing_deg;
@@ -159,13 +190,14 @@ impl Compressor {
         };
         let pr_s = 1.0 + cond.pr_s_scale * f_a_pow;
         let x = ((pr - 1.0) / (pr_s - 1.0)).clamp(0.0, X_MAX);
-        let w = speed_line_position(x, self.s, self.inv_k);
+        let w = self.s + (1.0 - self.s) * powers.root.pow(1.0 - x, refresh);
         let w_c_kg_s = cond.flow_scale * f_a * w * p_ic_pa;
         let dw = w - self.w_pk;
         let eta_c = cond.eta_scale
             * (1.0 - self.c_w * dw * dw)
             * (1.0 - self.c_ig_per_deg2 * closing_deg * closing_deg);
-        let t_oc_k = t_out_isentropic_eff(cond.t_amb_k, pr.max(1.0), self.kappa, eta_c);
+        let pr_kappa = powers.pressure_ratio.pow(pr.max(1.0), refresh);
+        let t_oc_k = cond.t_amb_k * (1.0 + (pr_kappa - 1.0) / eta_c);
         CompressorPoint {
             w_c_kg_s,
             t_oc_k,

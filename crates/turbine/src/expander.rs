@@ -7,6 +7,7 @@
 
 use crate::calibration::Calibration;
 use crate::params::PlantSpec;
+use crate::thermo::PowerNear;
 
 /// Lowest turbine pressure ratio used in the flow law (guard of §5).
 pub const PR_T_MIN: f64 = 1.0001;
@@ -62,9 +63,14 @@ impl Expander {
         }
     }
 
+    /// Evaluator of `PR_t^(-R_g/cp_g)` for [`Expander::evaluate_with`].
+    #[must_use]
+    pub fn power(&self) -> PowerNear {
+        PowerNear::new(self.kappa)
+    }
+
     /// Operating point for inlet `p_3`, `T_3`, back pressure `p_ot`, speed `N` and the health
     /// multipliers on `K_t` and `eta_t`.
-    #[inline]
     #[must_use]
     pub fn evaluate(
         &self,
@@ -75,11 +81,32 @@ impl Expander {
         k_t_mult: f64,
         eta_t_mult: f64,
     ) -> ExpanderPoint {
+        let mut power = self.power();
+        self.evaluate_with(
+            p_3_pa, t_3_k, p_ot_pa, speed_pu, k_t_mult, eta_t_mult, &mut power, true,
+        )
+    }
+
+    /// As [`Expander::evaluate`], with `PR_t^(-R_g/cp_g)` from `power` (exact if `refresh`).
+    #[inline]
+    #[must_use]
+    #[allow(clippy::too_many_arguments)]
+    pub fn evaluate_with(
+        &self,
+        p_3_pa: f64,
+        t_3_k: f64,
+        p_ot_pa: f64,
+        speed_pu: f64,
+        k_t_mult: f64,
+        eta_t_mult: f64,
+        power: &mut PowerNear,
+        refresh: bool,
+    ) -> ExpanderPoint {
         // r = 1/PR_t, so that PR_t^-2 = r^2 and ln PR_t = -ln r: one division for both.
         let r = (p_ot_pa / p_3_pa).min(1.0 / PR_T_MIN);
         let pr_t = 1.0 / r;
         let w_t_kg_s = self.k_t * k_t_mult * p_3_pa * ((1.0 - r * r) / t_3_k).sqrt();
-        let dh_is_j_kg = self.cp_gas_j_kgk * t_3_k * (1.0 - (self.kappa * r.ln()).exp());
+        let dh_is_j_kg = self.cp_gas_j_kgk * t_3_k * (1.0 - power.pow(r, refresh));
         let nu = speed_pu * (self.dh_is0_j_kg / dh_is_j_kg).sqrt();
         let eta_t = self.eta_t0 * eta_t_mult * (1.0 - self.c_t * (nu - 1.0) * (nu - 1.0));
         let drop_k = eta_t * dh_is_j_kg * self.inv_cp_gas;

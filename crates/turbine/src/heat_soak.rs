@@ -4,6 +4,7 @@
 
 use crate::calibration::Calibration;
 use crate::params::PlantSpec;
+use crate::thermo::PowerNear;
 
 /// The lumped hot-section metal.
 #[derive(Debug, Clone, PartialEq)]
@@ -42,12 +43,31 @@ impl HeatSoak {
         }
     }
 
+    /// Evaluator of `(W_t / W_t0)^0.8` for [`HeatSoak::evaluate_with`].
+    #[must_use]
+    pub fn power(&self) -> PowerNear {
+        PowerNear::new(self.flow_exp)
+    }
+
     /// `Q_m` and `T_ot` for turbine flow `w_t`, expansion temperature `t_exp` and metal `t_m`.
-    #[inline]
     #[must_use]
     pub fn evaluate(&self, w_t_kg_s: f64, t_exp_k: f64, t_m_k: f64) -> HeatSoakPoint {
+        self.evaluate_with(w_t_kg_s, t_exp_k, t_m_k, &mut self.power(), true)
+    }
+
+    /// As [`HeatSoak::evaluate`], with the flow power from `power` (exact if `refresh`).
+    #[inline]
+    #[must_use]
+    pub fn evaluate_with(
+        &self,
+        w_t_kg_s: f64,
+        t_exp_k: f64,
+        t_m_k: f64,
+        power: &mut PowerNear,
+        refresh: bool,
+    ) -> HeatSoakPoint {
         let w_t = w_t_kg_s.max(1e-6);
-        let ha = self.ha0_w_k * (self.flow_exp * (w_t * self.inv_w_t0).ln()).exp();
+        let ha = self.ha0_w_k * power.pow(w_t * self.inv_w_t0, refresh);
         let q_m_w = ha * (t_exp_k - t_m_k);
         HeatSoakPoint {
             q_m_w,

@@ -218,6 +218,8 @@ impl<'a> Stepper<'a> {
             plant.actuators.sampler(&path, 0.5 * h)
         });
         let mut at_start = sampler.as_mut().map(PathSampler::next_point);
+        // Power laws: exact at the first stage of each sub-step, series on the other three.
+        let mut powers = plant.power_cache();
         let mut first_point = None;
         for _ in 0..n {
             let (mid, end) = match sampler.as_mut() {
@@ -229,19 +231,19 @@ impl<'a> Stepper<'a> {
                 exact_point.map_or((xs[idx::IGV], xs[idx::W_F]), |p| (p[0], p[2]))
             };
             let (a1, w1) = drive(&x, at_start);
-            let (k1, alg) = plant.rhs(&ctx, &x, a1, w1, targets);
+            let (k1, alg) = plant.rhs(&ctx, &mut powers, true, &x, a1, w1, targets);
             if first_point.is_none() {
                 first_point = Some(alg);
             }
             let x2 = axpy(&x, 0.5 * h, &k1);
             let (a2, w2) = drive(&x2, mid);
-            let (k2, _) = plant.rhs(&ctx, &x2, a2, w2, targets);
+            let (k2, _) = plant.rhs(&ctx, &mut powers, false, &x2, a2, w2, targets);
             let x3 = axpy(&x, 0.5 * h, &k2);
             let (a3, w3) = drive(&x3, mid);
-            let (k3, _) = plant.rhs(&ctx, &x3, a3, w3, targets);
+            let (k3, _) = plant.rhs(&ctx, &mut powers, false, &x3, a3, w3, targets);
             let x4 = axpy(&x, h, &k3);
             let (a4, w4) = drive(&x4, end);
-            let (k4, _) = plant.rhs(&ctx, &x4, a4, w4, targets);
+            let (k4, _) = plant.rhs(&ctx, &mut powers, false, &x4, a4, w4, targets);
             for i in 0..N_STATES {
                 x[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
             }

@@ -6,7 +6,7 @@
 use crate::actuators::{ActuatorTargets, Actuators};
 use crate::calibration::Calibration;
 use crate::combustor::Combustor;
-use crate::compressor::{Compressor, CompressorConditions, CompressorPoint};
+use crate::compressor::{Compressor, CompressorConditions, CompressorPoint, CompressorPowers};
 use crate::error::{Result, TurbineError, check_finite_input};
 use crate::exhaust::Exhaust;
 use crate::expander::{Expander, ExpanderPoint};
@@ -16,6 +16,7 @@ use crate::params::PlantSpec;
 use crate::schedule::LoadSchedule;
 use crate::sensors::{ProcessOutputs, SensorStates, Sensors};
 use crate::shaft::{Connection, Shaft, ShaftPoint};
+use crate::thermo::PowerNear;
 
 /// Number of states including the islanded shaft speed (grid-connected runs use the first 15).
 pub const N_STATES: usize = 16;
@@ -248,6 +249,15 @@ impl Algebraic {
     }
 }
 
+/// The power-law evaluators of one right-hand side, reused across the RK4 stages of a sub-step
+/// (exact on the first stage, binomial series on the others; see [`PowerNear`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct PowerCache {
+    compressor: CompressorPowers,
+    expander: PowerNear,
+    heat_soak: PowerNear,
+}
+
 /// Terms held over one sample (from [`Exogenous`]), precomputed once per sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Context {
@@ -330,6 +340,14 @@ impl Plant {
         self.spec.base_p_e_w
     }
 
+    pub(crate) fn power_cache(&self) -> PowerCache {
+        PowerCache {
+            compressor: self.compressor.powers(),
+            expander: self.expander.power(),
+            heat_soak: self.heat_soak.power(),
+        }
+    }
+
     pub(crate) fn context(&self, exo: &Exogenous, connection: Connection) -> Context {
         Context {
             exo: *exo,
@@ -345,12 +363,15 @@ impl Plant {
     }
 
     /// All algebraic quantities for the process states, actuator positions and speed (§2 order).
-    /// `t_m_k = None` evaluates the steady heat soak (`T_m = T_t,exp`, `Q_m = 0`).
+    /// `t_m_k = None` evaluates the steady heat soak (`T_m = T_t,exp`, `Q_m = 0`). The power laws
+    /// come from `powers`, exactly when `refresh`.
     #[inline]
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn algebraic(
         &self,
         ctx: &Context,
+        powers: &mut PowerCache,
+        refresh: bool,
         p_ic_pa: f64,
         m_b_kg: f64,
         t_3_k: f64,
@@ -371,18 +392,27 @@ impl Plant {
         // 2.1 inlet duct, 2.2 combustor pressure, 2.3 compressor.
         let w_in_kg_s = self.inlet.flow(ctx.inlet_coef, exo.p_amb_pa, p_ic_pa);
         let p_oc_pa = self.combustor.pressure(m_b_kg, t_3_k);
-        let compressor = self.compressor.evaluate(&cond, p_ic_pa, p_oc_pa, igv_deg);
+        let compressor = self.compressor.evaluate_with(
+            &cond,
+            p_ic_pa,
+            p_oc_pa,
+            igv_deg,
+            &mut powers.compressor,
+            refresh,
+        );
         // 2.4 combustor pressure loss, 2.5 turbine.
         let p_3_pa = self
             .combustor
             .exit_pressure(compressor.w_c_kg_s, compressor.t_oc_k, p_oc_pa);
-        let expander = self.expander.evaluate(
+        let expander = self.expander.evaluate_with(
             p_3_pa,
             t_3_k,
             p_ot_pa,
             speed_pu,
             exo.k_t_mult,
             exo.eta_t_mult,
+            &mut powers.expander,
+            refresh,
         );
         // 1.5 heat soak.
         let heat_soak = match t_m_k {
@@ -422,11 +452,14 @@ impl Plant {
 
     /// Right-hand side `dx/dt = f(x, u)` of §1 with the actuator positions `igv_deg`, `w_f_kg_s`
     /// used by the process (the states themselves, or their exact values) and the actuator
-    /// targets held over the sample.
+    /// targets held over the sample. `powers`/`refresh` as in [`Plant::algebraic`].
     #[inline]
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn rhs(
         &self,
         ctx: &Context,
+        powers: &mut PowerCache,
+        refresh: bool,
         x: &[f64; N_STATES],
         igv_deg: f64,
         w_f_kg_s: f64,
@@ -438,6 +471,8 @@ impl Plant {
         };
         let alg = self.algebraic(
             ctx,
+            powers,
+            refresh,
             x[idx::P_IC],
             x[idx::M_B],
             x[idx::T_3],
@@ -535,6 +570,8 @@ impl Plant {
         };
         Ok(self.algebraic(
             &ctx,
+            &mut self.power_cache(),
+            true,
             state.p_ic_pa,
             state.m_b_kg,
             state.t_3_k,
@@ -566,7 +603,15 @@ impl Plant {
             x_used[idx::SPEED] = exo.grid_speed_pu;
         }
         Ok(self
-            .rhs(&ctx, &x_used, state.igv_deg, state.w_f_kg_s, targets)
+            .rhs(
+                &ctx,
+                &mut self.power_cache(),
+                true,
+                &x_used,
+                state.igv_deg,
+                state.w_f_kg_s,
+                targets,
+            )
             .0)
     }
 }

@@ -334,6 +334,8 @@ impl Plant {
         let m_b = self.combustor.mass(p_oc, t_3);
         self.algebraic(
             &ctx,
+            &mut self.power_cache(),
+            true,
             p_ic,
             m_b,
             t_3,

@@ -58,9 +58,78 @@ pub fn phi(dp_pa: f64, d2_pa2: f64) -> f64 {
     dp_pa / (dp_pa * dp_pa + d2_pa2).sqrt().sqrt()
 }
 
+/// Largest relative base change `|b / b_ref - 1|` served by the series of [`PowerNear`].
+pub const MAX_SERIES_STEP: f64 = 0.005;
+
+/// `b^e` for a base that changes little between calls (the RK4 stages of one sub-step): the exact
+/// `exp(e ln b)` when asked to refresh or when `b` is more than [`MAX_SERIES_STEP`] away from the
+/// last exact base `b_ref`, otherwise the binomial series of `(1 + d)^e`, `d = b / b_ref - 1`, to
+/// `d^4` (relative truncation error `|e (e-1)...(e-4)| / 120 d^5`: below 1e-13 for the exponents
+/// of this model, below 1e-12 for `|e| <= 2`). On three of the four RK4 stages this replaces two
+/// transcendental calls by a short polynomial.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PowerNear {
+    exponent: f64,
+    coefs: [f64; 4],
+    inv_base: f64,
+    value: f64,
+}
+
+impl PowerNear {
+    /// A power with exponent `exponent` and no reference yet (the first call is exact).
+    #[must_use]
+    pub fn new(exponent: f64) -> Self {
+        let e = exponent;
+        let c2 = e * (e - 1.0) / 2.0;
+        let c3 = c2 * (e - 2.0) / 3.0;
+        let c4 = c3 * (e - 3.0) / 4.0;
+        Self {
+            exponent,
+            coefs: [e, c2, c3, c4],
+            inv_base: f64::NAN,
+            value: f64::NAN,
+        }
+    }
+
+    /// `base^e`; exact (and the new reference) if `refresh` or `base` is far from the reference.
+    #[inline]
+    pub fn pow(&mut self, base: f64, refresh: bool) -> f64 {
+        let d = base * self.inv_base - 1.0;
+        if refresh || !(d.abs() <= MAX_SERIES_STEP) {
+            let value = (self.exponent * base.ln()).exp();
+            self.inv_base = 1.0 / base;
+            self.value = value;
+            return value;
+        }
+        let [c1, c2, c3, c4] = self.coefs;
+        self.value * (1.0 + d * (c1 + d * (c2 + d * (c3 + d * c4))))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn power_series_matches_exact_power_near_the_reference() {
+        for e in [0.8, 1.0 / 3.0, 0.2856, 0.2572, -0.5, 2.0] {
+            let mut p = PowerNear::new(e);
+            let reference = 0.83;
+            assert_eq!(p.pow(reference, false), (e * f64::ln(reference)).exp());
+            for d in [-0.005, -1e-3, 1e-6, 1e-3, 0.005] {
+                let b = reference * (1.0 + d);
+                let got = p.pow(b, false);
+                let exact = b.powf(e);
+                assert!(
+                    (got / exact - 1.0).abs() < 1e-11,
+                    "e {e} d {d}: {got} vs {exact}"
+                );
+            }
+            // Far from the reference: exact again, and the new reference.
+            assert_eq!(p.pow(0.5, false), (e * f64::ln(0.5)).exp());
+            assert!(p.pow(f64::NAN, false).is_nan());
+        }
+    }
 
     #[test]
     fn phi_is_a_smooth_signed_sqrt() {
