@@ -615,3 +615,59 @@ impl Plant {
             .0)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn trimmed_states_are_equilibria_of_the_right_hand_side() {
+        let plant = Plant::new(PlantSpec::nominal()).unwrap();
+        let exo = Exogenous::nominal(plant.spec());
+        for load in [0.2, 0.6, 1.0] {
+            let steady = plant.trim_load(load, &exo).unwrap();
+            let targets = ActuatorTargets {
+                igv_deg: steady.igv_deg,
+                fuel_kg_s: steady.m_f_kg_s,
+            };
+            let dx = plant
+                .derivative(&steady.state, &targets, &exo, Connection::Grid)
+                .unwrap();
+            let x = steady.state.to_array();
+            for i in 0..N_STATES {
+                // Rates relative to the state's magnitude per second.
+                assert!(
+                    dx[i].abs() < 1e-7 * x[i].abs().max(1.0),
+                    "load {load} state {i}: {}",
+                    dx[i]
+                );
+            }
+            let point = plant
+                .evaluate(&steady.state, &exo, Connection::Grid)
+                .unwrap();
+            assert_eq!(point, steady.point);
+        }
+    }
+
+    #[test]
+    fn islanded_speed_responds_to_the_power_balance() {
+        let plant = Plant::new(PlantSpec::nominal()).unwrap();
+        let mut exo = Exogenous::nominal(plant.spec());
+        let steady = plant
+            .trim(84.0, plant.calibration().m_f0_kg_s, &exo)
+            .unwrap();
+        let targets = ActuatorTargets {
+            igv_deg: 84.0,
+            fuel_kg_s: steady.m_f_kg_s,
+        };
+        exo.load_w = steady.point.shaft.p_e_w - 5.0e6;
+        let dx = plant
+            .derivative(&steady.state, &targets, &exo, Connection::Islanded)
+            .unwrap();
+        assert!((dx[idx::SPEED] - 5.0e6 / (2.0 * 5.0 * 50.0e6)).abs() < 1e-9);
+        let grid = plant
+            .derivative(&steady.state, &targets, &exo, Connection::Grid)
+            .unwrap();
+        assert_eq!(grid[idx::SPEED], 0.0);
+    }
+}
