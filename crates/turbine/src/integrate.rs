@@ -55,7 +55,9 @@ impl IntegratorSettings {
 
     /// The fast setting for the default (§3.1) plenum volumes, used by the benchmark: exact
     /// actuators, RK4 on the rest with h = 1/30 s (3 sub-steps, `|lambda h| = 1.9` for the inlet
-    /// plenum mode, inside RK4's stability interval of 2.785). It agrees with RK4 at h = 0.002 s to
+    /// plenum mode, inside RK4's stability interval of 2.785). (Every setting evaluates the power
+    /// laws exactly on the first RK4 stage and by a binomial series on the other three, see
+    /// [`crate::thermo::PowerNear`].) It agrees with RK4 at h = 0.002 s to
     /// better than 1e-5 relative on every recorded signal (integration test
     /// `integrate::fast_setting_matches_fine_reference`). For other volumes use
     /// [`IntegratorSettings::fast_for`].
