@@ -1,0 +1,156 @@
+//! Gas properties and the smooth duct-flow law shared by the components: ideal-gas enthalpy and
+//! internal energy with constant specific heats (turbine-model.md §1, eq. 1.2) and the smooth
+//! square root `phi` of §2.1/§2.6.
+
+/// Enthalpy reference temperature `T_ref` (K); fuel enters the combustor at `T_ref`.
+pub const T_REF_K: f64 = 288.15;
+/// Standard-day temperature of the corrected quantities `theta = T/288.15` (K).
+pub const T_STD_K: f64 = 288.15;
+/// Standard-day pressure of the corrected quantities `delta = p/101325` (Pa).
+pub const P_STD_PA: f64 = 101_325.0;
+
+/// A calorically perfect gas: `h(T) = cp (T - T_ref)`, `u(T) = h(T) - R T` (eq. 1.2).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gas {
+    /// Specific heat at constant pressure (J/(kg K)).
+    pub cp_j_kgk: f64,
+    /// Gas constant (J/(kg K)).
+    pub r_j_kgk: f64,
+}
+
+impl Gas {
+    /// Specific enthalpy `h(T) = cp (T - T_ref)` (J/kg).
+    #[inline]
+    #[must_use]
+    pub fn enthalpy(&self, t_k: f64) -> f64 {
+        self.cp_j_kgk * (t_k - T_REF_K)
+    }
+
+    /// Specific internal energy `u(T) = h(T) - R T` (J/kg).
+    #[inline]
+    #[must_use]
+    pub fn internal_energy(&self, t_k: f64) -> f64 {
+        self.enthalpy(t_k) - self.r_j_kgk * t_k
+    }
+
+    /// Specific heat at constant volume `cv = cp - R` (J/(kg K)).
+    #[inline]
+    #[must_use]
+    pub fn cv(&self) -> f64 {
+        self.cp_j_kgk - self.r_j_kgk
+    }
+
+    /// Isentropic exponent `R / cp` of the pressure-ratio power laws.
+    #[inline]
+    #[must_use]
+    pub fn kappa(&self) -> f64 {
+        self.r_j_kgk / self.cp_j_kgk
+    }
+}
+
+/// Smooth signed square root `phi(dp) = dp / (dp^2 + d^2)^(1/4)` (§2.1), with `d2 = d^2` in Pa².
+///
+/// Equals `sign(dp) sqrt(|dp|)` for `|dp| >> d` and is linear through zero, so reverse flow and
+/// zero pressure drop stay smooth.
+#[inline]
+#[must_use]
+pub fn phi(dp_pa: f64, d2_pa2: f64) -> f64 {
+    dp_pa / (dp_pa * dp_pa + d2_pa2).sqrt().sqrt()
+}
+
+/// Largest relative base change `|b / b_ref - 1|` served by the series of [`PowerNear`].
+pub const MAX_SERIES_STEP: f64 = 0.005;
+
+/// `b^e` for a base that changes little between calls (the RK4 stages of one sub-step): the exact
+/// `exp(e ln b)` when asked to refresh or when `b` is more than [`MAX_SERIES_STEP`] away from the
+/// last exact base `b_ref`, otherwise the binomial series of `(1 + d)^e`, `d = b / b_ref - 1`, to
+/// `d^4` (relative truncation error `|e (e-1)...(e-4)| / 120 d^5`: below 1e-13 for the exponents
+/// of this model, below 1e-12 for `|e| <= 2`). On three of the four RK4 stages this replaces two
+/// transcendental calls by a short polynomial.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PowerNear {
+    exponent: f64,
+    coefs: [f64; 4],
+    inv_base: f64,
+    value: f64,
+}
+
+impl PowerNear {
+    /// A power with exponent `exponent` and no reference yet (the first call is exact).
+    #[must_use]
+    pub fn new(exponent: f64) -> Self {
+        let e = exponent;
+        let c2 = e * (e - 1.0) / 2.0;
+        let c3 = c2 * (e - 2.0) / 3.0;
+        let c4 = c3 * (e - 3.0) / 4.0;
+        Self {
+            exponent,
+            coefs: [e, c2, c3, c4],
+            inv_base: f64::NAN,
+            value: f64::NAN,
+        }
+    }
+
+    /// `base^e`; exact (and the new reference) if `refresh` or `base` is far from the reference.
+    #[inline]
+    pub fn pow(&mut self, base: f64, refresh: bool) -> f64 {
+        let d = base * self.inv_base - 1.0;
+        if refresh || !(d.abs() <= MAX_SERIES_STEP) {
+            let value = (self.exponent * base.ln()).exp();
+            self.inv_base = 1.0 / base;
+            self.value = value;
+            return value;
+        }
+        let [c1, c2, c3, c4] = self.coefs;
+        self.value * (1.0 + d * (c1 + d * (c2 + d * (c3 + d * c4))))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn power_series_matches_exact_power_near_the_reference() {
+        for e in [0.8, 1.0 / 3.0, 0.2856, 0.2572, -0.5, 2.0] {
+            let mut p = PowerNear::new(e);
+            let reference = 0.83;
+            assert_eq!(p.pow(reference, false), (e * f64::ln(reference)).exp());
+            for d in [-0.005, -1e-3, 1e-6, 1e-3, 0.005] {
+                let b = reference * (1.0 + d);
+                let got = p.pow(b, false);
+                let exact = b.powf(e);
+                assert!(
+                    (got / exact - 1.0).abs() < 1e-11,
+                    "e {e} d {d}: {got} vs {exact}"
+                );
+            }
+            // Far from the reference: exact again, and the new reference.
+            assert_eq!(p.pow(0.5, false), (e * f64::ln(0.5)).exp());
+            assert!(p.pow(f64::NAN, false).is_nan());
+        }
+    }
+
+    #[test]
+    fn phi_is_a_smooth_signed_sqrt() {
+        let d2 = 50.0_f64 * 50.0;
+        assert!((phi(1.0e4, d2) - 100.0).abs() / 100.0 < 1e-4);
+        assert!((phi(-1.0e4, d2) + 100.0).abs() / 100.0 < 1e-4);
+        assert_eq!(phi(0.0, d2), 0.0);
+        // Slope at zero is 1/sqrt(d).
+        assert!((phi(1e-6, d2) / 1e-6 - 1.0 / 50.0_f64.sqrt()).abs() < 1e-9);
+    }
+
+    #[test]
+    fn internal_energy_is_enthalpy_minus_rt() {
+        let gas = Gas {
+            cp_j_kgk: 1116.0,
+            r_j_kgk: 287.0,
+        };
+        assert_eq!(gas.enthalpy(T_REF_K), 0.0);
+        assert!(
+            (gas.internal_energy(1000.0) - (1116.0 * (1000.0 - T_REF_K) - 287_000.0)).abs() < 1e-9
+        );
+        assert!((gas.cv() - 829.0).abs() < 1e-12);
+    }
+}
