@@ -87,7 +87,7 @@ impl Normalisation {
                 channel_idx: output_idx,
                 n_channels: self.outputs.len(),
             })?;
-        if !(stats.mean.abs() > 1e-12 * stats.std) {
+        if stats.mean.abs() <= 1e-12 * stats.std {
             return Err(DataError::ZeroMean {
                 channel_idx: output_idx,
                 mean: stats.mean,
@@ -156,7 +156,7 @@ fn channel_stats(
         .map(|(channel_idx, (col, channel))| {
             let mean = col.iter().sum::<f64>() / n;
             let std = (col.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
-            if !(std > 1e-12 * mean.abs()) || std == 0.0 {
+            if std <= 1e-12 * mean.abs() {
                 return Err(DataError::ZeroSpread {
                     kind,
                     channel_idx,

@@ -257,15 +257,7 @@ pub(crate) fn fit_miso(
             theta[c_start..].copy_from_slice(&c);
             theta
         }
-        None => hannan_rissanen(
-            y,
-            inputs,
-            order,
-            config.init_lags,
-            rows,
-            config.stability_margin,
-            scope,
-        )?,
+        None => hannan_rissanen(y, inputs, order, rows, config, scope)?,
     };
     debug_assert!(poly::is_stable(
         &theta0[order * (1 + n_inputs)..],

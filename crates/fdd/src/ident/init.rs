@@ -9,22 +9,28 @@
 //! Both end with Ljung's root reflection when the initial noise polynomial is unstable.
 
 use super::error::{IdentError, RankCause, Scope};
+use super::pem::PemConfig;
 use super::poly;
 use super::predictor::is_constant;
 use super::qr::QrAccumulator;
 use super::regression::{LagColumn, RowSet, accumulate, push_lags, residual};
 
 /// Hannan-Rissanen estimate `θ = [a (n), b (r n), c (n)]` of the MISO ARMAX model of `y` on
-/// `inputs`, from the rows `rows` (which start at `n` or later), with `n_lags` ARX lags.
+/// `inputs`, from the rows `rows` (which start at `n` or later), with `config.init_lags` ARX lags;
+/// both regressions use at most `config.init_max_rows` of the rows, spread over the record.
 pub(crate) fn hannan_rissanen(
     y: &[f64],
     inputs: &[&[f64]],
     order: usize,
-    n_lags: usize,
     rows: &RowSet,
-    margin: f64,
+    config: &PemConfig,
     scope: Scope,
 ) -> Result<Vec<f64>, IdentError> {
+    let (n_lags, max_rows, margin) = (
+        config.init_lags,
+        config.init_max_rows,
+        config.stability_margin,
+    );
     let n_inputs = inputs.len();
     // Stage 1: high-order ARX.
     let mut columns = Vec::new();
@@ -32,7 +38,7 @@ pub(crate) fn hannan_rissanen(
     for u in inputs {
         push_lags(&mut columns, u, n_lags, 1.0);
     }
-    let stage1_rows = rows.from_start(n_lags);
+    let stage1_rows = rows.starting_at(n_lags).thinned(max_rows);
     let alpha = least_squares(y, &columns, &stage1_rows, scope, |j| {
         describe_lag_column(y, inputs, n_lags, j, scope.output_idx)
     })?;
@@ -44,7 +50,7 @@ pub(crate) fn hannan_rissanen(
         push_lags(&mut columns, u, order, 1.0);
     }
     push_lags(&mut columns, &e_hat, order, 1.0);
-    let stage2_rows = rows.from_start(n_lags + order);
+    let stage2_rows = rows.starting_at(n_lags + order).thinned(max_rows);
     let mut theta = least_squares(y, &columns, &stage2_rows, scope, |j| {
         if j < order * (1 + n_inputs) {
             describe_lag_column(y, inputs, order, j, scope.output_idx)
@@ -84,7 +90,7 @@ pub(crate) fn durbin(
         };
         (format!("v{}(t-{})", scope.output_idx, j + 1), cause)
     };
-    let alpha = least_squares(v, &columns, &rows.from_start(n_lags), scope, describe)?;
+    let alpha = least_squares(v, &columns, &rows.starting_at(n_lags), scope, describe)?;
     let e_hat = residual(v, &columns, &alpha);
     let target: Vec<f64> = v.iter().zip(&e_hat).map(|(a, b)| a - b).collect();
     let mut columns = Vec::new();
@@ -92,7 +98,7 @@ pub(crate) fn durbin(
     let c = least_squares(
         &target,
         &columns,
-        &rows.from_start(n_lags + order),
+        &rows.starting_at(n_lags + order),
         scope,
         describe,
     )?;

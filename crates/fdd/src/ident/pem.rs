@@ -31,6 +31,9 @@ pub struct PemConfig {
     pub stability_margin: f64,
     /// Lags `L` of the high-order ARX model of the Hannan-Rissanen initialisation (§1.3).
     pub init_lags: usize,
+    /// At most this many samples (spread evenly over the record) enter the high-order ARX fit of
+    /// the initialisation; the innovation estimates are then computed on every sample.
+    pub init_max_rows: usize,
     /// If `true`, stopping at the iteration limit or at the step-length floor is an error
     /// ([`IdentError::NotConverged`]) instead of a flagged result.
     pub strict: bool,
@@ -50,16 +53,22 @@ impl PemConfig {
             lm_factor: 10.0,
             stability_margin: 1e-6,
             init_lags: 10,
+            init_max_rows: 6000,
             strict: false,
         }
     }
 
     pub(crate) fn validate(&self) -> Result<(), IdentError> {
-        let checks: [(&'static str, f64, bool); 7] = [
+        let checks: [(&'static str, f64, bool); 8] = [
             (
                 "max_iterations",
                 self.max_iterations as f64,
                 self.max_iterations >= 1,
+            ),
+            (
+                "init_max_rows",
+                self.init_max_rows as f64,
+                self.init_max_rows >= 1,
             ),
             (
                 "rel_decrease_tol",

@@ -12,7 +12,7 @@ pub(crate) fn is_stable(c: &[f64], margin: f64) -> bool {
     let mut next = vec![0.0; a.len()];
     for order in (1..=a.len()).rev() {
         let k = a[order - 1];
-        if !(k.abs() < 1.0 - margin) {
+        if !k.is_finite() || k.abs() >= 1.0 - margin {
             return false;
         }
         let scale = 1.0 / (1.0 - k * k);

@@ -30,7 +30,7 @@ pub(crate) struct PredictionProblem<'a> {
     output_idx: usize,
     fir: Vec<f64>,
     eps: Vec<f64>,
-    /// Filtered signals `[y, u_1..u_r, ε] / D(z)`, interleaved: sample `t`, slot `s` at `t * n_slots + s`.
+    /// Filtered signals `[y, u_1..u_r, ε] / D(z)`, slot by slot: sample `t` of slot `s` at `s * N + t`.
     filt: Vec<f64>,
     n_slots: usize,
 }
@@ -91,34 +91,28 @@ impl<'a> PredictionProblem<'a> {
 
     /// `ε = fir / D(z)`, and with `gradient` also the filtered signals.
     fn filter(&mut self, c: &[f64], gradient: bool) {
+        inverse_filter(c, &self.fir, &mut self.eps);
+        if !gradient {
+            return;
+        }
         let n = self.y.len();
-        let n_slots = self.n_slots;
-        let n_signals = n_slots - 1;
-        let has_y = self.n_a > 0;
+        let mut sources: Vec<&[f64]> = Vec::with_capacity(self.n_slots);
+        if self.n_a > 0 {
+            sources.push(self.y);
+        }
+        sources.extend(self.inputs.iter().copied());
+        sources.push(&self.eps);
+        let mut outputs: Vec<&mut [f64]> = self.filt.chunks_exact_mut(n.max(1)).collect();
+        // All slots advance together so that their independent recursions overlap in the pipeline.
         for t in 0..n {
-            let n_lags = self.n_c.min(t);
-            let mut e = self.fir[t];
-            for (j, cj) in c.iter().enumerate().take(n_lags) {
-                e -= cj * self.eps[t - 1 - j];
-            }
-            self.eps[t] = e;
-            if !gradient {
-                continue;
-            }
-            let (past, current) = self.filt.split_at_mut(t * n_slots);
-            for (s, out) in current[..n_slots].iter_mut().enumerate() {
-                let x = if s == n_signals {
-                    e
-                } else if has_y && s == 0 {
-                    self.y[t]
-                } else {
-                    self.inputs[s - usize::from(has_y)][t]
-                };
-                let mut f = x;
-                for (j, cj) in c.iter().enumerate().take(n_lags) {
-                    f -= cj * past[(t - 1 - j) * n_slots + s];
+            let n_lags = c.len().min(t);
+            for (out, x) in outputs.iter_mut().zip(&sources) {
+                // The most recent term last: the recursion's critical path is one multiply-subtract.
+                let mut f = x[t];
+                for (j, cj) in c.iter().enumerate().take(n_lags).rev() {
+                    f -= cj * out[t - 1 - j];
                 }
-                *out = f;
+                out[t] = f;
             }
         }
     }
@@ -262,7 +256,7 @@ impl PemProblem for PredictionProblem<'_> {
     }
 }
 
-/// `out[i] = sign * sw[i] * filt[(idx[i] - lag) * n_slots + slot]`.
+/// `out[i] = sign * sw[i] * filt[slot * N + idx[i] - lag]`.
 #[allow(clippy::too_many_arguments)]
 fn fill_column(
     out: &mut [f64],
@@ -274,8 +268,10 @@ fn fill_column(
     lag: usize,
     sign: f64,
 ) {
+    let n = filt.len() / n_slots;
+    let signal = &filt[slot * n..(slot + 1) * n];
     for ((o, &t), &s) in out.iter_mut().zip(idx).zip(sw) {
-        *o = sign * s * filt[(t - lag) * n_slots + slot];
+        *o = sign * s * signal[t - lag];
     }
 }
 
@@ -310,6 +306,27 @@ pub(crate) fn equation_error(
                     .for_each(|(o, v)| *o -= bj * v);
             }
         }
+    }
+}
+
+/// `out = x / C(z)`: `out(t) = x(t) - Σ_j c_j out(t-j)` with zero initial conditions.
+pub(crate) fn inverse_filter(c: &[f64], x: &[f64], out: &mut [f64]) {
+    let n = x.len().min(out.len());
+    let n_warm = c.len().min(n);
+    for t in 0..n_warm {
+        let mut f = x[t];
+        for (j, cj) in c.iter().enumerate().take(t).rev() {
+            f -= cj * out[t - 1 - j];
+        }
+        out[t] = f;
+    }
+    for t in n_warm..n {
+        // The most recent term last: the recursion's critical path is one multiply-subtract.
+        let mut f = x[t];
+        for (j, cj) in c.iter().enumerate().rev() {
+            f -= cj * out[t - 1 - j];
+        }
+        out[t] = f;
     }
 }
 
@@ -353,12 +370,12 @@ mod tests {
         // Recover the ψ rows directly from the filter buffers.
         problem.linearise(&theta, &mut acc);
         let psi = |p: &PredictionProblem<'_>, t: usize, j: usize| {
-            let s = p.n_slots;
+            let n = p.y.len();
             match j {
-                0 | 1 => -p.filt[(t - 1 - j) * s],
-                2 | 3 => p.filt[(t - 1 - (j - 2)) * s + 1],
-                4 | 5 => p.filt[(t - 1 - (j - 4)) * s + 2],
-                _ => p.filt[(t - 1 - (j - 6)) * s + 3],
+                0 | 1 => -p.filt[t - 1 - j],
+                2 | 3 => p.filt[n + t - 1 - (j - 2)],
+                4 | 5 => p.filt[2 * n + t - 1 - (j - 4)],
+                _ => p.filt[3 * n + t - 1 - (j - 6)],
             }
         };
         let h = 1e-6;

@@ -94,7 +94,8 @@ impl QrAccumulator {
         let width = self.n_params + 1;
         (0..self.n_params).find(|&j| {
             let norm = self.col_sq[j].sqrt();
-            !(self.r[j * width + j].abs() > RANK_TOL * norm) || norm == 0.0
+            let diag = self.r[j * width + j].abs();
+            diag.is_nan() || diag <= RANK_TOL * norm || norm == 0.0
         })
     }
 
@@ -166,12 +167,78 @@ fn fold_rows(r: &mut [f64], width: usize, block: &mut [f64], ld: usize, n_rows: 
         let inv_v0 = 1.0 / v0;
         v.iter_mut().for_each(|x| *x *= inv_v0);
         r[j * width + j] = beta;
-        for k in (j + 1)..width {
-            let col = &mut right[(k - j - 1) * ld..(k - j - 1) * ld + n_rows];
+        // Apply H to the trailing columns, four at a time so that `v` is read once per group.
+        let trailing = &mut right[..(width - j - 1) * ld];
+        let mut groups = trailing.chunks_exact_mut(4 * ld);
+        let mut k = j + 1;
+        for group in &mut groups {
+            let (c01, c23) = group.split_at_mut(2 * ld);
+            let (c0, c1) = c01.split_at_mut(ld);
+            let (c2, c3) = c23.split_at_mut(ld);
+            let mut cols = [
+                &mut c0[..n_rows],
+                &mut c1[..n_rows],
+                &mut c2[..n_rows],
+                &mut c3[..n_rows],
+            ];
+            let dots = dot4(v, &cols);
+            let mut s = [0.0; 4];
+            for (q, (s_q, d_q)) in s.iter_mut().zip(dots).enumerate() {
+                *s_q = tau * (r[(k + q) * width + j] + d_q);
+                r[(k + q) * width + j] -= *s_q;
+            }
+            axpy4(v, &s, &mut cols);
+            k += 4;
+        }
+        for col in groups.into_remainder().chunks_exact_mut(ld) {
+            let col = &mut col[..n_rows];
             let s = tau * (r[k * width + j] + dot(v, col));
             r[k * width + j] -= s;
             col.iter_mut().zip(v.iter()).for_each(|(c, u)| *c -= s * u);
+            k += 1;
         }
+    }
+}
+
+/// `[v·c_0, v·c_1, v·c_2, v·c_3]` in one pass over `v`, four rows at a time.
+fn dot4(v: &[f64], cols: &[&mut [f64]; 4]) -> [f64; 4] {
+    let n = v.len();
+    let n4 = n - n % 4;
+    let mut acc = [[0.0; 4]; 4];
+    for i in (0..n4).step_by(4) {
+        let x = &v[i..i + 4];
+        for (acc_q, col) in acc.iter_mut().zip(cols.iter()) {
+            let c = &col[i..i + 4];
+            for l in 0..4 {
+                acc_q[l] += x[l] * c[l];
+            }
+        }
+    }
+    let mut res = [0.0; 4];
+    for (q, (res_q, acc_q)) in res.iter_mut().zip(&acc).enumerate() {
+        let mut s = (acc_q[0] + acc_q[1]) + (acc_q[2] + acc_q[3]);
+        for i in n4..n {
+            s += v[i] * cols[q][i];
+        }
+        *res_q = s;
+    }
+    res
+}
+
+/// `c_q -= s_q v` for four columns in one pass over `v`.
+fn axpy4(v: &[f64], s: &[f64; 4], cols: &mut [&mut [f64]; 4]) {
+    let [c0, c1, c2, c3] = cols;
+    for ((((x, a), b), c), d) in v
+        .iter()
+        .zip(c0.iter_mut())
+        .zip(c1.iter_mut())
+        .zip(c2.iter_mut())
+        .zip(c3.iter_mut())
+    {
+        *a -= s[0] * x;
+        *b -= s[1] * x;
+        *c -= s[2] * x;
+        *d -= s[3] * x;
     }
 }
 

@@ -40,10 +40,27 @@ impl RowSet {
     }
 
     /// The same rows restricted to `t >= start`.
-    pub(crate) fn from_start(&self, start: usize) -> Self {
+    pub(crate) fn starting_at(&self, start: usize) -> Self {
         let first = self.idx.partition_point(|&t| t < start);
         let idx = self.idx[first..].to_vec();
         let sqrt_w = self.sqrt_w[first..].to_vec();
+        let weight_sum = sqrt_w.iter().map(|s| s * s).sum();
+        Self {
+            idx,
+            sqrt_w,
+            weight_sum,
+        }
+    }
+
+    /// Every `s`-th row with `s = ceil(len / max_rows)`, so at most `max_rows` rows spread over the
+    /// whole record (the lagged regressors are unaffected: they come from the full signals).
+    pub(crate) fn thinned(&self, max_rows: usize) -> Self {
+        if self.idx.len() <= max_rows || max_rows == 0 {
+            return self.clone();
+        }
+        let stride = self.idx.len().div_ceil(max_rows);
+        let idx: Vec<usize> = self.idx.iter().step_by(stride).copied().collect();
+        let sqrt_w: Vec<f64> = self.sqrt_w.iter().step_by(stride).copied().collect();
         let weight_sum = sqrt_w.iter().map(|s| s * s).sum();
         Self {
             idx,
@@ -175,7 +192,7 @@ mod tests {
         assert_eq!(rows.indices(), &[2, 3, 5]);
         assert_eq!(rows.sqrt_weights(), &[2.0, 0.5, 1.0]);
         assert!((rows.weight_sum() - 5.25).abs() < 1e-15);
-        assert_eq!(rows.from_start(4).indices(), &[5]);
+        assert_eq!(rows.starting_at(4).indices(), &[5]);
         let e = [9.0, 9.0, 1.0, 2.0, 9.0, 3.0];
         assert!((rows.weighted_sum_sq(&e) - (4.0 + 1.0 + 9.0)).abs() < 1e-12);
     }

@@ -83,12 +83,12 @@ impl RegionWeights {
         let labels: Vec<Option<usize>> = memberships
             .row_iter()
             .map(|row| {
-                let (i, mu) = row
-                    .iter()
-                    .enumerate()
-                    .fold((0, f64::NEG_INFINITY), |best, (i, &mu)| {
-                        if mu > best.1 { (i, mu) } else { best }
-                    });
+                let (i, mu) =
+                    row.iter()
+                        .enumerate()
+                        .fold((0, f64::NEG_INFINITY), |best, (i, &mu)| {
+                            if mu > best.1 { (i, mu) } else { best }
+                        });
                 (mu >= rule.min_membership).then_some(i)
             })
             .collect();
@@ -136,11 +136,11 @@ impl RegionWeights {
         while start < labels.len() {
             let label = labels[start];
             let len = labels[start..].iter().take_while(|l| **l == label).count();
-            if let Some(i) = label {
-                if len >= rule.min_run {
-                    for t in start + rule.transient.min(len)..start + len {
-                        weights[(t, i)] = 1.0;
-                    }
+            if let Some(i) = label
+                && len >= rule.min_run
+            {
+                for t in start + rule.transient.min(len)..start + len {
+                    weights[(t, i)] = 1.0;
                 }
             }
             start += len;
