@@ -91,8 +91,8 @@ impl<'a> PredictionProblem<'a> {
 
     /// `ε = fir / D(z)`, and with `gradient` also the filtered signals.
     fn filter(&mut self, c: &[f64], gradient: bool) {
-        inverse_filter(c, &self.fir, &mut self.eps);
         if !gradient {
+            inverse_filter(c, &self.fir, &mut self.eps);
             return;
         }
         let n = self.y.len();
@@ -101,18 +101,20 @@ impl<'a> PredictionProblem<'a> {
             sources.push(self.y);
         }
         sources.extend(self.inputs.iter().copied());
-        sources.push(&self.eps);
         let mut outputs: Vec<&mut [f64]> = self.filt.chunks_exact_mut(n.max(1)).collect();
-        // All slots advance together so that their independent recursions overlap in the pipeline.
-        for t in 0..n {
-            let n_lags = c.len().min(t);
-            for (out, x) in outputs.iter_mut().zip(&sources) {
-                // The most recent term last: the recursion's critical path is one multiply-subtract.
-                let mut f = x[t];
-                for (j, cj) in c.iter().enumerate().take(n_lags).rev() {
-                    f -= cj * out[t - 1 - j];
+        let (fir, eps) = (&self.fir, &mut self.eps);
+        match (c, outputs.len()) {
+            (&[c1, c2], 1) => filter_order2::<1>([c1, c2], fir, &sources, eps, &mut outputs),
+            (&[c1, c2], 2) => filter_order2::<2>([c1, c2], fir, &sources, eps, &mut outputs),
+            (&[c1, c2], 3) => filter_order2::<3>([c1, c2], fir, &sources, eps, &mut outputs),
+            (&[c1, c2], 4) => filter_order2::<4>([c1, c2], fir, &sources, eps, &mut outputs),
+            (&[c1, c2], 5) => filter_order2::<5>([c1, c2], fir, &sources, eps, &mut outputs),
+            _ => {
+                inverse_filter(c, fir, eps);
+                sources.push(eps);
+                for (out, x) in outputs.iter_mut().zip(&sources) {
+                    inverse_filter(c, x, out);
                 }
-                out[t] = f;
             }
         }
     }
@@ -270,8 +272,19 @@ fn fill_column(
 ) {
     let n = filt.len() / n_slots;
     let signal = &filt[slot * n..(slot + 1) * n];
-    for ((o, &t), &s) in out.iter_mut().zip(idx).zip(sw) {
-        *o = sign * s * signal[t - lag];
+    match idx {
+        // Consecutive samples (unit-weight global fits): a scaled copy of a contiguous run.
+        [first, .., last] if last - first + 1 == idx.len() => {
+            let run = &signal[first - lag..=last - lag];
+            for ((o, x), &s) in out.iter_mut().zip(run).zip(sw) {
+                *o = sign * s * x;
+            }
+        }
+        _ => {
+            for ((o, &t), &s) in out.iter_mut().zip(idx).zip(sw) {
+                *o = sign * s * signal[t - lag];
+            }
+        }
     }
 }
 
@@ -305,6 +318,33 @@ pub(crate) fn equation_error(
                     .zip(&u[..n - lag])
                     .for_each(|(o, v)| *o -= bj * v);
             }
+        }
+    }
+}
+
+/// Order-2 gradient filter: `ε = fir / C(z)` and the `S` slots `[sources.., ε] / C(z)` advance
+/// together with their recursion states in registers (the same operations, in the same order, as
+/// [`inverse_filter`], so the result is bitwise identical to the general path).
+fn filter_order2<const S: usize>(
+    c: [f64; 2],
+    fir: &[f64],
+    sources: &[&[f64]],
+    eps: &mut [f64],
+    outputs: &mut [&mut [f64]],
+) {
+    let [c1, c2] = c;
+    let (mut e1, mut e2) = (0.0, 0.0);
+    let mut f1 = [0.0; S];
+    let mut f2 = [0.0; S];
+    for (t, (&v, e_out)) in fir.iter().zip(eps.iter_mut()).enumerate() {
+        let e = (v - c2 * e2) - c1 * e1;
+        *e_out = e;
+        (e2, e1) = (e1, e);
+        for s in 0..S {
+            let x = if s + 1 == S { e } else { sources[s][t] };
+            let f = (x - c2 * f2[s]) - c1 * f1[s];
+            outputs[s][t] = f;
+            (f2[s], f1[s]) = (f1[s], f);
         }
     }
 }

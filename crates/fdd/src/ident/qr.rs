@@ -167,44 +167,47 @@ fn fold_rows(r: &mut [f64], width: usize, block: &mut [f64], ld: usize, n_rows: 
         let inv_v0 = 1.0 / v0;
         v.iter_mut().for_each(|x| *x *= inv_v0);
         r[j * width + j] = beta;
-        // Apply H to the trailing columns, four at a time so that `v` is read once per group.
+        // Apply H to the trailing columns in groups of 4, 2 and 1, so `v` is read once per group.
         let trailing = &mut right[..(width - j - 1) * ld];
-        let mut groups = trailing.chunks_exact_mut(4 * ld);
+        let mut groups4 = trailing.chunks_exact_mut(4 * ld);
         let mut k = j + 1;
-        for group in &mut groups {
-            let (c01, c23) = group.split_at_mut(2 * ld);
-            let (c0, c1) = c01.split_at_mut(ld);
-            let (c2, c3) = c23.split_at_mut(ld);
-            let mut cols = [
-                &mut c0[..n_rows],
-                &mut c1[..n_rows],
-                &mut c2[..n_rows],
-                &mut c3[..n_rows],
-            ];
-            let dots = dot4(v, &cols);
-            let mut s = [0.0; 4];
-            for (q, (s_q, d_q)) in s.iter_mut().zip(dots).enumerate() {
-                *s_q = tau * (r[(k + q) * width + j] + d_q);
-                r[(k + q) * width + j] -= *s_q;
-            }
-            axpy4(v, &s, &mut cols);
+        for group in &mut groups4 {
+            reflect_group::<4>(group, ld, n_rows, v, tau, r, width, j, k);
             k += 4;
         }
-        for col in groups.into_remainder().chunks_exact_mut(ld) {
-            let col = &mut col[..n_rows];
-            let s = tau * (r[k * width + j] + dot(v, col));
-            r[k * width + j] -= s;
-            col.iter_mut().zip(v.iter()).for_each(|(c, u)| *c -= s * u);
+        let mut groups2 = groups4.into_remainder().chunks_exact_mut(2 * ld);
+        for group in &mut groups2 {
+            reflect_group::<2>(group, ld, n_rows, v, tau, r, width, j, k);
+            k += 2;
+        }
+        for group in groups2.into_remainder().chunks_exact_mut(ld) {
+            reflect_group::<1>(group, ld, n_rows, v, tau, r, width, j, k);
             k += 1;
         }
     }
 }
 
-/// `[v·c_0, v·c_1, v·c_2, v·c_3]` in one pass over `v`, four rows at a time.
-fn dot4(v: &[f64], cols: &[&mut [f64]; 4]) -> [f64; 4] {
-    let n = v.len();
+/// Applies the reflector `(tau, [1; v])` of column `j` to the `K` columns `k..k+K` stored in
+/// `group` (leading dimension `ld`) and to their entries in row `j` of `r`.
+#[allow(clippy::too_many_arguments)]
+fn reflect_group<const K: usize>(
+    group: &mut [f64],
+    ld: usize,
+    n_rows: usize,
+    v: &[f64],
+    tau: f64,
+    r: &mut [f64],
+    width: usize,
+    j: usize,
+    k: usize,
+) {
+    let mut chunks = group.chunks_exact_mut(ld);
+    let mut cols: [&mut [f64]; K] =
+        std::array::from_fn(|_| chunks.next().map(|c| &mut c[..n_rows]).unwrap_or_default());
+    let n = v.len().min(n_rows);
     let n4 = n - n % 4;
-    let mut acc = [[0.0; 4]; 4];
+    // s_q = tau (r_jq + v·c_q), four rows at a time with independent partial sums.
+    let mut acc = [[0.0; 4]; K];
     for i in (0..n4).step_by(4) {
         let x = &v[i..i + 4];
         for (acc_q, col) in acc.iter_mut().zip(cols.iter()) {
@@ -214,31 +217,30 @@ fn dot4(v: &[f64], cols: &[&mut [f64]; 4]) -> [f64; 4] {
             }
         }
     }
-    let mut res = [0.0; 4];
-    for (q, (res_q, acc_q)) in res.iter_mut().zip(&acc).enumerate() {
-        let mut s = (acc_q[0] + acc_q[1]) + (acc_q[2] + acc_q[3]);
+    let mut s = [0.0; K];
+    for (q, (s_q, acc_q)) in s.iter_mut().zip(&acc).enumerate() {
+        let mut d = (acc_q[0] + acc_q[1]) + (acc_q[2] + acc_q[3]);
         for i in n4..n {
-            s += v[i] * cols[q][i];
+            d += v[i] * cols[q][i];
         }
-        *res_q = s;
+        let r_jq = &mut r[(k + q) * width + j];
+        *s_q = tau * (*r_jq + d);
+        *r_jq -= *s_q;
     }
-    res
-}
-
-/// `c_q -= s_q v` for four columns in one pass over `v`.
-fn axpy4(v: &[f64], s: &[f64; 4], cols: &mut [&mut [f64]; 4]) {
-    let [c0, c1, c2, c3] = cols;
-    for ((((x, a), b), c), d) in v
-        .iter()
-        .zip(c0.iter_mut())
-        .zip(c1.iter_mut())
-        .zip(c2.iter_mut())
-        .zip(c3.iter_mut())
-    {
-        *a -= s[0] * x;
-        *b -= s[1] * x;
-        *c -= s[2] * x;
-        *d -= s[3] * x;
+    // c_q -= s_q v.
+    for i in (0..n4).step_by(4) {
+        let x = &v[i..i + 4];
+        for (col, s_q) in cols.iter_mut().zip(&s) {
+            let c = &mut col[i..i + 4];
+            for l in 0..4 {
+                c[l] -= s_q * x[l];
+            }
+        }
+    }
+    for (col, s_q) in cols.iter_mut().zip(&s) {
+        for i in n4..n {
+            col[i] -= s_q * v[i];
+        }
     }
 }
 
