@@ -18,4 +18,9 @@ pub mod realise;
 
 mod error;
 
+pub use data::{Channel, IoData, Normalisation};
 pub use error::FddError;
+pub use ident::{
+    ArmaxFit, HardWeightRule, IdentError, PemConfig, RegionWeights, RegionalConfig, RegionalFit,
+    ValidationConfig, ValidationReport, armax, arx, regional_armax, validate,
+};

@@ -329,6 +329,21 @@ fn regional_d_recovered_from_known_labels() {
     let truth = fdd::model::MimoArmax::new(q, p, true_d, vec![DMatrix::identity(2, 2); 3]).unwrap();
     let eps = ident::prediction_errors(&truth, &data, Some(&labels)).unwrap();
     assert!((eps - &innovations).abs().max() < 1e-9);
+    // Near-hard fuzzy memberships (0.9 in the own region) give the same D_i within 0.05.
+    let memberships = DMatrix::from_fn(n, 3, |t, i| if labels[t] == i { 0.9 } else { 0.05 });
+    let fuzzy = ident::RegionWeights::fuzzy(&memberships, 2.0).unwrap();
+    let fuzzy_fit =
+        ident::regional_armax(&data, &fuzzy, &ident::RegionalConfig::standard(2)).unwrap();
+    for region in 0..3 {
+        for k in 0..2 {
+            let truth = regional_c(region, k);
+            let c = &fuzzy_fit.regions[region][k].c;
+            assert!(
+                (c[0] - truth[0]).abs() < 0.05 && (c[1] - truth[1]).abs() < 0.05,
+                "fuzzy region {region} output {k}: {c:?}"
+            );
+        }
+    }
     // Validation on a fresh record: in every region the regional D_i predict at least as well as
     // the global D_0 (the switched predictor against D_0 everywhere).
     let mut rng = ChaCha8Rng::seed_from_u64(78);

@@ -5,6 +5,35 @@
 //! streaming blocked Householder QR of the stacked rows; the Gram matrix is never formed. The
 //! prediction filters always run over the whole record and region membership only weights the
 //! cost, so non-contiguous operating regions are handled without concatenating segments.
+//!
+//! # Example
+//!
+//! ```
+//! use fdd::data::{IoData, Normalisation};
+//! use fdd::ident::{self, PemConfig, ValidationConfig};
+//! use nalgebra::DMatrix;
+//! use rand::{RngExt, SeedableRng};
+//! use rand_chacha::ChaCha8Rng;
+//!
+//! // y(t) = 1.2 y(t-1) - 0.5 y(t-2) + 0.8 u(t-1) + e(t) + 0.5 e(t-1) around a raw level of 10.
+//! let mut rng = ChaCha8Rng::seed_from_u64(1);
+//! let n = 2000;
+//! let u: Vec<f64> = (0..n).map(|_| if rng.random::<bool>() { 1.0 } else { -1.0 }).collect();
+//! let e: Vec<f64> = (0..n).map(|_| 0.1 * (rng.random::<f64>() - 0.5)).collect();
+//! let mut y = vec![10.0; n];
+//! for t in 2..n {
+//!     let (y1, y2) = (y[t - 1] - 10.0, y[t - 2] - 10.0);
+//!     y[t] = 10.0 + 1.2 * y1 - 0.5 * y2 + 0.8 * u[t - 1] + e[t] + 0.5 * e[t - 1];
+//! }
+//! let raw = IoData::unnamed(DMatrix::from_vec(n, 1, u), DMatrix::from_vec(n, 1, y), 0.1)?;
+//! let norm = Normalisation::fit(&raw)?;
+//! let data = norm.apply(&raw)?;
+//! let fit = ident::armax(&data, 2, &PemConfig::standard())?;
+//! assert!((fit.outputs[0].params.a()[0] + 1.2).abs() < 0.05);
+//! let report = ident::validate(&fit.model, &data, None, &ValidationConfig::standard())?;
+//! assert!(report.outputs[0].one_step_fit_pct.unwrap() > 90.0);
+//! # Ok::<(), fdd::FddError>(())
+//! ```
 
 mod armax;
 mod arx;

@@ -300,3 +300,151 @@ fn rank_error(problem: &impl PemProblem, column_idx: usize, scope: Scope) -> Ide
 pub(crate) fn norm(x: &[f64]) -> f64 {
     x.iter().map(|v| v * v).sum::<f64>().sqrt()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `ε(t) = y(t) - x(t)^T θ` with a fixed regressor: Gauss-Newton is exact in one step.
+    struct Linear {
+        x: Vec<[f64; 2]>,
+        y: Vec<f64>,
+        admissible: bool,
+    }
+
+    impl PemProblem for Linear {
+        fn n_params(&self) -> usize {
+            2
+        }
+        fn cost(&mut self, theta: &[f64]) -> f64 {
+            let sum: f64 = self
+                .x
+                .iter()
+                .zip(&self.y)
+                .map(|(x, y)| (y - x[0] * theta[0] - x[1] * theta[1]).powi(2))
+                .sum();
+            sum / (2.0 * self.y.len() as f64)
+        }
+        fn linearise(&mut self, theta: &[f64], acc: &mut QrAccumulator) -> f64 {
+            acc.reset();
+            let n = self.y.len();
+            for j in 0..2 {
+                let col = acc.column_mut(j);
+                for (c, x) in col.iter_mut().zip(&self.x) {
+                    *c = x[j];
+                }
+            }
+            let e: Vec<f64> = self
+                .x
+                .iter()
+                .zip(&self.y)
+                .map(|(x, y)| y - x[0] * theta[0] - x[1] * theta[1])
+                .collect();
+            acc.column_mut(2)[..n].copy_from_slice(&e);
+            acc.fold(n);
+            self.cost(theta)
+        }
+        fn is_admissible(&self, _theta: &[f64], _margin: f64) -> bool {
+            self.admissible
+        }
+        fn weight_sum(&self) -> f64 {
+            self.y.len() as f64
+        }
+        fn describe_column(&self, idx: usize) -> (String, RankCause) {
+            (format!("x{idx}"), RankCause::Collinear)
+        }
+    }
+
+    fn problem(admissible: bool) -> Linear {
+        let x: Vec<[f64; 2]> = (0..50)
+            .map(|t| [(t as f64 * 0.3).sin(), (t as f64 * 0.7).cos()])
+            .collect();
+        let y = x
+            .iter()
+            .enumerate()
+            .map(|(t, x)| 2.0 * x[0] - x[1] + 0.01 * ((t * 37) % 11) as f64)
+            .collect();
+        Linear { x, y, admissible }
+    }
+
+    #[test]
+    fn linear_problem_converges_and_reports_the_stop_rule() {
+        let scope = Scope {
+            output_idx: 0,
+            region_idx: None,
+        };
+        let (theta, summary) = minimise(
+            &mut problem(true),
+            vec![0.0, 0.0],
+            &PemConfig::standard(),
+            scope,
+        )
+        .unwrap();
+        assert!(
+            (theta[0] - 2.0).abs() < 0.05 && (theta[1] + 1.0).abs() < 0.05,
+            "{theta:?}"
+        );
+        assert!(summary.iterations <= 3, "{}", summary.iterations);
+        assert!(matches!(
+            summary.stop_reason,
+            StopReason::RelativeDecrease | StopReason::SmallStep
+        ));
+        assert!(!summary.stop_reason.is_flagged());
+        assert!((summary.lambda - 2.0 * summary.cost).abs() < 1e-15);
+        assert!(summary.cost < summary.initial_cost);
+        assert!(
+            summary
+                .std_errors()
+                .iter()
+                .all(|s| s.is_finite() && *s > 0.0)
+        );
+    }
+
+    #[test]
+    fn inadmissible_steps_keep_the_estimate_and_flag_it() {
+        let scope = Scope {
+            output_idx: 2,
+            region_idx: Some(1),
+        };
+        let (theta, summary) = minimise(
+            &mut problem(false),
+            vec![0.5, 0.5],
+            &PemConfig::standard(),
+            scope,
+        )
+        .unwrap();
+        assert_eq!(theta, vec![0.5, 0.5]);
+        assert_eq!(summary.stop_reason, StopReason::StepTooSmall);
+        assert!(summary.stop_reason.is_flagged());
+        assert_eq!(summary.iterations, 0);
+        let strict = PemConfig {
+            strict: true,
+            ..PemConfig::standard()
+        };
+        let err = minimise(&mut problem(false), vec![0.5, 0.5], &strict, scope).unwrap_err();
+        assert_eq!(
+            err,
+            IdentError::NotConverged {
+                output_idx: 2,
+                region_idx: Some(1),
+                iterations: 0,
+                stop_reason: StopReason::StepTooSmall
+            }
+        );
+        assert_eq!(
+            err.to_string(),
+            "output 2, region 1: no convergence after 0 iterations (stopped by step length floor)"
+        );
+        let bad = PemConfig {
+            min_step: 0.0,
+            ..PemConfig::standard()
+        };
+        assert!(matches!(
+            bad.validate(),
+            Err(IdentError::InvalidConfig {
+                name: "min_step",
+                ..
+            })
+        ));
+    }
+}
