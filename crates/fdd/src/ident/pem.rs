@@ -151,7 +151,8 @@ pub struct PemSummary {
     pub cost: f64,
     /// Innovation variance `λ̂ = Σ w ε^2 / Σ w = 2 V`.
     pub lambda: f64,
-    /// `Cov(θ̂) = λ̂ (Σ w ψ ψ^T)^{-1}`, in the parameter order of the fit.
+    /// `Cov(θ̂) = λ̂ (Σ w ψ ψ^T)^{-1}`, in the parameter order of the fit; after a tolerance stop
+    /// `ψ` is that of the previous iterate (one step below the tolerances away).
     pub covariance: DMatrix<f64>,
     /// `Σ w` over the cost samples (the number of samples for unit weights).
     pub weight_sum: f64,
@@ -247,13 +248,16 @@ pub(crate) fn minimise(
         let step_norm = step * norm(&delta);
         let rel_decrease = (v - v_new) / v;
         theta.copy_from_slice(&trial);
-        v = problem.linearise(&theta, &mut acc);
+        v = v_new;
+        // A tolerance stop keeps the factor of the previous iterate for the covariance: the step
+        // was below the tolerances, so ψ differs by O(step) and one pass over the data is saved.
         if rel_decrease < config.rel_decrease_tol {
             break StopReason::RelativeDecrease;
         }
         if step_norm < config.step_tol * (1.0 + norm(&theta)) {
             break StopReason::SmallStep;
         }
+        v = problem.linearise(&theta, &mut acc);
     };
     if config.strict
         && matches!(

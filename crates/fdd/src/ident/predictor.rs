@@ -351,6 +351,16 @@ fn filter_order2<const S: usize>(
 
 /// `out = x / C(z)`: `out(t) = x(t) - Σ_j c_j out(t-j)` with zero initial conditions.
 pub(crate) fn inverse_filter(c: &[f64], x: &[f64], out: &mut [f64]) {
+    if let &[c1, c2] = c {
+        // Order 2 with the state in registers (the same operations as the general loop below).
+        let (mut f1, mut f2) = (0.0, 0.0);
+        for (o, &v) in out.iter_mut().zip(x) {
+            let f = (v - c2 * f2) - c1 * f1;
+            *o = f;
+            (f2, f1) = (f1, f);
+        }
+        return;
+    }
     let n = x.len().min(out.len());
     let n_warm = c.len().min(n);
     for t in 0..n_warm {
