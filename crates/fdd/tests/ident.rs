@@ -563,3 +563,43 @@ fn bad_input_gives_typed_errors() {
         Err(IdentError::InvalidConfig { name: "order", .. })
     ));
 }
+
+/// General order (the order-3 path of the filters) and per-sample weights: an ARMAX(3) system
+/// with one input is recovered within 3 sigma, unweighted and with half the samples weighted out.
+#[test]
+fn order_three_and_weighted_fit() {
+    // A = (1 - 0.5 z^-1)(1 - 0.3 z^-1)(1 + 0.2 z^-1), C = (1 + 0.4 z^-1)(1 - 0.2 z^-1)(1 + 0.1 z^-1).
+    let sys = MisoSystem {
+        a: vec![-0.6, -0.01, 0.03],
+        b: vec![vec![1.0, 0.5, -0.3]],
+        c: vec![0.3, -0.06, -0.008],
+        lambda: 0.3,
+    };
+    let data = record(std::slice::from_ref(&sys), 8000, 31);
+    let weights: Vec<f64> = (0..8000)
+        .map(|t| if (t / 500) % 2 == 0 { 1.0 } else { 0.0 })
+        .collect();
+    for w in [None, Some(weights.as_slice())] {
+        let fit = ident::armax_miso(&data, 0, 3, w, &PemConfig::standard()).unwrap();
+        let std = fit.summary.std_errors();
+        for (j, (e, t)) in fit.params.theta().iter().zip(theta_of(&sys)).enumerate() {
+            assert!(
+                (e - t).abs() < 3.0 * std[j],
+                "weighted {}: parameter {j}: {e} vs {t} (std {})",
+                w.is_some(),
+                std[j]
+            );
+        }
+        let expected_weight = if w.is_some() {
+            4000.0 - 3.0
+        } else {
+            8000.0 - 3.0
+        };
+        assert!(
+            (fit.summary.weight_sum - expected_weight).abs() <= 3.0,
+            "{}",
+            fit.summary.weight_sum
+        );
+        assert!((fit.summary.lambda - sys.lambda).abs() < 0.1 * sys.lambda);
+    }
+}

@@ -452,6 +452,45 @@ mod tests {
         }
     }
 
+    /// The general-order path of the filters: ψ against finite differences at order 3 (MA only,
+    /// as in stage B, and with one input).
+    #[test]
+    fn psi_filter_equals_finite_differences_at_order_three() {
+        let n = 300;
+        let (y, u1, _) = signals(n, 9);
+        let theta = [-0.6, -0.01, 0.03, 1.0, 0.5, -0.3, 0.3, -0.06, -0.008];
+        let rows = RowSet::new(n, 3, None);
+        let mut problem = PredictionProblem::new(&y, vec![&u1], [3, 3, 3], vec![rows], 0);
+        let mut acc = QrAccumulator::new(9);
+        let h = 1e-6;
+        for j in 0..9 {
+            let mut plus = theta;
+            plus[j] += h;
+            let mut minus = theta;
+            minus[j] -= h;
+            let e_plus = problem.residuals(&plus, 0).to_vec();
+            let e_minus = problem.residuals(&minus, 0).to_vec();
+            problem.linearise(&theta, &mut acc);
+            let (slot, lag, sign) = match j {
+                0..=2 => (0, j + 1, -1.0),
+                3..=5 => (1, j - 2, 1.0),
+                _ => (2, j - 5, 1.0),
+            };
+            let mut max_err: f64 = 0.0;
+            let mut max_psi: f64 = 0.0;
+            for t in 3..n {
+                let fd = -(e_plus[t] - e_minus[t]) / (2.0 * h);
+                let p = sign * problem.filt[slot * n + t - lag];
+                max_err = max_err.max((fd - p).abs());
+                max_psi = max_psi.max(p.abs());
+            }
+            assert!(
+                max_err <= 1e-6 * max_psi,
+                "parameter {j}: error {max_err} vs scale {max_psi}"
+            );
+        }
+    }
+
     #[test]
     fn cost_matches_linearised_cost_and_residuals() {
         let n = 300;
