@@ -86,7 +86,7 @@ pub enum IdentError {
         region_idx: Option<usize>,
         /// The first dependent column (0-based).
         column_idx: usize,
-        /// A readable name of that column, e.g. `"u2(t-1)"`.
+        /// A readable name of that column with 0-based signal indices, e.g. `"u[1](t-2)"`.
         column: String,
         /// Columns of the regressor.
         n_columns: usize,

@@ -57,7 +57,7 @@ pub(crate) fn hannan_rissanen(
         } else {
             (
                 format!(
-                    "e{}(t-{})",
+                    "e[{}](t-{})",
                     scope.output_idx,
                     j - order * (1 + n_inputs) + 1
                 ),
@@ -88,7 +88,7 @@ pub(crate) fn durbin(
         } else {
             RankCause::Collinear
         };
-        (format!("v{}(t-{})", scope.output_idx, j + 1), cause)
+        (format!("v[{}](t-{})", scope.output_idx, j + 1), cause)
     };
     let alpha = least_squares(v, &columns, &rows.starting_at(n_lags), scope, describe)?;
     let e_hat = residual(v, &columns, &alpha);
@@ -165,14 +165,14 @@ pub(crate) fn describe_lag_column(
         } else {
             RankCause::Collinear
         };
-        return (format!("-y{output_idx}(t-{})", j + 1), cause);
+        return (format!("-y[{output_idx}](t-{})", j + 1), cause);
     }
     let l = (j - n_lags) / n_lags;
     let cause = match inputs.get(l) {
         Some(u) if is_constant(u) => RankCause::ConstantInput { input_idx: l },
         _ => RankCause::Collinear,
     };
-    (format!("u{l}(t-{})", (j - n_lags) % n_lags + 1), cause)
+    (format!("u[{l}](t-{})", (j - n_lags) % n_lags + 1), cause)
 }
 
 /// Root reflection of an initial noise polynomial, as an [`IdentError::UnstableInit`] on failure.

@@ -233,7 +233,7 @@ impl PemProblem for PredictionProblem<'_> {
         let k = self.output_idx;
         if idx < self.n_a {
             return (
-                format!("-y{k}(t-{})", idx + 1),
+                format!("-y[{k}](t-{})", idx + 1),
                 Self::constant_cause(self.y, RankCause::Collinear),
             );
         }
@@ -245,14 +245,14 @@ impl PemProblem for PredictionProblem<'_> {
             } else {
                 RankCause::Collinear
             };
-            return (format!("u{l}(t-{})", idx_b % self.n_b + 1), cause);
+            return (format!("u[{l}](t-{})", idx_b % self.n_b + 1), cause);
         }
         let idx_c = idx_b - self.inputs.len() * self.n_b;
         let (region, lag) = (idx_c / self.n_c.max(1), idx_c % self.n_c.max(1) + 1);
         let name = if self.regions.len() > 1 {
-            format!("e{k}[region {region}](t-{lag})")
+            format!("e[{k}](t-{lag}) of region {region}")
         } else {
-            format!("e{k}(t-{lag})")
+            format!("e[{k}](t-{lag})")
         };
         (name, Self::constant_cause(self.y, RankCause::Collinear))
     }
