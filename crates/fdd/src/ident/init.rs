@@ -13,7 +13,7 @@ use super::pem::PemConfig;
 use super::poly;
 use super::predictor::is_constant;
 use super::qr::QrAccumulator;
-use super::regression::{LagColumn, RowSet, accumulate, push_lags, residual};
+use super::regression::{LagColumn, RowSet, accumulate, push_lags, residual, residual_at};
 
 /// Hannan-Rissanen estimate `θ = [a (n), b (r n), c (n)]` of the MISO ARMAX model of `y` on
 /// `inputs`, from the rows `rows` (which start at `n` or later), with `config.init_lags` ARX lags;
@@ -42,15 +42,19 @@ pub(crate) fn hannan_rissanen(
     let alpha = least_squares(y, &columns, &stage1_rows, scope, |j| {
         describe_lag_column(y, inputs, n_lags, j, scope.output_idx)
     })?;
-    let e_hat = residual(y, &columns, &alpha);
-    // Stage 2: regression on the lagged innovation estimates.
+    // Stage 2: regression on the lagged innovation estimates, needed only at the lags of its rows.
+    let stage2_rows = rows.starting_at(n_lags + order).thinned(max_rows);
+    let needed = stage2_rows
+        .indices()
+        .iter()
+        .flat_map(|&t| (1..=order).map(move |j| t - j));
+    let e_hat = residual_at(y, &columns, &alpha, needed);
     let mut columns = Vec::new();
     push_lags(&mut columns, y, order, -1.0);
     for u in inputs {
         push_lags(&mut columns, u, order, 1.0);
     }
     push_lags(&mut columns, &e_hat, order, 1.0);
-    let stage2_rows = rows.starting_at(n_lags + order).thinned(max_rows);
     let mut theta = least_squares(y, &columns, &stage2_rows, scope, |j| {
         if j < order * (1 + n_inputs) {
             describe_lag_column(y, inputs, order, j, scope.output_idx)

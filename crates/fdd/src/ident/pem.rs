@@ -53,7 +53,7 @@ impl PemConfig {
             lm_factor: 10.0,
             stability_margin: 1e-6,
             init_lags: 10,
-            init_max_rows: 3000,
+            init_max_rows: 2000,
             strict: false,
         }
     }

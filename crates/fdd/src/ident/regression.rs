@@ -181,6 +181,28 @@ pub(crate) fn residual(target: &[f64], columns: &[LagColumn<'_>], theta: &[f64])
     res
 }
 
+/// [`residual`] at the samples `at` only (zero elsewhere): the initialisation needs the innovation
+/// estimates only at the lags of its second-stage rows.
+pub(crate) fn residual_at(
+    target: &[f64],
+    columns: &[LagColumn<'_>],
+    theta: &[f64],
+    at: impl IntoIterator<Item = usize>,
+) -> Vec<f64> {
+    let mut res = vec![0.0; target.len()];
+    for t in at {
+        let Some(&y) = target.get(t) else { continue };
+        let mut r = y;
+        for (column, &coef) in columns.iter().zip(theta) {
+            if let Some(&x) = t.checked_sub(column.lag).and_then(|i| column.signal.get(i)) {
+                r -= column.sign * coef * x;
+            }
+        }
+        res[t] = r;
+    }
+    res
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -225,5 +247,9 @@ mod tests {
         );
         let e = residual(&s, &columns, &theta);
         assert!(e[2..].iter().all(|v| v.abs() < 1e-8));
+        let sparse = residual_at(&s, &columns, &theta, [5, 9]);
+        assert_eq!(sparse[5], e[5]);
+        assert_eq!(sparse[9], e[9]);
+        assert_eq!(sparse[6], 0.0);
     }
 }
