@@ -40,8 +40,11 @@ pub struct PemConfig {
 }
 
 impl PemConfig {
-    /// The settings of method.md §1.2, with `L = 10` initialisation lags (see the crate report for
-    /// why 10 rather than 20-30: the estimate is refined by Gauss-Newton anyway).
+    /// The settings of method.md §1.2. The Hannan-Rissanen initialisation uses `L = 10` lags
+    /// (method.md suggests 20-30) fitted on at most 2000 samples spread over the record: the initial
+    /// estimate only has to start Gauss-Newton close enough for fast convergence (2-3 iterations on
+    /// the test systems), and `L = 20-30` on all of `N = 30,000` samples costs more than the whole
+    /// refinement.
     #[must_use]
     pub fn standard() -> Self {
         Self {
