@@ -18,7 +18,12 @@ pub mod realise;
 
 mod error;
 
+pub use data::{Channel, IoData, Normalisation};
 pub use error::FddError;
+pub use ident::{
+    ArmaxFit, HardWeightRule, IdentError, PemConfig, RegionWeights, RegionalConfig, RegionalFit,
+    ValidationConfig, ValidationReport, armax, arx, regional_armax, validate,
+};
 pub use norms::{NormError, NormKind, Selection, TransferMatrix, select_optimal_e};
 pub use observer::{
     DesignError, FaultDirections, GeneratorState, ResidualGenerator, classical, dead_beat,

@@ -1,2 +1,104 @@
-//! placeholder
-fn main() {}
+//! `gtfdd`: run, check and simulate gas-turbine fault-detection scenarios.
+//!
+//! A thin command-line shell over the `runner` library: it parses the arguments, calls the library
+//! and turns any error into one line on stderr and a non-zero exit code.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+/// Robust model-based fault detection for an industrial gas turbine: scenario runner.
+#[derive(Debug, Parser)]
+#[command(name = "gtfdd", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run a scenario and write its tables, figures, JSON and recordings.
+    Run {
+        /// The scenario file (TOML).
+        scenario: PathBuf,
+        /// Output directory.
+        #[arg(long, default_value = "results")]
+        out: PathBuf,
+        /// Hide the progress bars.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Validate a scenario file without running it.
+    Check {
+        /// The scenario file (TOML).
+        scenario: PathBuf,
+    },
+    /// Simulate one record of a scenario and export it as CSV.
+    Simulate {
+        /// The scenario file (TOML).
+        scenario: PathBuf,
+        /// Output CSV file.
+        #[arg(long)]
+        csv: PathBuf,
+        /// Which record.
+        #[arg(long, value_enum, default_value_t = RecordArg::Identification)]
+        record: RecordArg,
+        /// For `--record test`: the `[[faults]]` entry to inject (fault-free without it).
+        #[arg(long)]
+        fault: Option<String>,
+        /// For `--record test`: the test load in % (default: the fault's, or the first test load).
+        #[arg(long)]
+        load_pct: Option<f64>,
+        /// Noise seed index.
+        #[arg(long, default_value_t = 0)]
+        seed_idx: u64,
+    },
+    /// List the plant parameters that `[plant.params]` can override.
+    Params,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum RecordArg {
+    /// The identification record.
+    Identification,
+    /// The validation record.
+    Validation,
+    /// A test record (steady load, optionally with a fault).
+    Test,
+}
+
+fn main() -> ExitCode {
+    runner::app::install_panic_hook();
+    let cli = Cli::parse();
+    match execute(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("gtfdd: {}", runner::app::one_line(&err));
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn execute(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Run { scenario, out, quiet } => runner::app::run(&scenario, &out, !quiet),
+        Command::Check { scenario } => {
+            let summary = runner::app::check(&scenario)?;
+            println!("{summary}");
+            Ok(())
+        }
+        Command::Simulate { scenario, csv, record, fault, load_pct, seed_idx } => {
+            let which = match record {
+                RecordArg::Identification => runner::app::RecordChoice::Identification,
+                RecordArg::Validation => runner::app::RecordChoice::Validation,
+                RecordArg::Test => runner::app::RecordChoice::Test { fault, load_pct },
+            };
+            runner::app::simulate_csv(&scenario, &csv, &which, seed_idx)
+        }
+        Command::Params => {
+            print!("{}", runner::app::params_table());
+            Ok(())
+        }
+    }
+}

@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use crate::locate::{line_col, KeyPath, Locator};
-use crate::signal::Signal;
+use crate::signal::{self, Signal};
 use crate::spec::{self, ScenarioSpec, SCHEMA_VERSION};
 
 /// Upper bounds on the work a scenario may request, checked before any allocation.
@@ -718,7 +718,7 @@ impl Ctx<'_> {
 
     fn signal(&self, key: &KeyPath, name: &str) -> Res<Signal> {
         Signal::from_name(name)
-            .ok_or_else(|| self.err(key, format!("unknown signal `{name}`, expected one of {}", Signal::names())))
+            .ok_or_else(|| self.err(key, format!("unknown signal `{name}`, expected one of {}", signal::names())))
     }
 
     fn loads(&self, key: &KeyPath, loads: &[f64]) -> Res<Vec<f64>> {
@@ -846,17 +846,17 @@ impl Ctx<'_> {
         let mut sigma = Vec::new();
         for (name, &value) in &spec.sigma {
             let entry = key.key("sigma").key(name);
-            let signal = self.signal(&entry, name)?;
-            sigma.push((signal, self.range(&entry, value, 0.0, f64::INFINITY)?));
+            let sig = self.signal(&entry, name)?;
+            sigma.push((sig, self.range(&entry, value, 0.0, f64::INFINITY)?));
         }
         let mut sigma_pct = Vec::new();
         for (name, &value) in &spec.sigma_pct {
             let entry = key.key("sigma_pct").key(name);
-            let signal = self.signal(&entry, name)?;
-            if sigma.iter().any(|(other, _)| *other == signal) {
+            let sig = self.signal(&entry, name)?;
+            if sigma.iter().any(|(other, _)| *other == sig) {
                 return Err(self.err(&entry, format!("`{name}` is set both in noise.sigma and noise.sigma_pct")));
             }
-            sigma_pct.push((signal, self.range(&entry, value, 0.0, 100.0)?));
+            sigma_pct.push((sig, self.range(&entry, value, 0.0, 100.0)?));
         }
         Ok(NoiseConfig { scale, sigma, sigma_pct })
     }
@@ -1139,11 +1139,11 @@ impl Ctx<'_> {
                 }
                 let mut signals = Vec::new();
                 for (idx, name) in names.iter().enumerate() {
-                    let signal = self.signal(&key.key("signals").index(idx), name)?;
-                    if signals.contains(&signal) {
+                    let sig = self.signal(&key.key("signals").index(idx), name)?;
+                    if signals.contains(&sig) {
                         return Err(self.err(&key.key("signals").index(idx), format!("`{name}` is listed twice")));
                     }
-                    signals.push(signal);
+                    signals.push(sig);
                 }
                 signals
             }
@@ -1202,12 +1202,12 @@ impl Ctx<'_> {
                 let names: Vec<String> = FaultKind::ALL.iter().map(|(_, n)| format!("`{n}`")).collect();
                 self.err(&key.key("kind"), format!("unknown fault kind `{}`, expected one of {}", spec.kind, names.join(", ")))
             })?;
-        let signal = self.signal(&key.key("signal"), &spec.signal)?;
-        if kind.is_actuator() != signal.is_input() {
+        let sig = self.signal(&key.key("signal"), &spec.signal)?;
+        if kind.is_actuator() != signal::is_input(sig) {
             let expected = if kind.is_actuator() { "an actuator (alpha, m_f)" } else { "a sensor (p_ic, p_oc, p_ot, t_oc, t_ot, p_e)" };
             return Err(self.err(
                 &key.key("signal"),
-                format!("a `{}` fault needs {expected}, got `{}`", kind.name(), signal.name()),
+                format!("a `{}` fault needs {expected}, got `{}`", kind.name(), sig.name()),
             ));
         }
         let load_pct = match spec.load_pct {
@@ -1288,7 +1288,7 @@ impl Ctx<'_> {
         Ok(FaultRun {
             name: spec.name,
             kind,
-            signal,
+            signal: sig,
             load_pct,
             onset_secs,
             end_secs,
