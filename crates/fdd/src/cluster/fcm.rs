@@ -1,45 +1,50 @@
 //! Fuzzy c-means (Bezdek 1981; method.md §6, FCM steps 1-4).
 //!
 //! Alternating optimisation of `J = Σ_t Σ_i μ_it^{m_f} ||z_t - v_i||²` from a seeded random `U`
-//! (entries uniform on (0, 1), each sample's row normalised to sum 1): centres
-//! `v_i = Σ_t μ_it^{m_f} z_t / Σ_t μ_it^{m_f}` (step 1), memberships from the distances (steps
-//! 2-3, see [`super::sweep`]), until `max |U - U_old| < ε` (step 4) or the iteration cap. One
-//! iteration is one pass over the data; the history holds `J(U_k, V_k)` of every pass, which the
-//! alternating optimisation makes non-increasing.
+//! (entries uniform on [0, 1), drawn sample by sample, each sample's memberships normalised to
+//! sum 1): centres `v_i = Σ_t μ_it^{m_f} z_t / Σ_t μ_it^{m_f}` (step 1), memberships from the
+//! distances (steps 2-3, see [`super::sweep`]), until `max |U - U_old| < ε` (step 4) or the
+//! iteration cap. One iteration is one pass over the data; the history holds `J(U_k, V_k)` of
+//! every pass, which the alternating optimisation makes non-increasing.
 
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 
-use super::features::FeatureRows;
-use super::sweep::{Euclidean, Pass, Sums, accumulate};
+use super::features::FeatureColumns;
+use super::sweep::{Euclidean, Pass, Scratch, Sums, accumulate};
 use super::{ClusterError, Iteration, RunOutput};
 
 /// Runs FCM with `n_clusters` clusters from a random `U` drawn with `rng`.
 pub(crate) fn fcm(
-    z: &FeatureRows,
+    z: &FeatureColumns,
     n_clusters: usize,
     iteration: &Iteration,
     rng: &mut ChaCha8Rng,
 ) -> Result<RunOutput, ClusterError> {
-    let p = z.n_features;
-    let mut u: Vec<f64> = (0..z.n_samples * n_clusters)
-        .map(|_| rng.random::<f64>())
-        .collect();
-    for u_t in u.chunks_exact_mut(n_clusters) {
-        let total: f64 = u_t.iter().sum();
-        u_t.iter_mut().for_each(|mu| *mu /= total);
+    let (n, p) = (z.n_samples, z.n_features);
+    let mut u = vec![0.0; n * n_clusters];
+    for t in 0..n {
+        let mut total = 0.0;
+        for i in 0..n_clusters {
+            // Strictly positive, so that no sample starts with all-zero memberships.
+            let draw = rng.random::<f64>() + f64::EPSILON;
+            u[i * n + t] = draw;
+            total += draw;
+        }
+        for i in 0..n_clusters {
+            u[i * n + t] /= total;
+        }
     }
     let mut centres = vec![0.0; n_clusters * p];
     let mut sums = Sums::new(n_clusters, p, false);
-    let mut scratch = vec![0.0; n_clusters * (p + 1)];
+    let mut scratch = Scratch::new(n_clusters, p);
     accumulate(
-        &z.values,
-        p,
+        z,
         &u,
         &centres,
         iteration.fuzzifier,
         &mut sums,
-        &mut scratch[..p],
+        &mut scratch,
     );
     shift_centres(&mut centres, &sums, 0)?;
     let mut history = Vec::new();
@@ -47,6 +52,7 @@ pub(crate) fn fcm(
     for k in 1..=iteration.max_iterations {
         let pass = Pass {
             z: &z.values,
+            n_samples: n,
             n_features: p,
             centres: &centres,
             metric: &Euclidean,
@@ -85,7 +91,7 @@ pub(crate) fn shift_centres(
         .zip(&sums.s0)
         .enumerate()
     {
-        if !(*s0 > 0.0 && s0.is_finite()) {
+        if !(*s0 > 0.0 && s0.is_finite()) || s1.iter().any(|s| !s.is_finite()) {
             return Err(ClusterError::Degenerate {
                 cluster_idx,
                 iteration,

@@ -2,8 +2,9 @@
 //!
 //! Columns are shifted by their mean and divided by their sample standard deviation (divisor
 //! `N - 1`); the pair is stored so that new data (and centres) can be mapped both ways. The
-//! standardised features are kept row-major in one flat `Vec` (`z[t * p + k]`), the layout the
-//! distance loops of FCM and GK walk through sample by sample.
+//! standardised features are kept in one flat `Vec`, feature by feature (`z[k * N + t]`, the
+//! layout of `DMatrix`): the clustering loops run over blocks of consecutive samples of one
+//! feature at a time, which the compiler turns into SIMD code.
 
 use nalgebra::DMatrix;
 
@@ -16,9 +17,9 @@ pub struct Standardisation {
     std: Vec<f64>,
 }
 
-/// Standardised features, row-major (`values[t * n_features + k]`).
+/// Standardised features, feature-major (`values[k * n_samples + t]`).
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) struct FeatureRows {
+pub(crate) struct FeatureColumns {
     pub(crate) values: Vec<f64>,
     pub(crate) n_samples: usize,
     pub(crate) n_features: usize,
@@ -76,11 +77,11 @@ impl Standardisation {
 
     /// Standardises a feature matrix with the stored mean and std: `(x - mean) / std`.
     pub fn apply(&self, features: &DMatrix<f64>) -> Result<DMatrix<f64>, ClusterError> {
-        let rows = self.rows(features)?;
-        Ok(DMatrix::from_row_slice(
-            rows.n_samples,
-            rows.n_features,
-            &rows.values,
+        let columns = self.columns(features)?;
+        Ok(DMatrix::from_vec(
+            columns.n_samples,
+            columns.n_features,
+            columns.values,
         ))
     }
 
@@ -101,8 +102,8 @@ impl Standardisation {
         Ok(out)
     }
 
-    /// Standardised features in the flat row-major layout of the clustering loops.
-    pub(crate) fn rows(&self, features: &DMatrix<f64>) -> Result<FeatureRows, ClusterError> {
+    /// Standardised features in the flat feature-major layout of the clustering loops.
+    pub(crate) fn columns(&self, features: &DMatrix<f64>) -> Result<FeatureColumns, ClusterError> {
         let (n_samples, n_features) = features.shape();
         if n_features != self.n_features() {
             return Err(ClusterError::FeatureCount {
@@ -111,14 +112,12 @@ impl Standardisation {
             });
         }
         check_finite(features)?;
-        let mut values = vec![0.0; n_samples * n_features];
+        let mut values = Vec::with_capacity(n_samples * n_features);
         for (k, column) in features.column_iter().enumerate() {
             let (mu, sigma) = (self.mean[k], self.std[k]);
-            for (t, v) in column.iter().enumerate() {
-                values[t * n_features + k] = (v - mu) / sigma;
-            }
+            values.extend(column.iter().map(|v| (v - mu) / sigma));
         }
-        Ok(FeatureRows {
+        Ok(FeatureColumns {
             values,
             n_samples,
             n_features,

@@ -12,36 +12,32 @@
 //! The determinant and inverse come from the symmetric eigen-decomposition of the clipped `F_i`
 //! (`det^{1/p}` as the exponential of the mean log-eigenvalue, so it cannot overflow).
 
-use nalgebra::{DMatrix, SymmetricEigen};
+use nalgebra::{Cholesky, DMatrix, SymmetricEigen};
 
 use super::fcm::shift_centres;
-use super::features::FeatureRows;
-use super::sweep::{NormMatrices, Pass, Sums, accumulate};
+use super::features::FeatureColumns;
+use super::sweep::{CholeskyFactors, Pass, Scratch, Sums, accumulate, dot};
 use super::{ClusterError, GkParams, Iteration, RunOutput};
 
 /// `det(F_0)^{1/p}` of the covariance of all standardised samples (divisor `N - 1`; 0 when
 /// `F_0` is singular).
-pub(crate) fn volume_scale(z: &FeatureRows) -> f64 {
-    let p = z.n_features;
-    let mut mean = vec![0.0; p];
-    for z_t in z.values.chunks_exact(p) {
-        mean.iter_mut().zip(z_t).for_each(|(m, v)| *m += v);
-    }
-    mean.iter_mut().for_each(|m| *m /= z.n_samples as f64);
+pub(crate) fn volume_scale(z: &FeatureColumns) -> f64 {
+    let (n, p) = (z.n_samples, z.n_features);
+    let columns: Vec<&[f64]> = z.values.chunks_exact(n).collect();
     let mut cov = DMatrix::<f64>::zeros(p, p);
-    for z_t in z.values.chunks_exact(p) {
-        for j in 0..p {
-            let dj = z_t[j] - mean[j];
-            for k in j..p {
-                cov[(j, k)] += dj * (z_t[k] - mean[k]);
-            }
-        }
-    }
-    let denom = (z.n_samples.max(2) - 1) as f64;
+    let centred: Vec<Vec<f64>> = columns
+        .iter()
+        .map(|c| {
+            let mean = c.iter().sum::<f64>() / n as f64;
+            c.iter().map(|v| v - mean).collect()
+        })
+        .collect();
+    let denom = (n.max(2) - 1) as f64;
     for j in 0..p {
         for k in j..p {
-            cov[(j, k)] /= denom;
-            cov[(k, j)] = cov[(j, k)];
+            let value = dot(&centred[j], &centred[k]) / denom;
+            cov[(j, k)] = value;
+            cov[(k, j)] = value;
         }
     }
     let eig = SymmetricEigen::new(cov);
@@ -53,29 +49,29 @@ pub(crate) fn volume_scale(z: &FeatureRows) -> f64 {
 
 /// Runs GK from the memberships and centres of `init` (an FCM run).
 pub(crate) fn gk(
-    z: &FeatureRows,
+    z: &FeatureColumns,
     init: RunOutput,
     params: &GkParams,
     volume: f64,
     iteration: &Iteration,
 ) -> Result<RunOutput, ClusterError> {
-    let p = z.n_features;
+    let (n, p) = (z.n_samples, z.n_features);
     let RunOutput {
         mut centres, mut u, ..
     } = init;
     let n_clusters = centres.len() / p;
     let mut sums = Sums::new(n_clusters, p, true);
-    let mut scratch = vec![0.0; n_clusters * (p + 1)];
+    let mut scratch = Scratch::new(n_clusters, p);
     let mut norm = vec![0.0; n_clusters * p * p];
+    let mut factors = vec![0.0; n_clusters * p * p];
     let mut covariances = vec![DMatrix::zeros(p, p); n_clusters];
     accumulate(
-        &z.values,
-        p,
+        z,
         &u,
         &centres,
         iteration.fuzzifier,
         &mut sums,
-        &mut scratch[..p],
+        &mut scratch,
     );
     let mut history = Vec::new();
     let mut converged = false;
@@ -83,19 +79,19 @@ pub(crate) fn gk(
         update_covariances(&sums, &mut covariances, k)?;
         shift_centres(&mut centres, &sums, k)?;
         for (cluster_idx, f) in covariances.iter_mut().enumerate() {
-            let a = norm_matrix(f, params, volume).ok_or(ClusterError::Degenerate {
+            let degenerate = ClusterError::Degenerate {
                 cluster_idx,
                 iteration: k,
-            })?;
-            norm[cluster_idx * p * p..(cluster_idx + 1) * p * p]
-                .copy_from_slice(a.transpose().as_slice());
+            };
+            let a = norm_matrix(f, params, volume).ok_or(degenerate.clone())?;
+            let block = cluster_idx * p * p..(cluster_idx + 1) * p * p;
+            norm[block.clone()].copy_from_slice(a.as_slice());
+            factors[block].copy_from_slice(cholesky_rows(&a).ok_or(degenerate)?.as_slice());
         }
-        let metric = NormMatrices {
-            a: &norm,
-            n_features: p,
-        };
+        let metric = CholeskyFactors { l: &factors };
         let pass = Pass {
             z: &z.values,
+            n_samples: n,
             n_features: p,
             centres: &centres,
             metric: &metric,
@@ -116,6 +112,13 @@ pub(crate) fn gk(
         norm_matrices: Some(norm),
         covariances: Some(covariances),
     })
+}
+
+/// The lower Cholesky factor `L` of a symmetric positive definite `A = L L^T`, as a row-major
+/// flat vector (`None` if `A` is not positive definite).
+pub(crate) fn cholesky_rows(a: &DMatrix<f64>) -> Option<Vec<f64>> {
+    let l = Cholesky::new(a.clone())?.l();
+    Some(l.transpose().as_slice().to_vec())
 }
 
 /// `F_i = s2_i / s0_i - δ δ^T` with `δ = s1_i / s0_i`: the covariance about the new centre from

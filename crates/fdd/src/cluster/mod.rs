@@ -23,7 +23,7 @@ pub use features::Standardisation;
 pub use restarts::cluster;
 pub use weights::{HardWeightConfig, fuzzy_weights, hard_labels, hard_weights};
 
-use sweep::{Euclidean, NormMatrices, Pass};
+use sweep::{CholeskyFactors, Euclidean, Pass, Scratch};
 
 /// Which algorithm runs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -231,16 +231,17 @@ impl Clustering {
         &self,
         features: &DMatrix<f64>,
     ) -> Result<DMatrix<f64>, ClusterError> {
-        let z = self.standardisation.rows(features)?;
-        let p = z.n_features;
+        let z = self.standardisation.columns(features)?;
+        let (n, p) = (z.n_samples, z.n_features);
         let n_clusters = self.n_clusters();
         let centres: Vec<f64> = self.centres.transpose().as_slice().to_vec();
-        let mut u = vec![0.0; z.n_samples * n_clusters];
-        let mut scratch = vec![0.0; n_clusters * (p + 1)];
+        let mut u = vec![0.0; n * n_clusters];
+        let mut scratch = Scratch::new(n_clusters, p);
         match &self.norm_matrices {
             None => {
                 let pass = Pass {
                     z: &z.values,
+                    n_samples: n,
                     n_features: p,
                     centres: &centres,
                     metric: &Euclidean,
@@ -249,16 +250,18 @@ impl Clustering {
                 pass.run(&mut u, false, None, &mut scratch);
             }
             Some(norm) => {
-                let a: Vec<f64> = norm
-                    .iter()
-                    .flat_map(|a| a.transpose().as_slice().to_vec())
-                    .collect();
-                let metric = NormMatrices {
-                    a: &a,
-                    n_features: p,
-                };
+                let mut factors = Vec::with_capacity(n_clusters * p * p);
+                for (cluster_idx, a) in norm.iter().enumerate() {
+                    let l = gk::cholesky_rows(a).ok_or(ClusterError::Degenerate {
+                        cluster_idx,
+                        iteration: 0,
+                    })?;
+                    factors.extend(l);
+                }
+                let metric = CholeskyFactors { l: &factors };
                 let pass = Pass {
                     z: &z.values,
+                    n_samples: n,
                     n_features: p,
                     centres: &centres,
                     metric: &metric,
@@ -267,7 +270,7 @@ impl Clustering {
                 pass.run(&mut u, false, None, &mut scratch);
             }
         }
-        Ok(DMatrix::from_row_slice(z.n_samples, n_clusters, &u))
+        Ok(DMatrix::from_vec(n, n_clusters, u))
     }
 
     /// Hard labels of new samples (`argmax` of [`Clustering::predict_memberships`]).
@@ -289,11 +292,11 @@ pub(crate) struct Iteration {
 pub(crate) struct RunOutput {
     /// Row-major `M x p`.
     pub(crate) centres: Vec<f64>,
-    /// Row-major `N x M`.
+    /// Cluster-major `u[i * N + t]` (the layout of an `N x M` `DMatrix`).
     pub(crate) u: Vec<f64>,
     pub(crate) history: Vec<f64>,
     pub(crate) converged: bool,
-    /// Row-major `p x p` blocks, one per cluster.
+    /// `p x p` blocks (symmetric), one per cluster.
     pub(crate) norm_matrices: Option<Vec<f64>>,
     pub(crate) covariances: Option<Vec<DMatrix<f64>>>,
 }

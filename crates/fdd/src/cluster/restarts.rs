@@ -29,7 +29,7 @@ pub fn cluster(
     let (n_samples, n_features) = features.shape();
     validate(config, n_samples, n_features)?;
     let standardisation = Standardisation::fit(features)?;
-    let z = standardisation.rows(features)?;
+    let z = standardisation.columns(features)?;
     let iteration = Iteration {
         fuzzifier: config.fuzzifier,
         tolerance: config.tolerance,
@@ -161,7 +161,7 @@ fn relabel(
     let n_samples = run.u.len() / n_clusters;
     let centres = DMatrix::from_fn(n_clusters, p, |i, k| run.centres[order[i] * p + k]);
     let memberships = DMatrix::from_fn(n_samples, n_clusters, |t, i| {
-        run.u[t * n_clusters + order[i]]
+        run.u[order[i] * n_samples + t]
     });
     let norm_matrices = run.norm_matrices.map(|a| {
         order

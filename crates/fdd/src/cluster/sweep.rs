@@ -2,7 +2,8 @@
 //! shared by FCM and GK.
 //!
 //! For each sample `t` the pass computes the squared distances `d²_it` to the current centres
-//! `v_i` (Euclidean for FCM, `(z_t - v_i)^T A_i (z_t - v_i)` for GK), the new memberships
+//! `v_i` (Euclidean for FCM, `(z_t - v_i)^T A_i (z_t - v_i) = ||L_i^T (z_t - v_i)||²` for GK, with
+//! `A_i = L_i L_i^T` its Cholesky factorisation), the new memberships
 //!
 //! `μ_it = 1 / Σ_j (d²_it / d²_jt)^{1/(m_f - 1)}`   (FCM step 3, written with squared distances),
 //!
@@ -15,52 +16,324 @@
 //!
 //! Memberships are computed in the ratio form `(d²_min / d²_i)^{1/(m_f-1)}`, whose terms are at most
 //! 1, so no distance can overflow the sum; per sample `J_t = d²_min · S^{1 - m_f}` with `S` the
-//! sum of those ratios. The loops are allocation-free: all scratch is passed in.
+//! sum of those ratios.
+//!
+//! Layout and speed: features are feature-major (`z[k * N + t]`), memberships cluster-major
+//! (`u[i * N + t]`), and the pass walks blocks of [`BLOCK`] consecutive samples, so every inner
+//! loop runs over contiguous samples of one feature and compiles to SIMD code; reductions over
+//! samples use four interleaved partial sums (a fixed grouping: the result does not depend on
+//! anything but the data). All scratch is allocated once per run, never inside the loops.
 
-/// Distance of a standardised sample to a cluster centre.
+use super::features::FeatureColumns;
+
+/// Samples per block of a pass.
+pub(crate) const BLOCK: usize = 256;
+
+/// The number of features `p` seen by the kernels: a compile-time constant for the common sizes
+/// (so that the loops over features unroll), or a runtime value.
+pub(crate) trait Width: Copy {
+    /// `p`.
+    fn p(self) -> usize;
+}
+
+/// `p` known at compile time.
+#[derive(Clone, Copy)]
+pub(crate) struct Fixed<const P: usize>;
+
+impl<const P: usize> Width for Fixed<P> {
+    #[inline(always)]
+    fn p(self) -> usize {
+        P
+    }
+}
+
+/// `p` known at run time.
+#[derive(Clone, Copy)]
+pub(crate) struct Dynamic(pub(crate) usize);
+
+impl Width for Dynamic {
+    #[inline(always)]
+    fn p(self) -> usize {
+        self.0
+    }
+}
+
+/// Calls `$body` with `$w` bound to a [`Width`] for `$p`: constant for 1-12 features.
+macro_rules! with_width {
+    ($p:expr, $w:ident => $body:expr) => {
+        match $p {
+            1 => {
+                let $w = Fixed::<1>;
+                $body
+            }
+            2 => {
+                let $w = Fixed::<2>;
+                $body
+            }
+            3 => {
+                let $w = Fixed::<3>;
+                $body
+            }
+            4 => {
+                let $w = Fixed::<4>;
+                $body
+            }
+            5 => {
+                let $w = Fixed::<5>;
+                $body
+            }
+            6 => {
+                let $w = Fixed::<6>;
+                $body
+            }
+            7 => {
+                let $w = Fixed::<7>;
+                $body
+            }
+            8 => {
+                let $w = Fixed::<8>;
+                $body
+            }
+            9 => {
+                let $w = Fixed::<9>;
+                $body
+            }
+            10 => {
+                let $w = Fixed::<10>;
+                $body
+            }
+            11 => {
+                let $w = Fixed::<11>;
+                $body
+            }
+            12 => {
+                let $w = Fixed::<12>;
+                $body
+            }
+            other => {
+                let $w = Dynamic(other);
+                $body
+            }
+        }
+    };
+}
+
+/// The fuzzifier seen by the kernels: `m_f = 2` gets its own code (products instead of powers:
+/// a branch between the two inside a loop lets the compiler evaluate `powf` speculatively).
+pub(crate) trait Fuzzifier: Copy {
+    /// `μ^{m_f}`.
+    fn weight(self, mu: f64) -> f64;
+    /// `r^{1/(m_f - 1)}`.
+    fn ratio_power(self, ratio: f64) -> f64;
+    /// `d²_min · S^{1 - m_f}`, the objective term of a sample (`inv_total = 1 / S`).
+    fn objective_term(self, d2_min: f64, total: f64, inv_total: f64) -> f64;
+}
+
+/// `m_f = 2`.
+#[derive(Clone, Copy)]
+pub(crate) struct SquareFuzzifier;
+
+impl Fuzzifier for SquareFuzzifier {
+    #[inline(always)]
+    fn weight(self, mu: f64) -> f64 {
+        mu * mu
+    }
+    #[inline(always)]
+    fn ratio_power(self, ratio: f64) -> f64 {
+        ratio
+    }
+    #[inline(always)]
+    fn objective_term(self, d2_min: f64, _total: f64, inv_total: f64) -> f64 {
+        d2_min * inv_total
+    }
+}
+
+/// Any `m_f > 1`.
+#[derive(Clone, Copy)]
+pub(crate) struct GeneralFuzzifier {
+    pub(crate) fuzzifier: f64,
+}
+
+impl Fuzzifier for GeneralFuzzifier {
+    #[inline(always)]
+    fn weight(self, mu: f64) -> f64 {
+        mu.powf(self.fuzzifier)
+    }
+    #[inline(always)]
+    fn ratio_power(self, ratio: f64) -> f64 {
+        ratio.powf(1.0 / (self.fuzzifier - 1.0))
+    }
+    #[inline(always)]
+    fn objective_term(self, d2_min: f64, total: f64, _inv_total: f64) -> f64 {
+        d2_min * total.powf(1.0 - self.fuzzifier)
+    }
+}
+
+/// `μ^{m_f}` outside the kernels.
+#[inline]
+pub(crate) fn weight(mu: f64, fuzzifier: f64) -> f64 {
+    if fuzzifier == 2.0 {
+        mu * mu
+    } else {
+        mu.powf(fuzzifier)
+    }
+}
+
+/// Distance of the samples of a block to one cluster centre.
 pub(crate) trait Metric {
-    /// Squared distance `d²` of `diff = z_t - v_i` for cluster `cluster_idx`.
-    fn dist2(&self, cluster_idx: usize, diff: &[f64]) -> f64;
+    /// Writes `d²` of the block's differences `diffs[k * BLOCK + t] = z_tk - v_ik` (`t < len`)
+    /// into `out[..len]`; `y` is scratch of [`BLOCK`] values.
+    fn block_dist2<W: Width>(
+        &self,
+        width: W,
+        cluster_idx: usize,
+        diffs: &[f64],
+        out: &mut [f64],
+        y: &mut [f64],
+    );
 }
 
 /// Euclidean distance (FCM).
 pub(crate) struct Euclidean;
 
 impl Metric for Euclidean {
-    #[inline]
-    fn dist2(&self, _cluster_idx: usize, diff: &[f64]) -> f64 {
-        diff.iter().map(|d| d * d).sum()
-    }
-}
-
-/// Mahalanobis-type distance with one symmetric `p x p` norm matrix `A_i` per cluster (GK),
-/// stored row-major one after the other.
-pub(crate) struct NormMatrices<'a> {
-    pub(crate) a: &'a [f64],
-    pub(crate) n_features: usize,
-}
-
-impl Metric for NormMatrices<'_> {
-    #[inline]
-    fn dist2(&self, cluster_idx: usize, diff: &[f64]) -> f64 {
-        let p = self.n_features;
-        let a = &self.a[cluster_idx * p * p..(cluster_idx + 1) * p * p];
-        // Symmetric quadratic form from the upper triangle: Σ_j d_j (A_jj d_j + 2 Σ_{k>j} A_jk d_k).
-        let mut total = 0.0;
-        for (j, (row, &dj)) in a.chunks_exact(p).zip(diff).enumerate() {
-            let off: f64 = row[j + 1..]
-                .iter()
-                .zip(&diff[j + 1..])
-                .map(|(x, y)| x * y)
-                .sum();
-            total += dj * (row[j] * dj + 2.0 * off);
+    #[inline(always)]
+    fn block_dist2<W: Width>(
+        &self,
+        width: W,
+        _: usize,
+        diffs: &[f64],
+        out: &mut [f64],
+        _: &mut [f64],
+    ) {
+        let len = out.len();
+        out.fill(0.0);
+        for k in 0..width.p() {
+            let d = &diffs[k * BLOCK..k * BLOCK + len];
+            for (o, x) in out.iter_mut().zip(d) {
+                *o += x * x;
+            }
         }
-        total
     }
+}
+
+/// GK distance `||L_i^T (z - v_i)||²` from the lower Cholesky factors `L_i` of the norm matrices,
+/// stored row-major `p x p` one after the other.
+pub(crate) struct CholeskyFactors<'a> {
+    pub(crate) l: &'a [f64],
+}
+
+impl Metric for CholeskyFactors<'_> {
+    #[inline(always)]
+    fn block_dist2<W: Width>(
+        &self,
+        width: W,
+        cluster_idx: usize,
+        diffs: &[f64],
+        out: &mut [f64],
+        y: &mut [f64],
+    ) {
+        let p = width.p();
+        let l = &self.l[cluster_idx * p * p..(cluster_idx + 1) * p * p];
+        match p {
+            2 => cholesky_dist2_fixed::<2>(l, diffs, out),
+            3 => cholesky_dist2_fixed::<3>(l, diffs, out),
+            4 => cholesky_dist2_fixed::<4>(l, diffs, out),
+            5 => cholesky_dist2_fixed::<5>(l, diffs, out),
+            6 => cholesky_dist2_fixed::<6>(l, diffs, out),
+            7 => cholesky_dist2_fixed::<7>(l, diffs, out),
+            8 => cholesky_dist2_fixed::<8>(l, diffs, out),
+            _ => cholesky_dist2_any(p, l, diffs, out, y),
+        }
+    }
+}
+
+/// `||L^T d_t||²` sample by sample with `p` known at compile time: `y = L^T d_t` stays in
+/// registers, and the loop over samples (contiguous in each feature) is vectorised.
+#[inline(always)]
+fn cholesky_dist2_fixed<const P: usize>(l: &[f64], diffs: &[f64], out: &mut [f64]) {
+    let len = out.len();
+    let mut lt = [[0.0; P]; P];
+    for (k, row) in lt.iter_mut().enumerate() {
+        row.copy_from_slice(&l[k * P..(k + 1) * P]);
+    }
+    let columns: [&[f64]; P] = std::array::from_fn(|k| &diffs[k * BLOCK..k * BLOCK + len]);
+    for (t, o) in out.iter_mut().enumerate() {
+        let mut y = [0.0; P];
+        for k in 0..P {
+            let dk = columns[k][t];
+            for j in 0..=k {
+                y[j] += lt[k][j] * dk;
+            }
+        }
+        let mut total = 0.0;
+        for yj in y {
+            total += yj * yj;
+        }
+        *o = total;
+    }
+}
+
+/// `||L^T d_t||²` for any `p`, feature by feature over the block (`y` is scratch).
+fn cholesky_dist2_any(p: usize, l: &[f64], diffs: &[f64], out: &mut [f64], y: &mut [f64]) {
+    let len = out.len();
+    let y = &mut y[..len];
+    out.fill(0.0);
+    for j in 0..p {
+        // y = Σ_{k ≥ j} L_kj d_k, then out += y².
+        let l_jj = l[j * p + j];
+        for (yt, d) in y.iter_mut().zip(&diffs[j * BLOCK..j * BLOCK + len]) {
+            *yt = l_jj * d;
+        }
+        for k in j + 1..p {
+            let l_kj = l[k * p + j];
+            for (yt, d) in y.iter_mut().zip(&diffs[k * BLOCK..k * BLOCK + len]) {
+                *yt += l_kj * d;
+            }
+        }
+        for (o, yt) in out.iter_mut().zip(y.iter()) {
+            *o += yt * yt;
+        }
+    }
+}
+
+/// `Σ_t a_t b_t` with four interleaved partial sums (a fixed grouping, so deterministic).
+#[inline(always)]
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut lanes = [0.0; 4];
+    let mut ca = a.chunks_exact(4);
+    let mut cb = b.chunks_exact(4);
+    for (x, y) in (&mut ca).zip(&mut cb) {
+        for lane in 0..4 {
+            lanes[lane] += x[lane] * y[lane];
+        }
+    }
+    let tail: f64 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + tail
+}
+
+/// `Σ_t a_t` with four interleaved partial sums.
+#[inline(always)]
+fn sum(a: &[f64]) -> f64 {
+    let mut lanes = [0.0; 4];
+    let mut ca = a.chunks_exact(4);
+    for x in &mut ca {
+        for lane in 0..4 {
+            lanes[lane] += x[lane];
+        }
+    }
+    let tail: f64 = ca.remainder().iter().sum();
+    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + tail
 }
 
 /// Weighted sums about the centres of the pass: `s0_i = Σ w`, `s1_i = Σ w (z - v_i)`, and
-/// optionally the upper triangle of `s2_i = Σ w (z - v_i)(z - v_i)^T`, with `w = μ^{m_f}`.
+/// optionally the upper triangle of `s2_i = Σ w (z - v_i)(z - v_i)^T` (row-major `p x p` blocks),
+/// with `w = μ^{m_f}`.
 #[derive(Debug, Clone)]
 pub(crate) struct Sums {
     pub(crate) s0: Vec<f64>,
@@ -86,25 +359,60 @@ impl Sums {
         }
     }
 
-    /// Adds sample `diff = z - v_i` with weight `w` to cluster `i`.
-    #[inline]
-    fn add(&mut self, cluster_idx: usize, w: f64, diff: &[f64]) {
-        let p = diff.len();
-        self.s0[cluster_idx] += w;
-        for (s, d) in self.s1[cluster_idx * p..(cluster_idx + 1) * p]
-            .iter_mut()
-            .zip(diff)
-        {
-            *s += w * d;
+    /// Adds the block's samples of cluster `i` with weights `w[..len]` and differences `diffs`.
+    #[inline(always)]
+    fn add_block<W: Width>(
+        &mut self,
+        width: W,
+        cluster_idx: usize,
+        w: &[f64],
+        diffs: &[f64],
+        wd: &mut [f64],
+    ) {
+        let p = width.p();
+        let len = w.len();
+        self.s0[cluster_idx] += sum(w);
+        for k in 0..p {
+            self.s1[cluster_idx * p + k] += dot(w, &diffs[k * BLOCK..k * BLOCK + len]);
         }
         if let Some(s2) = &mut self.s2 {
             let block = &mut s2[cluster_idx * p * p..(cluster_idx + 1) * p * p];
-            for (j, row) in block.chunks_exact_mut(p).enumerate() {
-                let wd = w * diff[j];
-                for (s, d) in row[j..].iter_mut().zip(&diff[j..]) {
-                    *s += wd * d;
+            let wd = &mut wd[..len];
+            for j in 0..p {
+                for ((x, wt), d) in wd.iter_mut().zip(w).zip(&diffs[j * BLOCK..j * BLOCK + len]) {
+                    *x = wt * d;
+                }
+                for k in j..p {
+                    block[j * p + k] += dot(wd, &diffs[k * BLOCK..k * BLOCK + len]);
                 }
             }
+        }
+    }
+}
+
+/// Scratch of a pass, allocated once per run.
+#[derive(Debug, Clone)]
+pub(crate) struct Scratch {
+    diffs: Vec<f64>,
+    d2: Vec<f64>,
+    d2_min: Vec<f64>,
+    total: Vec<f64>,
+    inv_total: Vec<f64>,
+    work: Vec<f64>,
+    work2: Vec<f64>,
+}
+
+impl Scratch {
+    /// Scratch for `n_clusters` clusters of `n_features` features.
+    pub(crate) fn new(n_clusters: usize, n_features: usize) -> Self {
+        Self {
+            diffs: vec![0.0; n_features * BLOCK],
+            d2: vec![0.0; n_clusters * BLOCK],
+            d2_min: vec![0.0; BLOCK],
+            total: vec![0.0; BLOCK],
+            inv_total: vec![0.0; BLOCK],
+            work: vec![0.0; BLOCK],
+            work2: vec![0.0; BLOCK],
         }
     }
 }
@@ -120,8 +428,10 @@ pub(crate) struct PassStats {
 
 /// Inputs of a pass that do not change inside it.
 pub(crate) struct Pass<'a, M: Metric> {
-    /// Standardised features, row-major `N x p`.
+    /// Standardised features, feature-major `z[k * N + t]`.
     pub(crate) z: &'a [f64],
+    /// Number of samples `N`.
+    pub(crate) n_samples: usize,
     /// Number of features `p`.
     pub(crate) n_features: usize,
     /// Centres, row-major `M x p`.
@@ -133,54 +443,125 @@ pub(crate) struct Pass<'a, M: Metric> {
 }
 
 impl<M: Metric> Pass<'_, M> {
-    /// Runs the pass: overwrites `u` (row-major `N x M`) with the new memberships, comparing with
-    /// its old content when `compare` is set, and refills `sums` (if given) about the centres.
-    /// `scratch` must hold `M * (p + 1)` values.
+    /// Runs the pass: overwrites `u` (cluster-major `u[i * N + t]`) with the new memberships,
+    /// comparing with its old content when `compare` is set, and refills `sums` (if given) about
+    /// the centres.
     pub(crate) fn run(
         &self,
         u: &mut [f64],
         compare: bool,
-        mut sums: Option<&mut Sums>,
-        scratch: &mut [f64],
+        sums: Option<&mut Sums>,
+        scratch: &mut Scratch,
     ) -> PassStats {
-        let p = self.n_features;
-        let n_clusters = self.centres.len() / p;
-        let exponent = 1.0 / (self.fuzzifier - 1.0);
-        let (d2, diffs) = scratch.split_at_mut(n_clusters);
+        if self.fuzzifier == 2.0 {
+            with_width!(self.n_features, width => self.kernel(width, SquareFuzzifier, u, compare, sums, scratch))
+        } else {
+            let fuzz = GeneralFuzzifier {
+                fuzzifier: self.fuzzifier,
+            };
+            with_width!(self.n_features, width => self.kernel(width, fuzz, u, compare, sums, scratch))
+        }
+    }
+
+    fn kernel<W: Width, F: Fuzzifier>(
+        &self,
+        width: W,
+        fuzz: F,
+        u: &mut [f64],
+        compare: bool,
+        mut sums: Option<&mut Sums>,
+        scratch: &mut Scratch,
+    ) -> PassStats {
+        let n = self.n_samples;
+        let n_clusters = self.centres.len() / width.p();
         if let Some(s) = sums.as_deref_mut() {
             s.clear();
         }
         let mut objective = 0.0;
         let mut max_change: f64 = 0.0;
-        for (z_t, u_t) in self.z.chunks_exact(p).zip(u.chunks_exact_mut(n_clusters)) {
-            let mut d2_min = f64::INFINITY;
-            for (i, (v_i, diff)) in self
-                .centres
-                .chunks_exact(p)
-                .zip(diffs.chunks_exact_mut(p))
-                .enumerate()
-            {
-                for ((d, z), v) in diff.iter_mut().zip(z_t).zip(v_i) {
-                    *d = z - v;
-                }
-                let dist = self.metric.dist2(i, diff);
-                d2[i] = dist;
-                d2_min = d2_min.min(dist);
-            }
-            objective += memberships(
-                &d2[..n_clusters],
+        let mut t0 = 0;
+        while t0 < n {
+            let len = BLOCK.min(n - t0);
+            let Scratch {
+                diffs,
+                d2,
                 d2_min,
-                exponent,
-                self.fuzzifier,
-                u_t,
-                compare,
-                &mut max_change,
-            );
-            if let Some(s) = sums.as_deref_mut() {
-                for (i, (mu, diff)) in u_t.iter().zip(diffs.chunks_exact(p)).enumerate() {
-                    s.add(i, weight(*mu, self.fuzzifier), diff);
+                total,
+                inv_total,
+                work,
+                work2,
+            } = &mut *scratch;
+            for i in 0..n_clusters {
+                block_diffs(width, self.z, n, self.centres, i, t0, len, diffs);
+                self.metric
+                    .block_dist2(width, i, diffs, &mut d2[i * BLOCK..i * BLOCK + len], work);
+            }
+            let (d2_min, total, inv_total) =
+                (&mut d2_min[..len], &mut total[..len], &mut inv_total[..len]);
+            d2_min.copy_from_slice(&d2[..len]);
+            for i in 1..n_clusters {
+                for (m, d) in d2_min.iter_mut().zip(&d2[i * BLOCK..i * BLOCK + len]) {
+                    if *d < *m {
+                        *m = *d;
+                    }
                 }
             }
+            total.fill(0.0);
+            for i in 0..n_clusters {
+                for ((d, m), s) in d2[i * BLOCK..i * BLOCK + len]
+                    .iter_mut()
+                    .zip(d2_min.iter())
+                    .zip(total.iter_mut())
+                {
+                    *d = fuzz.ratio_power(m / *d);
+                    *s += *d;
+                }
+            }
+            for (v, s) in inv_total.iter_mut().zip(total.iter()) {
+                *v = 1.0 / s;
+            }
+            if d2_min.iter().any(|m| *m <= 0.0) {
+                zero_distance_rule(d2, d2_min, total, inv_total, n_clusters);
+            }
+            let terms = &mut work[..len];
+            for (((j, m), s), v) in terms
+                .iter_mut()
+                .zip(d2_min.iter())
+                .zip(total.iter())
+                .zip(inv_total.iter())
+            {
+                *j = fuzz.objective_term(*m, *s, *v);
+            }
+            objective += sum(terms);
+            for i in 0..n_clusters {
+                let ratios = &d2[i * BLOCK..i * BLOCK + len];
+                let u_i = &mut u[i * n + t0..i * n + t0 + len];
+                if compare {
+                    for ((mu, r), v) in u_i.iter_mut().zip(ratios).zip(inv_total.iter()) {
+                        let new = r * v;
+                        let change = (new - *mu).abs();
+                        if change > max_change {
+                            max_change = change;
+                        }
+                        *mu = new;
+                    }
+                } else {
+                    for ((mu, r), v) in u_i.iter_mut().zip(ratios).zip(inv_total.iter()) {
+                        *mu = r * v;
+                    }
+                }
+            }
+            if let Some(s) = sums.as_deref_mut() {
+                for i in 0..n_clusters {
+                    let w = &mut work[..len];
+                    for (wt, mu) in w.iter_mut().zip(&u[i * n + t0..i * n + t0 + len]) {
+                        *wt = fuzz.weight(*mu);
+                    }
+                    block_diffs(width, self.z, n, self.centres, i, t0, len, diffs);
+                    s.add_block(width, i, w, diffs, work2);
+                }
+            }
+            t0 += len;
         }
         PassStats {
             objective,
@@ -189,78 +570,88 @@ impl<M: Metric> Pass<'_, M> {
     }
 }
 
-/// Fills `sums` from given memberships `u` (row-major `N x M`) about `centres`, without changing
-/// `u`: the start of a run, whose first centres (and covariances) come from an initial `U`.
-/// `diff` must hold `p` values.
-pub(crate) fn accumulate(
+/// `diffs[k * BLOCK + t] = z[k * N + t0 + t] - v_ik` for `t < len`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn block_diffs<W: Width>(
+    width: W,
     z: &[f64],
-    n_features: usize,
+    n: usize,
+    centres: &[f64],
+    cluster_idx: usize,
+    t0: usize,
+    len: usize,
+    diffs: &mut [f64],
+) {
+    let p = width.p();
+    for k in 0..p {
+        let v = centres[cluster_idx * p + k];
+        for (d, x) in diffs[k * BLOCK..k * BLOCK + len]
+            .iter_mut()
+            .zip(&z[k * n + t0..k * n + t0 + len])
+        {
+            *d = x - v;
+        }
+    }
+}
+
+/// The d = 0 rule for the samples of a block whose smallest distance is 0: their ratios
+/// `0 / 0` are NaN exactly for the clusters at zero distance, which share `μ = 1`; the others
+/// get 0, and the sample's objective term is 0.
+#[cold]
+fn zero_distance_rule(
+    d2: &mut [f64],
+    d2_min: &[f64],
+    total: &mut [f64],
+    inv_total: &mut [f64],
+    n_clusters: usize,
+) {
+    for (t, m) in d2_min.iter().enumerate() {
+        if *m > 0.0 {
+            continue;
+        }
+        let n_zero = (0..n_clusters)
+            .filter(|i| d2[i * BLOCK + t].is_nan())
+            .count()
+            .max(1) as f64;
+        for i in 0..n_clusters {
+            let r = &mut d2[i * BLOCK + t];
+            *r = if r.is_nan() { 1.0 / n_zero } else { 0.0 };
+        }
+        total[t] = 1.0;
+        inv_total[t] = 1.0;
+    }
+}
+
+/// Fills `sums` from given memberships `u` (cluster-major) about `centres`, without changing `u`:
+/// the start of a run, whose first centres (and covariances) come from an initial `U`.
+pub(crate) fn accumulate(
+    features: &FeatureColumns,
     u: &[f64],
     centres: &[f64],
     fuzzifier: f64,
     sums: &mut Sums,
-    diff: &mut [f64],
+    scratch: &mut Scratch,
 ) {
-    let p = n_features;
-    let n_clusters = centres.len() / p;
+    let (z, n_samples, n_features) = (&features.values, features.n_samples, features.n_features);
+    let width = Dynamic(n_features);
+    let n_clusters = centres.len() / n_features;
     sums.clear();
-    for (z_t, u_t) in z.chunks_exact(p).zip(u.chunks_exact(n_clusters)) {
-        for (i, (v_i, mu)) in centres.chunks_exact(p).zip(u_t).enumerate() {
-            for ((d, z), v) in diff.iter_mut().zip(z_t).zip(v_i) {
-                *d = z - v;
+    let mut t0 = 0;
+    while t0 < n_samples {
+        let len = BLOCK.min(n_samples - t0);
+        for i in 0..n_clusters {
+            let w = &mut scratch.work[..len];
+            for (wt, mu) in w
+                .iter_mut()
+                .zip(&u[i * n_samples + t0..i * n_samples + t0 + len])
+            {
+                *wt = weight(*mu, fuzzifier);
             }
-            sums.add(i, weight(*mu, fuzzifier), diff);
+            block_diffs(width, z, n_samples, centres, i, t0, len, &mut scratch.diffs);
+            sums.add_block(width, i, w, &scratch.diffs, &mut scratch.work2);
         }
-    }
-}
-
-/// `μ^{m_f}`, with the common `m_f = 2` computed as a product.
-#[inline]
-pub(crate) fn weight(mu: f64, fuzzifier: f64) -> f64 {
-    if fuzzifier == 2.0 {
-        mu * mu
-    } else {
-        mu.powf(fuzzifier)
-    }
-}
-
-/// Writes the memberships of one sample into `u_t` and returns its objective term `J_t`.
-#[inline]
-fn memberships(
-    d2: &[f64],
-    d2_min: f64,
-    exponent: f64,
-    fuzzifier: f64,
-    u_t: &mut [f64],
-    compare: bool,
-    max_change: &mut f64,
-) -> f64 {
-    let mut set = |i: usize, value: f64, u_t: &mut [f64]| {
-        if compare {
-            *max_change = max_change.max((value - u_t[i]).abs());
-        }
-        u_t[i] = value;
-    };
-    if d2_min <= 0.0 {
-        // The d = 0 rule: share μ = 1 among the clusters at zero distance.
-        let n_zero = d2.iter().filter(|d| **d <= 0.0).count() as f64;
-        for (i, d) in d2.iter().enumerate() {
-            set(i, if *d <= 0.0 { 1.0 / n_zero } else { 0.0 }, u_t);
-        }
-        return 0.0;
-    }
-    let ratio = |d: f64| {
-        let r = d2_min / d;
-        if exponent == 1.0 { r } else { r.powf(exponent) }
-    };
-    let total: f64 = d2.iter().map(|d| ratio(*d)).sum();
-    for (i, d) in d2.iter().enumerate() {
-        set(i, ratio(*d) / total, u_t);
-    }
-    if fuzzifier == 2.0 {
-        d2_min / total
-    } else {
-        d2_min * total.powf(1.0 - fuzzifier)
+        t0 += len;
     }
 }
 
@@ -268,49 +659,97 @@ fn memberships(
 mod tests {
     use super::*;
 
+    /// Runs one pass on explicit samples (rows) and returns the memberships of each sample.
+    fn pass_on(
+        samples: &[[f64; 2]],
+        centres: &[f64],
+        fuzzifier: f64,
+    ) -> (Vec<[f64; 2]>, PassStats) {
+        let n = samples.len();
+        let z: Vec<f64> = (0..2)
+            .flat_map(|k| samples.iter().map(move |s| s[k]))
+            .collect();
+        let mut u = vec![0.5; 2 * n];
+        let mut scratch = Scratch::new(2, 2);
+        let pass = Pass {
+            z: &z,
+            n_samples: n,
+            n_features: 2,
+            centres,
+            metric: &Euclidean,
+            fuzzifier,
+        };
+        let stats = pass.run(&mut u, true, None, &mut scratch);
+        ((0..n).map(|t| [u[t], u[n + t]]).collect(), stats)
+    }
+
     #[test]
     fn memberships_match_the_textbook_formula_and_objective() {
-        let d2 = [1.0, 4.0, 0.25];
-        let mut u = [0.0; 3];
-        let mut change = 0.0;
+        let samples = [[1.0, 0.0], [0.3, -0.2], [2.0, 2.0]];
+        let centres = [0.0, 0.0, 1.5, 0.5];
         for fuzzifier in [2.0, 1.5, 3.0] {
+            let (u, stats) = pass_on(&samples, &centres, fuzzifier);
             let e = 1.0 / (fuzzifier - 1.0);
-            let j = memberships(&d2, 0.25, e, fuzzifier, &mut u, false, &mut change);
             let mut j_ref = 0.0;
-            for i in 0..3 {
-                let s: f64 = d2.iter().map(|dj: &f64| (d2[i] / dj).powf(e)).sum();
-                assert!((u[i] - 1.0 / s).abs() < 1e-15);
-                j_ref += u[i].powf(fuzzifier) * d2[i];
+            for (s, u_t) in samples.iter().zip(&u) {
+                let d2: Vec<f64> = centres
+                    .chunks(2)
+                    .map(|v| (s[0] - v[0]).powi(2) + (s[1] - v[1]).powi(2))
+                    .collect();
+                for i in 0..2 {
+                    let total: f64 = d2.iter().map(|dj| (d2[i] / dj).powf(e)).sum();
+                    assert!((u_t[i] - 1.0 / total).abs() < 1e-15);
+                    j_ref += u_t[i].powf(fuzzifier) * d2[i];
+                }
+                assert!((u_t[0] + u_t[1] - 1.0).abs() < 1e-15);
             }
-            assert!((j - j_ref).abs() < 1e-14 * j_ref);
-            assert!((u.iter().sum::<f64>() - 1.0).abs() < 1e-15);
+            assert!((stats.objective - j_ref).abs() < 1e-14 * j_ref);
         }
     }
 
     #[test]
     fn zero_distance_shares_membership() {
-        let mut u = [0.3, 0.3, 0.4];
-        let mut change = 0.0;
-        let j = memberships(&[0.0, 2.0, 0.0], 0.0, 1.0, 2.0, &mut u, true, &mut change);
-        assert_eq!(u, [0.5, 0.0, 0.5]);
-        assert_eq!(j, 0.0);
-        assert!((change - 0.3).abs() < 1e-15);
+        // The sample sits on both (identical) centres: they share it; a third sample is normal.
+        let (u, stats) = pass_on(&[[1.0, 1.0], [0.0, 0.0]], &[1.0, 1.0, 1.0, 1.0], 2.0);
+        assert_eq!(u[0], [0.5, 0.5]);
+        assert_eq!(u[1], [0.5, 0.5]);
+        assert!((stats.objective - 2.0 * 0.5).abs() < 1e-15);
+        let (u, stats) = pass_on(&[[1.0, 1.0]], &[1.0, 1.0, 0.0, 0.0], 2.0);
+        assert_eq!(u[0], [1.0, 0.0]);
+        assert_eq!(stats.objective, 0.0);
+        assert!((stats.max_change - 0.5).abs() < 1e-15);
     }
 
     #[test]
-    fn symmetric_form_equals_full_product() {
-        let a = [2.0, 0.5, -0.3, 0.5, 1.0, 0.2, -0.3, 0.2, 3.0];
+    fn cholesky_distance_equals_the_quadratic_form() {
+        // A = L L^T with L lower.
+        let l = [1.5, 0.0, 0.0, 0.4, 0.9, 0.0, -0.2, 0.3, 1.1];
         let d = [0.7, -1.1, 0.4];
-        let metric = NormMatrices {
-            a: &a,
-            n_features: 3,
-        };
         let mut full = 0.0;
         for j in 0..3 {
             for k in 0..3 {
-                full += d[j] * a[j * 3 + k] * d[k];
+                let a_jk: f64 = (0..3).map(|m| l[j * 3 + m] * l[k * 3 + m]).sum();
+                full += d[j] * a_jk * d[k];
             }
         }
-        assert!((metric.dist2(0, &d) - full).abs() < 1e-14);
+        let mut diffs = vec![0.0; 3 * BLOCK];
+        for k in 0..3 {
+            diffs[k * BLOCK] = d[k];
+        }
+        let mut out = [0.0];
+        let mut y = vec![0.0; BLOCK];
+        CholeskyFactors { l: &l }.block_dist2(Fixed::<3>, 0, &diffs, &mut out, &mut y);
+        assert!((out[0] - full).abs() < 1e-14);
+        CholeskyFactors { l: &l }.block_dist2(Dynamic(3), 0, &diffs, &mut out, &mut y);
+        assert!((out[0] - full).abs() < 1e-14);
+    }
+
+    #[test]
+    fn lane_sums_equal_plain_sums() {
+        let a: Vec<f64> = (0..11).map(|k| k as f64 * 0.5).collect();
+        let b: Vec<f64> = (0..11).map(|k| 1.0 - k as f64).collect();
+        let plain: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
+        assert!((dot(&a, &b) - plain).abs() < 1e-12);
+        assert!((sum(&a) - a.iter().sum::<f64>()).abs() < 1e-12);
     }
 }
