@@ -18,4 +18,9 @@ pub mod realise;
 
 mod error;
 
+pub use cluster::{ClusterConfig, ClusterError, Clustering, cluster};
 pub use error::FddError;
+pub use evaluate::{
+    Calibration, Detector, EvalError, MdfConfig, MdfReport, Outcome, RunWindow, ThresholdRule,
+    Thresholds, minimal_detectable_fault,
+};
