@@ -51,9 +51,7 @@ pub(crate) fn fcm(
     let mut converged = false;
     for k in 1..=iteration.max_iterations {
         let pass = Pass {
-            z: &z.values,
-            n_samples: n,
-            n_features: p,
+            z,
             centres: &centres,
             metric: &Euclidean,
             fuzzifier: iteration.fuzzifier,

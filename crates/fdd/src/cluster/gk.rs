@@ -55,7 +55,7 @@ pub(crate) fn gk(
     volume: f64,
     iteration: &Iteration,
 ) -> Result<RunOutput, ClusterError> {
-    let (n, p) = (z.n_samples, z.n_features);
+    let p = z.n_features;
     let RunOutput {
         mut centres, mut u, ..
     } = init;
@@ -90,9 +90,7 @@ pub(crate) fn gk(
         }
         let metric = CholeskyFactors { l: &factors };
         let pass = Pass {
-            z: &z.values,
-            n_samples: n,
-            n_features: p,
+            z,
             centres: &centres,
             metric: &metric,
             fuzzifier: iteration.fuzzifier,

@@ -300,34 +300,32 @@ fn cholesky_dist2_any(p: usize, l: &[f64], diffs: &[f64], out: &mut [f64], y: &m
 /// `Σ_t a_t b_t` with four interleaved partial sums (a fixed grouping, so deterministic).
 #[inline(always)]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    reduce4(a, b, |x, y| x * y)
+}
+
+/// `Σ_t a_t` with four interleaved partial sums.
+#[inline(always)]
+fn sum(a: &[f64]) -> f64 {
+    reduce4(a, a, |x, _| x)
+}
+
+/// `Σ_t f(a_t, b_t)` in four interleaved partial sums, then the tail.
+#[inline(always)]
+fn reduce4(a: &[f64], b: &[f64], f: impl Fn(f64, f64) -> f64) -> f64 {
     let mut lanes = [0.0; 4];
     let mut ca = a.chunks_exact(4);
     let mut cb = b.chunks_exact(4);
     for (x, y) in (&mut ca).zip(&mut cb) {
         for lane in 0..4 {
-            lanes[lane] += x[lane] * y[lane];
+            lanes[lane] += f(x[lane], y[lane]);
         }
     }
     let tail: f64 = ca
         .remainder()
         .iter()
         .zip(cb.remainder())
-        .map(|(x, y)| x * y)
+        .map(|(x, y)| f(*x, *y))
         .sum();
-    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + tail
-}
-
-/// `Σ_t a_t` with four interleaved partial sums.
-#[inline(always)]
-fn sum(a: &[f64]) -> f64 {
-    let mut lanes = [0.0; 4];
-    let mut ca = a.chunks_exact(4);
-    for x in &mut ca {
-        for lane in 0..4 {
-            lanes[lane] += x[lane];
-        }
-    }
-    let tail: f64 = ca.remainder().iter().sum();
     (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + tail
 }
 
@@ -428,12 +426,8 @@ pub(crate) struct PassStats {
 
 /// Inputs of a pass that do not change inside it.
 pub(crate) struct Pass<'a, M: Metric> {
-    /// Standardised features, feature-major `z[k * N + t]`.
-    pub(crate) z: &'a [f64],
-    /// Number of samples `N`.
-    pub(crate) n_samples: usize,
-    /// Number of features `p`.
-    pub(crate) n_features: usize,
+    /// Standardised features.
+    pub(crate) z: &'a FeatureColumns,
     /// Centres, row-major `M x p`.
     pub(crate) centres: &'a [f64],
     /// The distance.
@@ -454,12 +448,12 @@ impl<M: Metric> Pass<'_, M> {
         scratch: &mut Scratch,
     ) -> PassStats {
         if self.fuzzifier == 2.0 {
-            with_width!(self.n_features, width => self.kernel(width, SquareFuzzifier, u, compare, sums, scratch))
+            with_width!(self.z.n_features, width => self.kernel(width, SquareFuzzifier, u, compare, sums, scratch))
         } else {
             let fuzz = GeneralFuzzifier {
                 fuzzifier: self.fuzzifier,
             };
-            with_width!(self.n_features, width => self.kernel(width, fuzz, u, compare, sums, scratch))
+            with_width!(self.z.n_features, width => self.kernel(width, fuzz, u, compare, sums, scratch))
         }
     }
 
@@ -472,7 +466,7 @@ impl<M: Metric> Pass<'_, M> {
         mut sums: Option<&mut Sums>,
         scratch: &mut Scratch,
     ) -> PassStats {
-        let n = self.n_samples;
+        let (z, n) = (&self.z.values, self.z.n_samples);
         let n_clusters = self.centres.len() / width.p();
         if let Some(s) = sums.as_deref_mut() {
             s.clear();
@@ -492,7 +486,7 @@ impl<M: Metric> Pass<'_, M> {
                 work2,
             } = &mut *scratch;
             for i in 0..n_clusters {
-                block_diffs(width, self.z, n, self.centres, i, t0, len, diffs);
+                block_diffs(width, z, n, self.centres, i, t0, len, diffs);
                 self.metric
                     .block_dist2(width, i, diffs, &mut d2[i * BLOCK..i * BLOCK + len], work);
             }
@@ -557,7 +551,7 @@ impl<M: Metric> Pass<'_, M> {
                     for (wt, mu) in w.iter_mut().zip(&u[i * n + t0..i * n + t0 + len]) {
                         *wt = fuzz.weight(*mu);
                     }
-                    block_diffs(width, self.z, n, self.centres, i, t0, len, diffs);
+                    block_diffs(width, z, n, self.centres, i, t0, len, diffs);
                     s.add_block(width, i, w, diffs, work2);
                 }
             }
@@ -671,10 +665,13 @@ mod tests {
             .collect();
         let mut u = vec![0.5; 2 * n];
         let mut scratch = Scratch::new(2, 2);
-        let pass = Pass {
-            z: &z,
+        let z = FeatureColumns {
+            values: z,
             n_samples: n,
             n_features: 2,
+        };
+        let pass = Pass {
+            z: &z,
             centres,
             metric: &Euclidean,
             fuzzifier,
