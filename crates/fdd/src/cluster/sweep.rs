@@ -21,8 +21,10 @@
 //! Layout and speed: features are feature-major (`z[k * N + t]`), memberships cluster-major
 //! (`u[i * N + t]`), and the pass walks blocks of [`BLOCK`] consecutive samples, so every inner
 //! loop runs over contiguous samples of one feature and compiles to SIMD code; reductions over
-//! samples use four interleaved partial sums (a fixed grouping: the result does not depend on
+//! samples use eight interleaved partial sums (a fixed grouping: the result does not depend on
 //! anything but the data). All scratch is allocated once per run, never inside the loops.
+
+use nalgebra::{DMatrixView, DMatrixViewMut};
 
 use super::features::FeatureColumns;
 
@@ -297,26 +299,27 @@ fn cholesky_dist2_any(p: usize, l: &[f64], diffs: &[f64], out: &mut [f64], y: &m
     }
 }
 
-/// `Σ_t a_t b_t` with four interleaved partial sums (a fixed grouping, so deterministic).
+/// `Σ_t a_t b_t` with eight interleaved partial sums (a fixed grouping, so deterministic).
 #[inline(always)]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    reduce4(a, b, |x, y| x * y)
+    reduce(a, b, |x, y| x * y)
 }
 
-/// `Σ_t a_t` with four interleaved partial sums.
+/// `Σ_t a_t` with eight interleaved partial sums.
 #[inline(always)]
 fn sum(a: &[f64]) -> f64 {
-    reduce4(a, a, |x, _| x)
+    reduce(a, a, |x, _| x)
 }
 
-/// `Σ_t f(a_t, b_t)` in four interleaved partial sums, then the tail.
+/// `Σ_t f(a_t, b_t)` in eight interleaved partial sums (enough independent chains to hide the
+/// latency of the additions), combined pairwise, then the tail.
 #[inline(always)]
-fn reduce4(a: &[f64], b: &[f64], f: impl Fn(f64, f64) -> f64) -> f64 {
-    let mut lanes = [0.0; 4];
-    let mut ca = a.chunks_exact(4);
-    let mut cb = b.chunks_exact(4);
+fn reduce(a: &[f64], b: &[f64], f: impl Fn(f64, f64) -> f64) -> f64 {
+    let mut lanes = [0.0; LANES];
+    let mut ca = a.chunks_exact(LANES);
+    let mut cb = b.chunks_exact(LANES);
     for (x, y) in (&mut ca).zip(&mut cb) {
-        for lane in 0..4 {
+        for lane in 0..LANES {
             lanes[lane] += f(x[lane], y[lane]);
         }
     }
@@ -326,11 +329,16 @@ fn reduce4(a: &[f64], b: &[f64], f: impl Fn(f64, f64) -> f64) -> f64 {
         .zip(cb.remainder())
         .map(|(x, y)| f(*x, *y))
         .sum();
-    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + tail
+    (((lanes[0] + lanes[1]) + (lanes[2] + lanes[3]))
+        + ((lanes[4] + lanes[5]) + (lanes[6] + lanes[7])))
+        + tail
 }
 
+/// Partial sums of [`reduce`].
+const LANES: usize = 8;
+
 /// Weighted sums about the centres of the pass: `s0_i = Σ w`, `s1_i = Σ w (z - v_i)`, and
-/// optionally the upper triangle of `s2_i = Σ w (z - v_i)(z - v_i)^T` (row-major `p x p` blocks),
+/// optionally `s2_i = Σ w (z - v_i)(z - v_i)^T` (row-major `p x p` blocks),
 /// with `w = μ^{m_f}`.
 #[derive(Debug, Clone)]
 pub(crate) struct Sums {
@@ -359,33 +367,61 @@ impl Sums {
 
     /// Adds the block's samples of cluster `i` with weights `w[..len]` and differences `diffs`.
     #[inline(always)]
-    fn add_block<W: Width>(
-        &mut self,
-        width: W,
-        cluster_idx: usize,
-        w: &[f64],
-        diffs: &[f64],
-        wd: &mut [f64],
-    ) {
+    fn add_block<W: Width>(&mut self, width: W, cluster_idx: usize, w: &[f64], diffs: &[f64]) {
         let p = width.p();
         let len = w.len();
         self.s0[cluster_idx] += sum(w);
         for k in 0..p {
             self.s1[cluster_idx * p + k] += dot(w, &diffs[k * BLOCK..k * BLOCK + len]);
         }
-        if let Some(s2) = &mut self.s2 {
-            let block = &mut s2[cluster_idx * p * p..(cluster_idx + 1) * p * p];
-            let wd = &mut wd[..len];
-            for j in 0..p {
-                for ((x, wt), d) in wd.iter_mut().zip(w).zip(&diffs[j * BLOCK..j * BLOCK + len]) {
-                    *x = wt * d;
+    }
+
+    /// Fills `s2_i = Σ_t w_t (z_t - v_i)(z_t - v_i)^T` of every cluster (when the sums carry
+    /// covariances) as one matrix product per cluster over all samples, `X^T D` with
+    /// `D = Z - 1 v_i^T` and `X = diag(w) D`, computed as `X^T Z - s1_i v_i^T` (nalgebra's `gemm`, i.e. `matrixmultiply` with the
+    /// SIMD kernel the processor offers: the order of its sums is fixed for a given machine).
+    fn add_covariances<F: Fuzzifier>(
+        &mut self,
+        features: &FeatureColumns,
+        centres: &[f64],
+        u: &[f64],
+        fuzz: F,
+        buffers: &mut CovarianceBuffers,
+    ) {
+        let Some(s2) = &mut self.s2 else {
+            return;
+        };
+        let (n, p) = (features.n_samples, features.n_features);
+        buffers.x.resize(n * p, 0.0);
+        let z = DMatrixView::from_slice(&features.values, n, p);
+        for (i, block) in s2.chunks_exact_mut(p * p).enumerate() {
+            let u_i = &u[i * n..(i + 1) * n];
+            let v_i = &centres[i * p..(i + 1) * p];
+            // X^T (p x N, sample-major) with X = diag(w) (Z - 1 v_i^T).
+            for (t, (x_t, mu)) in buffers.x.chunks_exact_mut(p).zip(u_i).enumerate() {
+                let w = fuzz.weight(*mu);
+                for (k, x) in x_t.iter_mut().enumerate() {
+                    *x = w * (features.values[k * n + t] - v_i[k]);
                 }
-                for k in j..p {
-                    block[j * p + k] += dot(wd, &diffs[k * BLOCK..k * BLOCK + len]);
+            }
+            // X^T (Z - 1 v^T) = X^T Z - s1 v^T, with s1 = X^T 1 from the block sums.
+            let x_t = DMatrixView::from_slice(&buffers.x, p, n);
+            let mut out = DMatrixViewMut::from_slice(block, p, p);
+            out.gemm(1.0, &x_t, &z, 0.0);
+            let s1 = &self.s1[i * p..(i + 1) * p];
+            for (col, v) in v_i.iter().enumerate() {
+                for (row, s) in s1.iter().enumerate() {
+                    out[(row, col)] -= s * v;
                 }
             }
         }
     }
+}
+
+/// The `N x p` buffer of the covariance products, grown once on first use.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct CovarianceBuffers {
+    x: Vec<f64>,
 }
 
 /// Scratch of a pass, allocated once per run.
@@ -397,7 +433,7 @@ pub(crate) struct Scratch {
     total: Vec<f64>,
     inv_total: Vec<f64>,
     work: Vec<f64>,
-    work2: Vec<f64>,
+    covariance: CovarianceBuffers,
 }
 
 impl Scratch {
@@ -410,7 +446,7 @@ impl Scratch {
             total: vec![0.0; BLOCK],
             inv_total: vec![0.0; BLOCK],
             work: vec![0.0; BLOCK],
-            work2: vec![0.0; BLOCK],
+            covariance: CovarianceBuffers::default(),
         }
     }
 }
@@ -483,7 +519,7 @@ impl<M: Metric> Pass<'_, M> {
                 total,
                 inv_total,
                 work,
-                work2,
+                ..
             } = &mut *scratch;
             for i in 0..n_clusters {
                 block_diffs(width, z, n, self.centres, i, t0, len, diffs);
@@ -552,10 +588,13 @@ impl<M: Metric> Pass<'_, M> {
                         *wt = fuzz.weight(*mu);
                     }
                     block_diffs(width, z, n, self.centres, i, t0, len, diffs);
-                    s.add_block(width, i, w, diffs, work2);
+                    s.add_block(width, i, w, diffs);
                 }
             }
             t0 += len;
+        }
+        if let Some(s) = sums {
+            s.add_covariances(self.z, self.centres, u, fuzz, &mut scratch.covariance);
         }
         PassStats {
             objective,
@@ -643,9 +682,21 @@ pub(crate) fn accumulate(
                 *wt = weight(*mu, fuzzifier);
             }
             block_diffs(width, z, n_samples, centres, i, t0, len, &mut scratch.diffs);
-            sums.add_block(width, i, w, &scratch.diffs, &mut scratch.work2);
+            sums.add_block(width, i, w, &scratch.diffs);
         }
         t0 += len;
+    }
+    if fuzzifier == 2.0 {
+        sums.add_covariances(
+            features,
+            centres,
+            u,
+            SquareFuzzifier,
+            &mut scratch.covariance,
+        );
+    } else {
+        let fuzz = GeneralFuzzifier { fuzzifier };
+        sums.add_covariances(features, centres, u, fuzz, &mut scratch.covariance);
     }
 }
 
