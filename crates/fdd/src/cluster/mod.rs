@@ -239,7 +239,12 @@ impl Clustering {
         let mut scratch = Scratch::new(n_clusters, p);
         match &self.norm_matrices {
             None => {
-                let pass = Pass { z: &z, centres: &centres, metric: &Euclidean, fuzzifier: self.fuzzifier };
+                let pass = Pass {
+                    z: &z,
+                    centres: &centres,
+                    metric: &Euclidean,
+                    fuzzifier: self.fuzzifier,
+                };
                 pass.run(&mut u, false, None, &mut scratch);
             }
             Some(norm) => {
@@ -252,7 +257,12 @@ impl Clustering {
                     factors.extend(l);
                 }
                 let metric = CholeskyFactors { l: &factors };
-                let pass = Pass { z: &z, centres: &centres, metric: &metric, fuzzifier: self.fuzzifier };
+                let pass = Pass {
+                    z: &z,
+                    centres: &centres,
+                    metric: &metric,
+                    fuzzifier: self.fuzzifier,
+                };
                 pass.run(&mut u, false, None, &mut scratch);
             }
         }
