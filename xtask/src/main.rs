@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use anyhow::{bail, Context};
+use anyhow::{Context, bail};
 
 const USAGE: &str = "usage: cargo xtask <task>
 
@@ -69,14 +69,25 @@ fn reproduce(root: &Path, args: &[String]) -> anyhow::Result<()> {
         }
     }
     let (scenario, default_out) = if quick {
-        ("scenarios/paper_quick.toml", root.join("target").join("reproduce-quick"))
+        (
+            "scenarios/paper_quick.toml",
+            root.join("target").join("reproduce-quick"),
+        )
     } else {
         ("scenarios/paper.toml", root.join("results"))
     };
     let out = out.unwrap_or(default_out);
     let mut cmd = cargo();
     cmd.current_dir(root)
-        .args(["run", "--release", "--package", "runner", "--bin", "gtfdd", "--"])
+        .args([
+            "run",
+            "--release",
+            "--package",
+            "runner",
+            "--bin",
+            "gtfdd",
+            "--",
+        ])
         .args(["run", scenario, "--out"])
         .arg(&out);
     run(cmd)?;
@@ -91,9 +102,17 @@ fn bench(root: &Path, args: &[String]) -> anyhow::Result<()> {
         _ => bail!("unknown options {args:?} for bench\n\n{USAGE}"),
     };
     let mut cmd = cargo();
-    cmd.current_dir(root).args(["bench", "--package", "turbine", "--package", "fdd", "--"]);
+    cmd.current_dir(root)
+        .args(["bench", "--package", "turbine", "--package", "fdd", "--"]);
     if quick {
-        cmd.args(["--warm-up-time", "1", "--measurement-time", "2", "--sample-size", "10"]);
+        cmd.args([
+            "--warm-up-time",
+            "1",
+            "--measurement-time",
+            "2",
+            "--sample-size",
+            "10",
+        ]);
     }
     run(cmd)?;
     summarise_criterion(&criterion_dir(root))
@@ -126,7 +145,9 @@ fn collect_estimates(
     dir: &Path,
     rows: &mut Vec<(String, f64, Option<f64>)>,
 ) -> anyhow::Result<()> {
-    let Ok(entries) = std::fs::read_dir(dir) else { return Ok(()) };
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Ok(());
+    };
     for entry in entries {
         let path = entry?.path();
         if !path.is_dir() {
@@ -136,10 +157,15 @@ fn collect_estimates(
         if estimates.is_file() {
             let text = std::fs::read_to_string(&estimates)
                 .with_context(|| format!("reading {}", estimates.display()))?;
-            let bench = std::fs::read_to_string(path.join("new").join("benchmark.json")).unwrap_or_default();
+            let bench = std::fs::read_to_string(path.join("new").join("benchmark.json"))
+                .unwrap_or_default();
             if let Some(mean_ns) = json_number_after(&text, "\"mean\"", "\"point_estimate\"") {
                 let per_iter = json_number_after(&bench, "\"throughput\"", "\"Elements\"");
-                let id = path.strip_prefix(root).unwrap_or(&path).display().to_string();
+                let id = path
+                    .strip_prefix(root)
+                    .unwrap_or(&path)
+                    .display()
+                    .to_string();
                 rows.push((id, mean_ns, per_iter));
             }
         }
@@ -180,10 +206,19 @@ mod tests {
     #[test]
     fn reads_criterion_numbers() {
         let text = r#"{"mean":{"confidence_interval":{"lower_bound":1.0},"point_estimate":1234.5e0},"median":{"point_estimate":9}}"#;
-        assert_eq!(json_number_after(text, "\"mean\"", "\"point_estimate\""), Some(1234.5));
+        assert_eq!(
+            json_number_after(text, "\"mean\"", "\"point_estimate\""),
+            Some(1234.5)
+        );
         let bench = r#"{"throughput":{"Elements":30000},"title":"x"}"#;
-        assert_eq!(json_number_after(bench, "\"throughput\"", "\"Elements\""), Some(30000.0));
-        assert_eq!(json_number_after("{}", "\"mean\"", "\"point_estimate\""), None);
+        assert_eq!(
+            json_number_after(bench, "\"throughput\"", "\"Elements\""),
+            Some(30000.0)
+        );
+        assert_eq!(
+            json_number_after("{}", "\"mean\"", "\"point_estimate\""),
+            None
+        );
     }
 
     #[test]

@@ -19,12 +19,12 @@ pub mod realise;
 mod error;
 
 pub use cluster::{ClusterConfig, ClusterError, Clustering, cluster};
+pub use data::{Channel, IoData, Normalisation};
+pub use error::FddError;
 pub use evaluate::{
     Calibration, Detector, EvalError, MdfConfig, MdfReport, Outcome, RunWindow, ThresholdRule,
     Thresholds, minimal_detectable_fault,
 };
-pub use data::{Channel, IoData, Normalisation};
-pub use error::FddError;
 pub use ident::{
     ArmaxFit, HardWeightRule, IdentError, PemConfig, RegionWeights, RegionalConfig, RegionalFit,
     ValidationConfig, ValidationReport, armax, arx, regional_armax, validate,

@@ -13,7 +13,9 @@ use thiserror::Error;
 #[non_exhaustive]
 pub enum ModelError {
     /// The order `n` is zero or the coefficient lists have different lengths.
-    #[error("model order must be at least 1 and equal for Q, P and every D_i (Q has {q}, P has {p}, D has {d})")]
+    #[error(
+        "model order must be at least 1 and equal for Q, P and every D_i (Q has {q}, P has {p}, D has {d})"
+    )]
     Order {
         /// Number of Q coefficients.
         q: usize,
@@ -73,7 +75,11 @@ impl MimoArmax {
         }
         for d_i in &d {
             if n == 0 || p.len() != n || d_i.len() != n {
-                return Err(ModelError::Order { q: n, p: p.len(), d: d_i.len() });
+                return Err(ModelError::Order {
+                    q: n,
+                    p: p.len(),
+                    d: d_i.len(),
+                });
             }
         }
         let m = q[0].nrows();

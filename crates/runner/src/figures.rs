@@ -99,7 +99,12 @@ pub fn draw_residuals(path: &Path, figure: &ResidualFigure) -> anyhow::Result<()
         .map_err(draw_err(path))?;
     let areas = body.split_evenly((n_panels, 1));
     let t_first = figure.time_secs.first().copied().unwrap_or(0.0);
-    let t_last = figure.time_secs.last().copied().unwrap_or(1.0).max(t_first + 1e-9);
+    let t_last = figure
+        .time_secs
+        .last()
+        .copied()
+        .unwrap_or(1.0)
+        .max(t_first + 1e-9);
     for (panel, area) in figure.panels.iter().zip(areas.iter()) {
         let lo = panel.mean - panel.threshold;
         let hi = panel.mean + panel.threshold;
@@ -160,7 +165,9 @@ pub fn draw_residuals(path: &Path, figure: &ResidualFigure) -> anyhow::Result<()
                 .map_err(draw_err(path))?;
         }
     }
-    root.present().map_err(draw_err(path)).with_context(|| format!("writing {}", path.display()))
+    root.present()
+        .map_err(draw_err(path))
+        .with_context(|| format!("writing {}", path.display()))
 }
 
 /// Draws the regime study: one subplot per entry of `plots`, x = noise scale (log axis).
@@ -170,16 +177,29 @@ pub fn draw_regimes(path: &Path, title: &str, plots: &[RatioPlot]) -> anyhow::Re
     let root = BitMapBackend::new(path, (1100, 60 + 420 * n_plots as u32)).into_drawing_area();
     root.fill(&WHITE).map_err(draw_err(path))?;
     let (title_area, body) = root.split_vertically(50);
-    title_area.titled(title, (FONT, 22)).map_err(draw_err(path))?;
+    title_area
+        .titled(title, (FONT, 22))
+        .map_err(draw_err(path))?;
     for (plot, area) in plots.iter().zip(body.split_evenly((n_plots, 1)).iter()) {
-        let all = plot.series.iter().flat_map(|s| s.points.iter()).filter(|(x, y)| {
-            x.is_finite() && y.is_finite() && *x > 0.0 && *y > 0.0
-        });
+        let all = plot
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter())
+            .filter(|(x, y)| x.is_finite() && y.is_finite() && *x > 0.0 && *y > 0.0);
         let (x_min, x_max, y_min, y_max) = all.fold(
-            (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY),
+            (
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            ),
             |(a, b, c, d), &(x, y)| (a.min(x), b.max(x), c.min(y), d.max(y)),
         );
-        let (x_min, x_max) = if x_min.is_finite() { (x_min / 1.3, x_max * 1.3) } else { (0.1, 10.0) };
+        let (x_min, x_max) = if x_min.is_finite() {
+            (x_min / 1.3, x_max * 1.3)
+        } else {
+            (0.1, 10.0)
+        };
         let (y_min, y_max) = if y_min.is_finite() {
             (y_min.min(1.0) / 1.5, y_max.max(1.0) * 1.5)
         } else {
@@ -201,7 +221,12 @@ pub fn draw_regimes(path: &Path, title: &str, plots: &[RatioPlot]) -> anyhow::Re
             .draw()
             .map_err(draw_err(path))?;
         chart
-            .draw_series(DashedLineSeries::new([(x_min, 1.0), (x_max, 1.0)], 3, 3, BLACK.stroke_width(1)))
+            .draw_series(DashedLineSeries::new(
+                [(x_min, 1.0), (x_max, 1.0)],
+                3,
+                3,
+                BLACK.stroke_width(1),
+            ))
             .map_err(draw_err(path))?;
         for (idx, series) in plot.series.iter().enumerate() {
             let color = PALETTE[idx % PALETTE.len()];
@@ -238,7 +263,9 @@ pub fn draw_regimes(path: &Path, title: &str, plots: &[RatioPlot]) -> anyhow::Re
             .draw()
             .map_err(draw_err(path))?;
     }
-    root.present().map_err(draw_err(path)).with_context(|| format!("writing {}", path.display()))
+    root.present()
+        .map_err(draw_err(path))
+        .with_context(|| format!("writing {}", path.display()))
 }
 
 #[cfg(test)]
@@ -249,13 +276,21 @@ mod tests {
     fn draws_both_kinds_of_figure() {
         let dir = tempfile::tempdir().unwrap();
         let time_secs: Vec<f64> = (0..500).map(|k| f64::from(k) * 0.1).collect();
-        let values: Vec<f64> = time_secs.iter().map(|t| (t * 3.0).sin() + if *t > 25.0 { 3.0 } else { 0.0 }).collect();
+        let values: Vec<f64> = time_secs
+            .iter()
+            .map(|t| (t * 3.0).sin() + if *t > 25.0 { 3.0 } else { 0.0 })
+            .collect();
         let figure = ResidualFigure {
             title: "test".to_owned(),
             time_secs,
             onset_secs: 25.0,
             detection_secs: Some(25.3),
-            panels: vec![ResidualPanel { label: "r".to_owned(), values, mean: 0.0, threshold: 1.5 }],
+            panels: vec![ResidualPanel {
+                label: "r".to_owned(),
+                values,
+                mean: 0.0,
+                threshold: 1.5,
+            }],
         };
         let png = dir.path().join("r.png");
         draw_residuals(&png, &figure).unwrap();
@@ -264,8 +299,16 @@ mod tests {
             title: "ratios".to_owned(),
             y_label: "ratio".to_owned(),
             series: vec![
-                Series { label: "ours".to_owned(), points: vec![(0.1, 3.0), (1.0, 1.5), (3.0, 0.8)], reference: false },
-                Series { label: "paper".to_owned(), points: vec![(0.1, 12.0), (3.0, 12.0)], reference: true },
+                Series {
+                    label: "ours".to_owned(),
+                    points: vec![(0.1, 3.0), (1.0, 1.5), (3.0, 0.8)],
+                    reference: false,
+                },
+                Series {
+                    label: "paper".to_owned(),
+                    points: vec![(0.1, 12.0), (3.0, 12.0)],
+                    reference: true,
+                },
             ],
         };
         let png = dir.path().join("g.png");

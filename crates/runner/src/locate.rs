@@ -3,8 +3,8 @@
 
 use std::ops::Range;
 
-use toml::de::{DeTable, DeValue};
 use toml::Spanned;
+use toml::de::{DeTable, DeValue};
 
 /// One step of a key path: a table key or an array index.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -90,7 +90,9 @@ impl<'s> Locator<'s> {
     /// own span).
     #[must_use]
     pub fn new(source: &'s str) -> Self {
-        Self { root: DeTable::parse(source).ok() }
+        Self {
+            root: DeTable::parse(source).ok(),
+        }
     }
 
     /// Byte span of the deepest part of `path` present in the document: the value of the key if
@@ -130,7 +132,9 @@ impl<'s> Locator<'s> {
     /// their header, so the search visits every entry rather than descending by containment.
     #[must_use]
     pub fn path_at(&self, span: &Range<usize>) -> KeyPath {
-        let Some(root) = self.root.as_ref() else { return KeyPath::root() };
+        let Some(root) = self.root.as_ref() else {
+            return KeyPath::root();
+        };
         let mut best = (0, KeyPath::root());
         search_table(root.get_ref(), &KeyPath::root(), span, &mut best);
         best.1
@@ -140,7 +144,12 @@ impl<'s> Locator<'s> {
 const MAX_DEPTH: usize = 64;
 
 /// Depth-first search for the deepest entry containing `span`; `best` holds (depth, path).
-fn search_table(table: &DeTable<'_>, path: &KeyPath, span: &Range<usize>, best: &mut (usize, KeyPath)) {
+fn search_table(
+    table: &DeTable<'_>,
+    path: &KeyPath,
+    span: &Range<usize>,
+    best: &mut (usize, KeyPath),
+) {
     for (key, value) in table {
         let here = path.key(key.get_ref());
         search_value(value, &here, span, best, contains(&key.span(), span));
@@ -192,10 +201,14 @@ mod tests {
     #[test]
     fn spans_of_nested_keys_and_indices() {
         let loc = Locator::new(DOC);
-        let span = loc.span(&KeyPath::root().key("b").key("c").index(1)).unwrap();
+        let span = loc
+            .span(&KeyPath::root().key("b").key("c").index(1))
+            .unwrap();
         assert_eq!(&DOC[span.clone()], "2");
         assert_eq!(line_col(DOC, span.start), (3, 9));
-        let span = loc.span(&KeyPath::root().key("f").index(1).key("k")).unwrap();
+        let span = loc
+            .span(&KeyPath::root().key("f").index(1).key("k"))
+            .unwrap();
         assert_eq!(line_col(DOC, span.start).0, 7);
         // A missing key falls back to its parent.
         let span = loc.span(&KeyPath::root().key("b").key("zz")).unwrap();

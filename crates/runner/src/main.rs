@@ -82,13 +82,24 @@ fn main() -> ExitCode {
 
 fn execute(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
-        Command::Run { scenario, out, quiet } => runner::app::run(&scenario, &out, !quiet),
+        Command::Run {
+            scenario,
+            out,
+            quiet,
+        } => runner::app::run(&scenario, &out, !quiet),
         Command::Check { scenario } => {
             let summary = runner::app::check(&scenario)?;
             println!("{summary}");
             Ok(())
         }
-        Command::Simulate { scenario, csv, record, fault, load_pct, seed_idx } => {
+        Command::Simulate {
+            scenario,
+            csv,
+            record,
+            fault,
+            load_pct,
+            seed_idx,
+        } => {
             let which = match record {
                 RecordArg::Identification => runner::app::RecordChoice::Identification,
                 RecordArg::Validation => runner::app::RecordChoice::Validation,

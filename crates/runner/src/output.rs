@@ -34,7 +34,12 @@ impl Staging {
         }
         fs::create_dir_all(&staging_dir)
             .with_context(|| format!("creating the staging directory {}", staging_dir.display()))?;
-        Ok(Self { out_dir: out_dir.to_path_buf(), staging_dir, files: Vec::new(), committed: false })
+        Ok(Self {
+            out_dir: out_dir.to_path_buf(),
+            staging_dir,
+            files: Vec::new(),
+            committed: false,
+        })
     }
 
     /// The final location of `relative` (for messages).
@@ -60,9 +65,12 @@ impl Staging {
     /// Writes a whole file into the staging directory.
     pub fn write(&mut self, relative: &str, contents: &[u8]) -> anyhow::Result<()> {
         let path = self.path_for(relative)?;
-        let mut file = fs::File::create(&path).with_context(|| format!("creating {}", path.display()))?;
-        file.write_all(contents).with_context(|| format!("writing {}", path.display()))?;
-        file.sync_all().with_context(|| format!("flushing {}", path.display()))?;
+        let mut file =
+            fs::File::create(&path).with_context(|| format!("creating {}", path.display()))?;
+        file.write_all(contents)
+            .with_context(|| format!("writing {}", path.display()))?;
+        file.sync_all()
+            .with_context(|| format!("flushing {}", path.display()))?;
         Ok(())
     }
 
@@ -73,11 +81,15 @@ impl Staging {
         for rel in &self.files {
             let from = self.staging_dir.join(rel);
             if !from.is_file() {
-                anyhow::bail!("internal error: staged file {} was registered but not written", rel.display());
+                anyhow::bail!(
+                    "internal error: staged file {} was registered but not written",
+                    rel.display()
+                );
             }
             let to = self.out_dir.join(rel);
             if let Some(parent) = to.parent() {
-                fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
+                fs::create_dir_all(parent)
+                    .with_context(|| format!("creating {}", parent.display()))?;
             }
             fs::rename(&from, &to)
                 .with_context(|| format!("moving {} to {}", from.display(), to.display()))?;
@@ -101,15 +113,24 @@ impl Drop for Staging {
 
 /// Writes one file atomically (temporary file in the same directory, then rename).
 pub fn write_atomic(path: &Path, contents: &[u8]) -> anyhow::Result<()> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let name = path.file_name().map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
+    let name = path
+        .file_name()
+        .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
     let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
     let result = (|| -> anyhow::Result<()> {
-        let mut file = fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-        file.write_all(contents).with_context(|| format!("writing {}", tmp.display()))?;
-        file.sync_all().with_context(|| format!("flushing {}", tmp.display()))?;
-        fs::rename(&tmp, path).with_context(|| format!("moving {} to {}", tmp.display(), path.display()))
+        let mut file =
+            fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+        file.write_all(contents)
+            .with_context(|| format!("writing {}", tmp.display()))?;
+        file.sync_all()
+            .with_context(|| format!("flushing {}", tmp.display()))?;
+        fs::rename(&tmp, path)
+            .with_context(|| format!("moving {} to {}", tmp.display(), path.display()))
     })();
     if result.is_err() {
         let _ = fs::remove_file(&tmp);
@@ -118,15 +139,24 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> anyhow::Result<()> {
 }
 
 fn remove_stale(out_dir: &Path) -> anyhow::Result<()> {
-    let entries = fs::read_dir(out_dir).with_context(|| format!("listing {}", out_dir.display()))?;
+    let entries =
+        fs::read_dir(out_dir).with_context(|| format!("listing {}", out_dir.display()))?;
     for entry in entries {
         let entry = entry.with_context(|| format!("listing {}", out_dir.display()))?;
         let name = entry.file_name();
-        let Some(pid) = name.to_str().and_then(|n| n.strip_prefix(STAGING_PREFIX)) else { continue };
-        let alive = pid.parse::<u32>().is_ok_and(|pid| Path::new(&format!("/proc/{pid}")).exists());
+        let Some(pid) = name.to_str().and_then(|n| n.strip_prefix(STAGING_PREFIX)) else {
+            continue;
+        };
+        let alive = pid
+            .parse::<u32>()
+            .is_ok_and(|pid| Path::new(&format!("/proc/{pid}")).exists());
         if !alive || pid == std::process::id().to_string() {
-            fs::remove_dir_all(entry.path())
-                .with_context(|| format!("removing the stale staging directory {}", entry.path().display()))?;
+            fs::remove_dir_all(entry.path()).with_context(|| {
+                format!(
+                    "removing the stale staging directory {}",
+                    entry.path().display()
+                )
+            })?;
         }
     }
     Ok(())
@@ -143,12 +173,21 @@ mod tests {
         let mut staging = Staging::new(dir.path()).unwrap();
         staging.write("table1.md", b"new").unwrap();
         staging.write("figures/fig2.png", b"png").unwrap();
-        assert_eq!(fs::read_to_string(dir.path().join("table1.md")).unwrap(), "old");
+        assert_eq!(
+            fs::read_to_string(dir.path().join("table1.md")).unwrap(),
+            "old"
+        );
         assert!(!dir.path().join("figures").exists());
         let written = staging.commit().unwrap();
         assert_eq!(written.len(), 2);
-        assert_eq!(fs::read_to_string(dir.path().join("table1.md")).unwrap(), "new");
-        assert_eq!(fs::read(dir.path().join("figures/fig2.png")).unwrap(), b"png");
+        assert_eq!(
+            fs::read_to_string(dir.path().join("table1.md")).unwrap(),
+            "new"
+        );
+        assert_eq!(
+            fs::read(dir.path().join("figures/fig2.png")).unwrap(),
+            b"png"
+        );
         let leftovers: Vec<_> = fs::read_dir(dir.path())
             .unwrap()
             .filter_map(Result::ok)
@@ -163,9 +202,14 @@ mod tests {
         fs::write(dir.path().join("summary.json"), "{}").unwrap();
         {
             let mut staging = Staging::new(dir.path()).unwrap();
-            staging.write("summary.json", b"{\"partial\":true}").unwrap();
+            staging
+                .write("summary.json", b"{\"partial\":true}")
+                .unwrap();
         }
-        assert_eq!(fs::read_to_string(dir.path().join("summary.json")).unwrap(), "{}");
+        assert_eq!(
+            fs::read_to_string(dir.path().join("summary.json")).unwrap(),
+            "{}"
+        );
         assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1);
     }
 

@@ -5,9 +5,9 @@
 
 use std::path::Path;
 
-use crate::locate::{line_col, KeyPath, Locator};
+use crate::locate::{KeyPath, Locator, line_col};
 use crate::signal::{self, Signal};
-use crate::spec::{self, ScenarioSpec, SCHEMA_VERSION};
+use crate::spec::{self, SCHEMA_VERSION, ScenarioSpec};
 
 /// Upper bounds on the work a scenario may request, checked before any allocation.
 pub mod limits {
@@ -505,7 +505,10 @@ pub fn load(
     check_param: &dyn Fn(&str, f64) -> Result<(), String>,
 ) -> Result<Scenario, ScenarioError> {
     let shown = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| ScenarioError::Io { path: shown.clone(), source })?;
+    let bytes = std::fs::read(path).map_err(|source| ScenarioError::Io {
+        path: shown.clone(),
+        source,
+    })?;
     let source = match String::from_utf8(bytes) {
         Ok(text) => text,
         Err(err) => {
@@ -543,7 +546,11 @@ pub fn parse(
             ),
         });
     }
-    let ctx = Ctx { path, source, locator: Locator::new(source) };
+    let ctx = Ctx {
+        path,
+        source,
+        locator: Locator::new(source),
+    };
     let spec: ScenarioSpec = toml::from_str(source).map_err(|err| ctx.from_toml(&err))?;
     ctx.validate(spec, check_param)
 }
@@ -559,7 +566,13 @@ type Res<T> = Result<T, ScenarioError>;
 impl Ctx<'_> {
     fn err_at(&self, key: &KeyPath, offset: Option<usize>, message: String) -> ScenarioError {
         let (line, column) = offset.map_or((1, 1), |off| line_col(self.source, off));
-        ScenarioError::Invalid { path: self.path.to_owned(), line, column, key: key.to_string(), message }
+        ScenarioError::Invalid {
+            path: self.path.to_owned(),
+            line,
+            column,
+            key: key.to_string(),
+            message,
+        }
     }
 
     fn err(&self, key: &KeyPath, message: impl Into<String>) -> ScenarioError {
@@ -569,13 +582,22 @@ impl Ctx<'_> {
 
     fn from_toml(&self, err: &toml::de::Error) -> ScenarioError {
         let span = err.span();
-        let mut key = span.as_ref().map_or_else(KeyPath::root, |s| self.locator.path_at(s));
+        let mut key = span
+            .as_ref()
+            .map_or_else(KeyPath::root, |s| self.locator.path_at(s));
         let message = err.message().trim_end_matches('.').to_owned();
         // Unknown keys: point at the key itself.
-        if let Some(name) = message.strip_prefix("unknown field `").and_then(|rest| rest.split('`').next()) {
+        if let Some(name) = message
+            .strip_prefix("unknown field `")
+            .and_then(|rest| rest.split('`').next())
+        {
             let candidate = key.key(name);
             if let Some(found) = self.locator.span(&candidate) {
-                if self.source.get(found.clone()).is_some_and(|text| text.trim_matches('"') == name) {
+                if self
+                    .source
+                    .get(found.clone())
+                    .is_some_and(|text| text.trim_matches('"') == name)
+                {
                     return self.err_at(&candidate, Some(found.start), message);
                 }
             }
@@ -593,7 +615,10 @@ impl Ctx<'_> {
         if spec.schema_version != SCHEMA_VERSION {
             return Err(self.err(
                 &root.key("schema_version"),
-                format!("schema_version {} is not supported (this build reads {SCHEMA_VERSION})", spec.schema_version),
+                format!(
+                    "schema_version {} is not supported (this build reads {SCHEMA_VERSION})",
+                    spec.schema_version
+                ),
             ));
         }
         self.identifier(&root.key("name"), &spec.name)?;
@@ -607,14 +632,22 @@ impl Ctx<'_> {
             Some(rec) => self.load_programme(&records.key("validation"), rec)?,
             None => identification_record.clone(),
         };
-        let calibration = self.calibration(&records.key("calibration"), spec.records.calibration)?;
+        let calibration =
+            self.calibration(&records.key("calibration"), spec.records.calibration)?;
         let test = self.test(&records.key("test"), spec.records.test)?;
         let clustering = self.clustering(&root.key("clustering"), spec.clustering)?;
-        let identification = self.identification(&root.key("identification"), spec.identification)?;
+        let identification =
+            self.identification(&root.key("identification"), spec.identification)?;
         let observers = self.observers(&root.key("observers"), spec.observers)?;
         let thresholds = self.thresholds(&root.key("thresholds"), spec.thresholds)?;
-        let mdf = spec.mdf.map(|mdf| self.mdf(&root.key("mdf"), mdf)).transpose()?;
-        let regimes = spec.regimes.map(|reg| self.regimes(&root.key("regimes"), reg)).transpose()?;
+        let mdf = spec
+            .mdf
+            .map(|mdf| self.mdf(&root.key("mdf"), mdf))
+            .transpose()?;
+        let regimes = spec
+            .regimes
+            .map(|reg| self.regimes(&root.key("regimes"), reg))
+            .transpose()?;
         let faults = spec
             .faults
             .into_iter()
@@ -657,11 +690,16 @@ impl Ctx<'_> {
     fn identifier(&self, key: &KeyPath, value: &str) -> Res<()> {
         let ok = !value.is_empty()
             && value.len() <= 64
-            && value.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_' || c == '-');
+            && value
+                .chars()
+                .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_' || c == '-');
         if ok {
             Ok(())
         } else {
-            Err(self.err(key, format!("`{value}` must be 1-64 characters of a-z, 0-9, `_` or `-`")))
+            Err(self.err(
+                key,
+                format!("`{value}` must be 1-64 characters of a-z, 0-9, `_` or `-`"),
+            ))
         }
     }
 
@@ -692,8 +730,15 @@ impl Ctx<'_> {
     fn above(&self, key: &KeyPath, value: f64, lo: f64, hi: f64) -> Res<f64> {
         let value = self.finite(key, value)?;
         if value <= lo || value > hi {
-            let upper = if hi.is_finite() { format!(" and at most {hi}") } else { String::new() };
-            return Err(self.err(key, format!("must be greater than {lo}{upper}, got {value}")));
+            let upper = if hi.is_finite() {
+                format!(" and at most {hi}")
+            } else {
+                String::new()
+            };
+            return Err(self.err(
+                key,
+                format!("must be greater than {lo}{upper}, got {value}"),
+            ));
         }
         Ok(value)
     }
@@ -705,20 +750,49 @@ impl Ctx<'_> {
         if value > hi {
             return Err(self.err(key, format!("{value} {what} exceeds the limit of {hi}")));
         }
-        usize::try_from(value).map_err(|_| self.err(key, format!("{value} does not fit this machine")))
+        usize::try_from(value)
+            .map_err(|_| self.err(key, format!("{value} does not fit this machine")))
     }
 
-    fn choice<T: Copy>(&self, key: &KeyPath, value: Option<&str>, default: T, options: &[(&str, T)]) -> Res<T> {
-        let Some(value) = value else { return Ok(default) };
-        options.iter().find(|(name, _)| *name == value).map(|(_, v)| *v).ok_or_else(|| {
-            let names: Vec<String> = options.iter().map(|(name, _)| format!("`{name}`")).collect();
-            self.err(key, format!("unknown value `{value}`, expected one of {}", names.join(", ")))
-        })
+    fn choice<T: Copy>(
+        &self,
+        key: &KeyPath,
+        value: Option<&str>,
+        default: T,
+        options: &[(&str, T)],
+    ) -> Res<T> {
+        let Some(value) = value else {
+            return Ok(default);
+        };
+        options
+            .iter()
+            .find(|(name, _)| *name == value)
+            .map(|(_, v)| *v)
+            .ok_or_else(|| {
+                let names: Vec<String> = options
+                    .iter()
+                    .map(|(name, _)| format!("`{name}`"))
+                    .collect();
+                self.err(
+                    key,
+                    format!(
+                        "unknown value `{value}`, expected one of {}",
+                        names.join(", ")
+                    ),
+                )
+            })
     }
 
     fn signal(&self, key: &KeyPath, name: &str) -> Res<Signal> {
-        Signal::from_name(name)
-            .ok_or_else(|| self.err(key, format!("unknown signal `{name}`, expected one of {}", signal::names())))
+        Signal::from_name(name).ok_or_else(|| {
+            self.err(
+                key,
+                format!(
+                    "unknown signal `{name}`, expected one of {}",
+                    signal::names()
+                ),
+            )
+        })
     }
 
     fn loads(&self, key: &KeyPath, loads: &[f64]) -> Res<Vec<f64>> {
@@ -726,7 +800,14 @@ impl Ctx<'_> {
             return Err(self.err(key, "needs at least one load"));
         }
         if loads.len() > limits::MAX_LOADS {
-            return Err(self.err(key, format!("{} loads exceed the limit of {}", loads.len(), limits::MAX_LOADS)));
+            return Err(self.err(
+                key,
+                format!(
+                    "{} loads exceed the limit of {}",
+                    loads.len(),
+                    limits::MAX_LOADS
+                ),
+            ));
         }
         loads
             .iter()
@@ -791,10 +872,19 @@ impl Ctx<'_> {
             params.push((name.clone(), value));
         }
         let disturbances = self.disturbances(&key.key("disturbances"), spec.disturbances)?;
-        Ok(PlantConfig { mode, step_secs, params, disturbances })
+        Ok(PlantConfig {
+            mode,
+            step_secs,
+            params,
+            disturbances,
+        })
     }
 
-    fn disturbances(&self, key: &KeyPath, spec: Option<spec::DisturbancesSpec>) -> Res<DisturbanceConfig> {
+    fn disturbances(
+        &self,
+        key: &KeyPath,
+        spec: Option<spec::DisturbancesSpec>,
+    ) -> Res<DisturbanceConfig> {
         let spec = spec.unwrap_or(spec::DisturbancesSpec {
             t_amb_drift_k: None,
             p_amb_drift_pa: None,
@@ -804,7 +894,12 @@ impl Ctx<'_> {
             fouling_efficiency_pct: None,
         });
         Ok(DisturbanceConfig {
-            t_amb_drift_k: self.range(&key.key("t_amb_drift_k"), spec.t_amb_drift_k.unwrap_or(0.0), -30.0, 30.0)?,
+            t_amb_drift_k: self.range(
+                &key.key("t_amb_drift_k"),
+                spec.t_amb_drift_k.unwrap_or(0.0),
+                -30.0,
+                30.0,
+            )?,
             p_amb_drift_pa: self.range(
                 &key.key("p_amb_drift_pa"),
                 spec.p_amb_drift_pa.unwrap_or(0.0),
@@ -840,7 +935,11 @@ impl Ctx<'_> {
 
     fn noise(&self, key: &KeyPath, spec: Option<spec::NoiseSpec>) -> Res<NoiseConfig> {
         let Some(spec) = spec else {
-            return Ok(NoiseConfig { scale: 1.0, sigma: Vec::new(), sigma_pct: Vec::new() });
+            return Ok(NoiseConfig {
+                scale: 1.0,
+                sigma: Vec::new(),
+                sigma_pct: Vec::new(),
+            });
         };
         let scale = self.range(&key.key("scale"), spec.scale.unwrap_or(1.0), 0.0, 1000.0)?;
         let mut sigma = Vec::new();
@@ -854,11 +953,18 @@ impl Ctx<'_> {
             let entry = key.key("sigma_pct").key(name);
             let sig = self.signal(&entry, name)?;
             if sigma.iter().any(|(other, _)| *other == sig) {
-                return Err(self.err(&entry, format!("`{name}` is set both in noise.sigma and noise.sigma_pct")));
+                return Err(self.err(
+                    &entry,
+                    format!("`{name}` is set both in noise.sigma and noise.sigma_pct"),
+                ));
             }
             sigma_pct.push((sig, self.range(&entry, value, 0.0, 100.0)?));
         }
-        Ok(NoiseConfig { scale, sigma, sigma_pct })
+        Ok(NoiseConfig {
+            scale,
+            sigma,
+            sigma_pct,
+        })
     }
 
     fn programme(&self, key: &KeyPath, spec: Option<spec::ProgrammeSpec>) -> Res<ProgrammeConfig> {
@@ -875,7 +981,10 @@ impl Ctx<'_> {
                 &key.key("control"),
                 spec.control.as_deref(),
                 Control::OpenLoop,
-                &[("open_loop", Control::OpenLoop), ("closed_loop", Control::ClosedLoop)],
+                &[
+                    ("open_loop", Control::OpenLoop),
+                    ("closed_loop", Control::ClosedLoop),
+                ],
             )?,
             excitation: self.choice(
                 &key.key("excitation"),
@@ -917,21 +1026,44 @@ impl Ctx<'_> {
     fn load_programme(&self, key: &KeyPath, spec: spec::ProgrammeRecordSpec) -> Res<LoadProgramme> {
         let loads_pct = self.loads(&key.key("loads_pct"), &spec.loads_pct)?;
         let dwell_secs = self.above(&key.key("dwell_secs"), spec.dwell_secs, 0.0, f64::INFINITY)?;
-        let ramp_secs = self.range(&key.key("ramp_secs"), spec.ramp_secs.unwrap_or(60.0), 0.0, f64::INFINITY)?;
-        let programme = LoadProgramme { loads_pct, dwell_secs, ramp_secs };
+        let ramp_secs = self.range(
+            &key.key("ramp_secs"),
+            spec.ramp_secs.unwrap_or(60.0),
+            0.0,
+            f64::INFINITY,
+        )?;
+        let programme = LoadProgramme {
+            loads_pct,
+            dwell_secs,
+            ramp_secs,
+        };
         self.record_length(&key.key("dwell_secs"), programme.duration_secs())?;
         if programme.n_samples() < 100 {
             return Err(self.err(
                 &key.key("dwell_secs"),
-                format!("the record has {} samples, fewer than the minimum of 100", programme.n_samples()),
+                format!(
+                    "the record has {} samples, fewer than the minimum of 100",
+                    programme.n_samples()
+                ),
             ));
         }
         Ok(programme)
     }
 
-    fn calibration(&self, key: &KeyPath, spec: Option<spec::CalibrationSpec>) -> Res<CalibrationConfig> {
-        let (seeds, realisations) = spec.map_or((None, None), |s| (s.seeds, s.excitation_realisations));
-        let seeds = self.count(&key.key("seeds"), seeds.unwrap_or(300), 1, limits::MAX_SEEDS, "seeds")?;
+    fn calibration(
+        &self,
+        key: &KeyPath,
+        spec: Option<spec::CalibrationSpec>,
+    ) -> Res<CalibrationConfig> {
+        let (seeds, realisations) =
+            spec.map_or((None, None), |s| (s.seeds, s.excitation_realisations));
+        let seeds = self.count(
+            &key.key("seeds"),
+            seeds.unwrap_or(300),
+            1,
+            limits::MAX_SEEDS,
+            "seeds",
+        )?;
         let excitation_realisations = self.count(
             &key.key("excitation_realisations"),
             realisations.unwrap_or(1),
@@ -945,7 +1077,10 @@ impl Ctx<'_> {
                 format!("{excitation_realisations} realisations need at least as many seeds, got {seeds}"),
             ));
         }
-        Ok(CalibrationConfig { seeds, excitation_realisations })
+        Ok(CalibrationConfig {
+            seeds,
+            excitation_realisations,
+        })
     }
 
     fn test(&self, key: &KeyPath, spec: Option<spec::TestSpec>) -> Res<TestConfig> {
@@ -963,10 +1098,31 @@ impl Ctx<'_> {
         };
         let test = TestConfig {
             loads_pct,
-            transient_secs: self.range(&key.key("transient_secs"), spec.transient_secs.unwrap_or(10.0), 0.0, 1.0e6)?,
-            pre_onset_secs: self.above(&key.key("pre_onset_secs"), spec.pre_onset_secs.unwrap_or(60.0), 0.0, 1.0e6)?,
-            horizon_secs: self.above(&key.key("horizon_secs"), spec.horizon_secs.unwrap_or(60.0), 0.0, 1.0e6)?,
-            seeds: self.count(&key.key("seeds"), spec.seeds.unwrap_or(20), 1, limits::MAX_SEEDS, "seeds")?,
+            transient_secs: self.range(
+                &key.key("transient_secs"),
+                spec.transient_secs.unwrap_or(10.0),
+                0.0,
+                1.0e6,
+            )?,
+            pre_onset_secs: self.above(
+                &key.key("pre_onset_secs"),
+                spec.pre_onset_secs.unwrap_or(60.0),
+                0.0,
+                1.0e6,
+            )?,
+            horizon_secs: self.above(
+                &key.key("horizon_secs"),
+                spec.horizon_secs.unwrap_or(60.0),
+                0.0,
+                1.0e6,
+            )?,
+            seeds: self.count(
+                &key.key("seeds"),
+                spec.seeds.unwrap_or(20),
+                1,
+                limits::MAX_SEEDS,
+                "seeds",
+            )?,
             false_alarm_seeds: self.count(
                 &key.key("false_alarm_seeds"),
                 spec.false_alarm_seeds.unwrap_or(300),
@@ -975,11 +1131,18 @@ impl Ctx<'_> {
                 "seeds",
             )?,
         };
-        self.record_length(&key.key("horizon_secs"), test.n_samples() as f64 * SAMPLE_SECS)?;
+        self.record_length(
+            &key.key("horizon_secs"),
+            test.n_samples() as f64 * SAMPLE_SECS,
+        )?;
         Ok(test)
     }
 
-    fn clustering(&self, key: &KeyPath, spec: Option<spec::ClusteringSpec>) -> Res<ClusteringConfig> {
+    fn clustering(
+        &self,
+        key: &KeyPath,
+        spec: Option<spec::ClusteringSpec>,
+    ) -> Res<ClusteringConfig> {
         let spec = spec.unwrap_or(spec::ClusteringSpec {
             method: None,
             regions: None,
@@ -996,8 +1159,19 @@ impl Ctx<'_> {
                 ClusterMethod::Fcm,
                 &[("fcm", ClusterMethod::Fcm), ("gk", ClusterMethod::Gk)],
             )?,
-            regions: self.count(&key.key("regions"), spec.regions.unwrap_or(3), 1, limits::MAX_REGIONS, "regions")?,
-            fuzzifier: self.above(&key.key("fuzzifier"), spec.fuzzifier.unwrap_or(2.0), 1.0, 10.0)?,
+            regions: self.count(
+                &key.key("regions"),
+                spec.regions.unwrap_or(3),
+                1,
+                limits::MAX_REGIONS,
+                "regions",
+            )?,
+            fuzzifier: self.above(
+                &key.key("fuzzifier"),
+                spec.fuzzifier.unwrap_or(2.0),
+                1.0,
+                10.0,
+            )?,
             restarts: self.count(
                 &key.key("restarts"),
                 spec.restarts.unwrap_or(10),
@@ -1012,7 +1186,12 @@ impl Ctx<'_> {
                 limits::MAX_ITERATIONS,
                 "iterations",
             )?,
-            tolerance: self.above(&key.key("tolerance"), spec.tolerance.unwrap_or(1e-6), 0.0, 1.0)?,
+            tolerance: self.above(
+                &key.key("tolerance"),
+                spec.tolerance.unwrap_or(1e-6),
+                0.0,
+                1.0,
+            )?,
             weights: self.choice(
                 &key.key("weights"),
                 spec.weights.as_deref(),
@@ -1022,15 +1201,31 @@ impl Ctx<'_> {
         })
     }
 
-    fn identification(&self, key: &KeyPath, spec: Option<spec::IdentificationSpec>) -> Res<IdentificationConfig> {
+    fn identification(
+        &self,
+        key: &KeyPath,
+        spec: Option<spec::IdentificationSpec>,
+    ) -> Res<IdentificationConfig> {
         let spec = spec.unwrap_or(spec::IdentificationSpec {
             order: None,
             arx_lags: None,
             max_iterations: None,
             stage_c: None,
         });
-        let order = self.count(&key.key("order"), spec.order.unwrap_or(2), 1, limits::MAX_ORDER, "order")?;
-        let arx_lags = self.count(&key.key("arx_lags"), spec.arx_lags.unwrap_or(20), 1, 200, "lags")?;
+        let order = self.count(
+            &key.key("order"),
+            spec.order.unwrap_or(2),
+            1,
+            limits::MAX_ORDER,
+            "order",
+        )?;
+        let arx_lags = self.count(
+            &key.key("arx_lags"),
+            spec.arx_lags.unwrap_or(20),
+            1,
+            200,
+            "lags",
+        )?;
         if arx_lags <= order {
             return Err(self.err(
                 &key.key("arx_lags"),
@@ -1063,7 +1258,10 @@ impl Ctx<'_> {
             Some(poles) => {
                 let poles_key = key.key("classical_poles");
                 if poles.is_empty() || poles.len() > 2 * limits::MAX_ORDER as usize * 6 {
-                    return Err(self.err(&poles_key, format!("needs 2m = 12 poles, got {}", poles.len())));
+                    return Err(self.err(
+                        &poles_key,
+                        format!("needs 2m = 12 poles, got {}", poles.len()),
+                    ));
                 }
                 let poles = poles
                     .iter()
@@ -1072,7 +1270,10 @@ impl Ctx<'_> {
                         let pole_key = poles_key.index(idx);
                         let pole = self.finite(&pole_key, pole)?;
                         if pole.abs() >= 1.0 {
-                            return Err(self.err(&pole_key, format!("pole {pole} is not inside the unit circle")));
+                            return Err(self.err(
+                                &pole_key,
+                                format!("pole {pole} is not inside the unit circle"),
+                            ));
                         }
                         Ok(pole)
                     })
@@ -1086,14 +1287,27 @@ impl Ctx<'_> {
                 &key.key("e_star_norm"),
                 spec.e_star_norm.as_deref(),
                 NormKind::H2,
-                &[("h2", NormKind::H2), ("hinf", NormKind::Hinf), ("dc", NormKind::Dc)],
+                &[
+                    ("h2", NormKind::H2),
+                    ("hinf", NormKind::Hinf),
+                    ("dc", NormKind::Dc),
+                ],
             )?,
             direct: spec.direct.unwrap_or(true),
-            direct_tolerance: self.above(&key.key("direct_tolerance"), spec.direct_tolerance.unwrap_or(1e-10), 0.0, 1.0)?,
+            direct_tolerance: self.above(
+                &key.key("direct_tolerance"),
+                spec.direct_tolerance.unwrap_or(1e-10),
+                0.0,
+                1.0,
+            )?,
         })
     }
 
-    fn thresholds(&self, key: &KeyPath, spec: Option<spec::ThresholdsSpec>) -> Res<ThresholdConfig> {
+    fn thresholds(
+        &self,
+        key: &KeyPath,
+        spec: Option<spec::ThresholdsSpec>,
+    ) -> Res<ThresholdConfig> {
         let spec = spec.unwrap_or(spec::ThresholdsSpec {
             rule: None,
             kappa: None,
@@ -1141,17 +1355,33 @@ impl Ctx<'_> {
                 for (idx, name) in names.iter().enumerate() {
                     let sig = self.signal(&key.key("signals").index(idx), name)?;
                     if signals.contains(&sig) {
-                        return Err(self.err(&key.key("signals").index(idx), format!("`{name}` is listed twice")));
+                        return Err(self.err(
+                            &key.key("signals").index(idx),
+                            format!("`{name}` is listed twice"),
+                        ));
                     }
                     signals.push(sig);
                 }
                 signals
             }
         };
-        let min_pct = self.above(&key.key("min_pct"), spec.min_pct.unwrap_or(0.001), 0.0, 1.0e4)?;
-        let max_pct = self.above(&key.key("max_pct"), spec.max_pct.unwrap_or(100.0), 0.0, 1.0e4)?;
+        let min_pct = self.above(
+            &key.key("min_pct"),
+            spec.min_pct.unwrap_or(0.001),
+            0.0,
+            1.0e4,
+        )?;
+        let max_pct = self.above(
+            &key.key("max_pct"),
+            spec.max_pct.unwrap_or(100.0),
+            0.0,
+            1.0e4,
+        )?;
         if max_pct <= min_pct {
-            return Err(self.err(&key.key("max_pct"), format!("must exceed min_pct = {min_pct}, got {max_pct}")));
+            return Err(self.err(
+                &key.key("max_pct"),
+                format!("must exceed min_pct = {min_pct}, got {max_pct}"),
+            ));
         }
         Ok(MdfConfig {
             signals,
@@ -1164,7 +1394,12 @@ impl Ctx<'_> {
                 limits::MAX_SCAN_POINTS,
                 "scan points",
             )?,
-            bisection_rel_tol: self.above(&key.key("bisection_rel_tol"), spec.bisection_rel_tol.unwrap_or(0.01), 0.0, 1.0)?,
+            bisection_rel_tol: self.above(
+                &key.key("bisection_rel_tol"),
+                spec.bisection_rel_tol.unwrap_or(0.01),
+                0.0,
+                1.0,
+            )?,
             detection_fraction: self.above(
                 &key.key("detection_fraction"),
                 spec.detection_fraction.unwrap_or(0.95),
@@ -1182,7 +1417,11 @@ impl Ctx<'_> {
         if spec.noise_scales.len() > limits::MAX_REGIMES {
             return Err(self.err(
                 &scales_key,
-                format!("{} scales exceed the limit of {}", spec.noise_scales.len(), limits::MAX_REGIMES),
+                format!(
+                    "{} scales exceed the limit of {}",
+                    spec.noise_scales.len(),
+                    limits::MAX_REGIMES
+                ),
             ));
         }
         spec.noise_scales
@@ -1199,15 +1438,33 @@ impl Ctx<'_> {
             .find(|(_, name)| *name == spec.kind)
             .map(|(kind, _)| *kind)
             .ok_or_else(|| {
-                let names: Vec<String> = FaultKind::ALL.iter().map(|(_, n)| format!("`{n}`")).collect();
-                self.err(&key.key("kind"), format!("unknown fault kind `{}`, expected one of {}", spec.kind, names.join(", ")))
+                let names: Vec<String> = FaultKind::ALL
+                    .iter()
+                    .map(|(_, n)| format!("`{n}`"))
+                    .collect();
+                self.err(
+                    &key.key("kind"),
+                    format!(
+                        "unknown fault kind `{}`, expected one of {}",
+                        spec.kind,
+                        names.join(", ")
+                    ),
+                )
             })?;
         let sig = self.signal(&key.key("signal"), &spec.signal)?;
         if kind.is_actuator() != signal::is_input(sig) {
-            let expected = if kind.is_actuator() { "an actuator (alpha, m_f)" } else { "a sensor (p_ic, p_oc, p_ot, t_oc, t_ot, p_e)" };
+            let expected = if kind.is_actuator() {
+                "an actuator (alpha, m_f)"
+            } else {
+                "a sensor (p_ic, p_oc, p_ot, t_oc, t_ot, p_e)"
+            };
             return Err(self.err(
                 &key.key("signal"),
-                format!("a `{}` fault needs {expected}, got `{}`", kind.name(), sig.name()),
+                format!(
+                    "a `{}` fault needs {expected}, got `{}`",
+                    kind.name(),
+                    sig.name()
+                ),
             ));
         }
         let load_pct = match spec.load_pct {
@@ -1223,13 +1480,18 @@ impl Ctx<'_> {
         if onset_secs >= record_secs {
             return Err(self.err(
                 &key.key("onset_secs"),
-                format!("onset {onset_secs} s is not before the end of the {record_secs} s test record"),
+                format!(
+                    "onset {onset_secs} s is not before the end of the {record_secs} s test record"
+                ),
             ));
         }
         if onset_secs < test.transient_secs {
             return Err(self.err(
                 &key.key("onset_secs"),
-                format!("onset {onset_secs} s falls in the discarded observer transient (first {} s)", test.transient_secs),
+                format!(
+                    "onset {onset_secs} s falls in the discarded observer transient (first {} s)",
+                    test.transient_secs
+                ),
             ));
         }
         let end_secs = match spec.end_secs {
@@ -1237,23 +1499,36 @@ impl Ctx<'_> {
             Some(end) => {
                 let end = self.finite(&key.key("end_secs"), end)?;
                 if end <= onset_secs {
-                    return Err(self.err(&key.key("end_secs"), format!("end {end} s is not after the onset {onset_secs} s")));
+                    return Err(self.err(
+                        &key.key("end_secs"),
+                        format!("end {end} s is not after the onset {onset_secs} s"),
+                    ));
                 }
                 Some(end)
             }
         };
-        let given = [spec.size_pct.is_some(), spec.size.is_some(), spec.sizes_pct.is_some()];
+        let given = [
+            spec.size_pct.is_some(),
+            spec.size.is_some(),
+            spec.sizes_pct.is_some(),
+        ];
         if given.iter().filter(|&&set| set).count() != 1 {
             return Err(self.err(key, "give exactly one of `size_pct`, `size` or `sizes_pct`"));
         }
-        let signed = matches!(kind, FaultKind::SensorGain | FaultKind::SensorStuck | FaultKind::ActuatorStuck);
+        let signed = matches!(
+            kind,
+            FaultKind::SensorGain | FaultKind::SensorStuck | FaultKind::ActuatorStuck
+        );
         let check_pct = |pct_key: &KeyPath, pct: f64| -> Res<f64> {
             let pct = self.finite(pct_key, pct)?;
             if !signed && pct <= 0.0 {
                 return Err(self.err(pct_key, format!("fault size must be positive, got {pct}")));
             }
             if pct.abs() > 1.0e4 {
-                return Err(self.err(pct_key, format!("fault size {pct} % exceeds the limit of 10000 %")));
+                return Err(self.err(
+                    pct_key,
+                    format!("fault size {pct} % exceeds the limit of 10000 %"),
+                ));
             }
             Ok(pct)
         };
@@ -1262,7 +1537,10 @@ impl Ctx<'_> {
         } else if let Some(abs) = spec.size {
             let abs = self.finite(&key.key("size"), abs)?;
             if !signed && abs <= 0.0 {
-                return Err(self.err(&key.key("size"), format!("fault size must be positive, got {abs}")));
+                return Err(self.err(
+                    &key.key("size"),
+                    format!("fault size must be positive, got {abs}"),
+                ));
             }
             FaultSize::Absolute(abs)
         } else {
@@ -1274,7 +1552,11 @@ impl Ctx<'_> {
             if sizes.len() > limits::MAX_FAULTS {
                 return Err(self.err(
                     &sizes_key,
-                    format!("{} sizes exceed the limit of {}", sizes.len(), limits::MAX_FAULTS),
+                    format!(
+                        "{} sizes exceed the limit of {}",
+                        sizes.len(),
+                        limits::MAX_FAULTS
+                    ),
                 ));
             }
             FaultSize::Pct(
@@ -1297,16 +1579,34 @@ impl Ctx<'_> {
         })
     }
 
-    fn outputs(&self, key: &KeyPath, spec: Option<spec::OutputsSpec>, faults: &[FaultRun]) -> Res<OutputConfig> {
-        let spec = spec.unwrap_or(spec::OutputsSpec { rrd: None, decimation: None, figures: None, figure_fault: None });
+    fn outputs(
+        &self,
+        key: &KeyPath,
+        spec: Option<spec::OutputsSpec>,
+        faults: &[FaultRun],
+    ) -> Res<OutputConfig> {
+        let spec = spec.unwrap_or(spec::OutputsSpec {
+            rrd: None,
+            decimation: None,
+            figures: None,
+            figure_fault: None,
+        });
         let figure_fault = match spec.figure_fault {
             None => None,
             Some(name) => {
                 if !faults.iter().any(|fault| fault.name == name) {
-                    let names: Vec<String> = faults.iter().map(|f| format!("`{}`", f.name)).collect();
+                    let names: Vec<String> =
+                        faults.iter().map(|f| format!("`{}`", f.name)).collect();
                     return Err(self.err(
                         &key.key("figure_fault"),
-                        format!("no [[faults]] entry is named `{name}` (known: {})", if names.is_empty() { "none".to_owned() } else { names.join(", ") }),
+                        format!(
+                            "no [[faults]] entry is named `{name}` (known: {})",
+                            if names.is_empty() {
+                                "none".to_owned()
+                            } else {
+                                names.join(", ")
+                            }
+                        ),
                     ));
                 }
                 Some(name)
@@ -1314,7 +1614,13 @@ impl Ctx<'_> {
         };
         Ok(OutputConfig {
             rrd: spec.rrd.unwrap_or(true),
-            decimation: self.count(&key.key("decimation"), spec.decimation.unwrap_or(1), 1, 1_000_000, "samples")?,
+            decimation: self.count(
+                &key.key("decimation"),
+                spec.decimation.unwrap_or(1),
+                1,
+                1_000_000,
+                "samples",
+            )?,
             figures: spec.figures.unwrap_or(true),
             figure_fault,
         })
@@ -1331,9 +1637,13 @@ impl Ctx<'_> {
             // One noise residual per seed and test point; the sweeps reuse them.
             (mdf.signals.len() as f64 + test.seeds as f64) * n_loads * window
         });
-        let records = (scenario.identification_record.n_samples() + scenario.validation_record.n_samples()) as f64;
+        let records = (scenario.identification_record.n_samples()
+            + scenario.validation_record.n_samples()) as f64;
         let per_regime = (calibration + false_alarm + mdf + records) * 3.0;
-        let regimes = scenario.regimes.as_ref().map_or(1.0, |scales| scales.len() as f64 + 1.0);
+        let regimes = scenario
+            .regimes
+            .as_ref()
+            .map_or(1.0, |scales| scales.len() as f64 + 1.0);
         let total = per_regime * regimes;
         if total > limits::MAX_TOTAL_SAMPLES {
             return Err(self.err(

@@ -1,8 +1,8 @@
 //! Helpers over the plant's eight measured signals ([`turbine::Signal`], in the paper's order: the
 //! inputs u1 = alpha, u2 = M_f, then the outputs y1..y6 = p_ic, p_oc, p_ot, T_oc, T_ot, P_e).
 
-pub use turbine::Signal;
 use turbine::N_INPUTS;
+pub use turbine::Signal;
 
 /// The six outputs (Table 1 columns).
 pub const OUTPUTS: [Signal; 6] = [
