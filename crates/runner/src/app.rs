@@ -8,9 +8,9 @@ use anyhow::Context;
 use turbine::{PlantSpec, Record, ResolvedFault, SignalMeans};
 
 use crate::output::write_atomic;
-use crate::plant::{check_param, PlantSetup};
+use crate::plant::{PlantSetup, check_param};
 use crate::scenario::{self, FaultRun, Scenario};
-use crate::seeds::{derive, Stream};
+use crate::seeds::{Stream, derive};
 use crate::{faults, pipeline};
 
 /// Installs a panic hook that turns an unexpected panic into one bug-report line on stderr instead
@@ -23,7 +23,9 @@ pub fn install_panic_hook() {
             .map(|s| (*s).to_owned())
             .or_else(|| info.payload().downcast_ref::<String>().cloned())
             .unwrap_or_else(|| "unknown cause".to_owned());
-        let location = info.location().map_or_else(String::new, |l| format!(" at {}:{}", l.file(), l.line()));
+        let location = info
+            .location()
+            .map_or_else(String::new, |l| format!(" at {}:{}", l.file(), l.line()));
         eprintln!(
             "gtfdd: internal error (a bug, please report it): {}{location}",
             message.replace('\n', " ")
@@ -95,17 +97,31 @@ pub enum RecordChoice {
 }
 
 /// `gtfdd simulate`: simulates one record (noise seed `seed_idx`) and writes it as CSV.
-pub fn simulate_csv(path: &Path, csv_path: &Path, which: &RecordChoice, seed_idx: u64) -> anyhow::Result<()> {
+pub fn simulate_csv(
+    path: &Path,
+    csv_path: &Path,
+    which: &RecordChoice,
+    seed_idx: u64,
+) -> anyhow::Result<()> {
     let scn = load(path)?;
     let setup = PlantSetup::new(&scn)?;
     let sigmas = setup.noise(&scn.noise, 1.0)?;
     let (record, names) = match which {
         RecordChoice::Identification | RecordChoice::Validation => {
-            let (programme_cfg, excitation, noise) = if matches!(which, RecordChoice::Identification) {
-                (&scn.identification_record, Stream::IdentExcitation, Stream::IdentNoise)
-            } else {
-                (&scn.validation_record, Stream::ValExcitation, Stream::ValNoise)
-            };
+            let (programme_cfg, excitation, noise) =
+                if matches!(which, RecordChoice::Identification) {
+                    (
+                        &scn.identification_record,
+                        Stream::IdentExcitation,
+                        Stream::IdentNoise,
+                    )
+                } else {
+                    (
+                        &scn.validation_record,
+                        Stream::ValExcitation,
+                        Stream::ValNoise,
+                    )
+                };
             let programme = setup.programme(programme_cfg, derive(scn.seed, excitation, &[]))?;
             let record = turbine::simulate(
                 &setup.plant,
@@ -122,10 +138,15 @@ pub fn simulate_csv(path: &Path, csv_path: &Path, which: &RecordChoice, seed_idx
         RecordChoice::Test { fault, load_pct } => {
             let fault_run: Option<&FaultRun> = match fault {
                 None => None,
-                Some(name) => Some(scn.faults.iter().find(|f| &f.name == name).with_context(|| {
-                    let known: Vec<&str> = scn.faults.iter().map(|f| f.name.as_str()).collect();
-                    format!("the scenario has no fault named `{name}` (known: {})", known.join(", "))
-                })?),
+                Some(name) => Some(scn.faults.iter().find(|f| &f.name == name).with_context(
+                    || {
+                        let known: Vec<&str> = scn.faults.iter().map(|f| f.name.as_str()).collect();
+                        format!(
+                            "the scenario has no fault named `{name}` (known: {})",
+                            known.join(", ")
+                        )
+                    },
+                )?),
             };
             let load = load_pct
                 .or(fault_run.map(|f| f.load_pct))
@@ -142,7 +163,11 @@ pub fn simulate_csv(path: &Path, csv_path: &Path, which: &RecordChoice, seed_idx
                 }
             };
             let duration = scn.test.n_samples() as f64 * scenario::SAMPLE_SECS;
-            let programme = setup.steady_programme(load, duration, derive(scn.seed, Stream::TestExcitation, &[0]))?;
+            let programme = setup.steady_programme(
+                load,
+                duration,
+                derive(scn.seed, Stream::TestExcitation, &[0]),
+            )?;
             let record = turbine::simulate(
                 &setup.plant,
                 &programme,
@@ -153,7 +178,10 @@ pub fn simulate_csv(path: &Path, csv_path: &Path, which: &RecordChoice, seed_idx
                 &setup.settings,
             )
             .context("simulating the test record")?;
-            (record, fault_run.map(|f| vec![f.name.clone()]).unwrap_or_default())
+            (
+                record,
+                fault_run.map(|f| vec![f.name.clone()]).unwrap_or_default(),
+            )
         }
     };
     write_atomic(csv_path, &record_csv(&record, &names)?)
@@ -163,7 +191,10 @@ pub fn simulate_csv(path: &Path, csv_path: &Path, which: &RecordChoice, seed_idx
 /// The means that "% of the signal mean" refers to: the fault-free, noise-free identification
 /// record (commanded inputs and true outputs).
 pub fn reference_means(scn: &Scenario, setup: &PlantSetup) -> anyhow::Result<SignalMeans> {
-    let programme = setup.programme(&scn.identification_record, derive(scn.seed, Stream::IdentExcitation, &[]))?;
+    let programme = setup.programme(
+        &scn.identification_record,
+        derive(scn.seed, Stream::IdentExcitation, &[]),
+    )?;
     let record = turbine::simulate(
         &setup.plant,
         &programme,
@@ -202,23 +233,40 @@ fn record_csv(record: &Record, fault_names: &[String]) -> anyhow::Result<Vec<u8>
     }
     writer.write_record(&header)?;
     for k in 0..record.time_secs.len() {
-        let mut row = vec![record.time_secs[k].to_string(), (100.0 * record.load_pu[k]).to_string()];
+        let mut row = vec![
+            record.time_secs[k].to_string(),
+            (100.0 * record.load_pu[k]).to_string(),
+        ];
         row.extend(record.commanded_inputs.iter().map(|col| col[k].to_string()));
         row.extend(record.measured_inputs.iter().map(|col| col[k].to_string()));
         row.extend(record.true_outputs.iter().map(|col| col[k].to_string()));
         row.extend(record.measured_outputs.iter().map(|col| col[k].to_string()));
-        row.extend(record.fault_active.iter().map(|col| u8::from(col[k]).to_string()));
+        row.extend(
+            record
+                .fault_active
+                .iter()
+                .map(|col| u8::from(col[k]).to_string()),
+        );
         writer.write_record(&row)?;
     }
-    writer.into_inner().map_err(|err| anyhow::anyhow!("formatting the CSV: {err}"))
+    writer
+        .into_inner()
+        .map_err(|err| anyhow::anyhow!("formatting the CSV: {err}"))
 }
 
 /// `gtfdd params`: the plant parameters, their units, defaults and meaning.
 #[must_use]
 pub fn params_table() -> String {
-    let mut text = format!("{:<28} {:>14} {:<12} {}\n", "name", "default", "unit", "meaning");
+    let mut text = format!(
+        "{:<28} {:>14} {:<12} {}\n",
+        "name", "default", "unit", "meaning"
+    );
     for info in PlantSpec::names() {
-        let _ = writeln!(text, "{:<28} {:>14.6e} {:<12} {}", info.name, info.default, info.unit, info.doc);
+        let _ = writeln!(
+            text,
+            "{:<28} {:>14.6e} {:<12} {}",
+            info.name, info.default, info.unit, info.doc
+        );
     }
     text
 }

@@ -2,7 +2,10 @@
 //! identification record, or SI units).
 
 use anyhow::Context;
-use turbine::{Actuator, Fault, FaultKind as PlantKind, FaultSize as PlantSize, FaultTarget, ResolvedFault, SignalMeans};
+use turbine::{
+    Actuator, Fault, FaultKind as PlantKind, FaultSize as PlantSize, FaultTarget, ResolvedFault,
+    SignalMeans,
+};
 
 use crate::scenario::{FaultKind, FaultRun, FaultSize};
 use crate::signal::Signal;
@@ -51,7 +54,13 @@ pub fn resolve(run: &FaultRun, size: Size, means: &SignalMeans) -> anyhow::Resul
 
 /// A plant fault from its parts (an actuator kind needs an input signal, a sensor kind an output).
 #[must_use]
-pub fn plant_fault(kind: FaultKind, signal: Signal, onset_secs: f64, end_secs: Option<f64>, size: Size) -> Fault {
+pub fn plant_fault(
+    kind: FaultKind,
+    signal: Signal,
+    onset_secs: f64,
+    end_secs: Option<f64>,
+    size: Size,
+) -> Fault {
     let target = match (kind.is_actuator(), signal) {
         (true, Signal::Alpha) => FaultTarget::Actuator(Actuator::Igv),
         (true, _) => FaultTarget::Actuator(Actuator::Fuel),
@@ -67,5 +76,11 @@ pub fn plant_fault(kind: FaultKind, signal: Signal, onset_secs: f64, end_secs: O
         Size::Pct(pct) => PlantSize::PercentOfMean(pct),
         Size::Absolute(abs) => PlantSize::Absolute(abs),
     };
-    Fault { target, kind, onset_secs, end_secs, size }
+    Fault {
+        target,
+        kind,
+        onset_secs,
+        end_secs,
+        size,
+    }
 }

@@ -10,8 +10,8 @@ use turbine::{
 };
 
 use crate::scenario::{
-    Control, DisturbanceConfig, ExcitationKind, LoadProgramme, NoiseConfig, PlantMode, Scenario,
-    SAMPLE_SECS,
+    Control, DisturbanceConfig, ExcitationKind, LoadProgramme, NoiseConfig, PlantMode, SAMPLE_SECS,
+    Scenario,
 };
 
 /// Checks one parameter override against the plant's parameter table (used by validation).
@@ -47,7 +47,8 @@ impl PlantSetup {
     pub fn new(scenario: &Scenario) -> anyhow::Result<Self> {
         let mut spec = PlantSpec::nominal();
         for (name, value) in &scenario.plant.params {
-            spec.set(name, *value).with_context(|| format!("plant.params.{name}"))?;
+            spec.set(name, *value)
+                .with_context(|| format!("plant.params.{name}"))?;
         }
         let plant = Plant::new(spec).context("building the plant")?;
         let settings = match scenario.plant.step_secs {
@@ -91,7 +92,11 @@ impl PlantSetup {
     }
 
     /// The programme of a load-programme record.
-    pub fn programme(&self, record: &LoadProgramme, excitation_seed: u64) -> anyhow::Result<Programme> {
+    pub fn programme(
+        &self,
+        record: &LoadProgramme,
+        excitation_seed: u64,
+    ) -> anyhow::Result<Programme> {
         let loads: Vec<f64> = record.loads_pct.iter().map(|pct| pct / 100.0).collect();
         let load = PlantLoad::staircase(&loads, record.dwell_secs, record.ramp_secs)
             .context("building the load programme")?;
@@ -142,10 +147,20 @@ fn disturbances(config: &DisturbanceConfig) -> Disturbances {
         if amplitude == 0.0 {
             Profile::Zero
         } else {
-            Profile::Sine { amplitude, period_secs: config.drift_period_secs, phase_rad: 0.0 }
+            Profile::Sine {
+                amplitude,
+                period_secs: config.drift_period_secs,
+                phase_rad: 0.0,
+            }
         }
     };
-    let constant = |value: f64| if value == 0.0 { Profile::Zero } else { Profile::Constant(value) };
+    let constant = |value: f64| {
+        if value == 0.0 {
+            Profile::Zero
+        } else {
+            Profile::Constant(value)
+        }
+    };
     Disturbances {
         t_amb_offset_k: sine(config.t_amb_drift_k),
         p_amb_offset_pa: sine(config.p_amb_drift_pa),

@@ -8,11 +8,6 @@
 
 use std::path::Path;
 
-use anyhow::Context;
-use rerun::{
-    RecordingStreamBuilder, Scalars, SeriesLines, TextLog, TextLogLevel, TimeColumn,
-};
-
 /// A named time series with a colour.
 #[derive(Debug, Clone)]
 pub struct Trace {
@@ -58,8 +53,24 @@ pub const APPLICATION_ID: &str = "gtfdd";
 /// The Rerun SDK version the recordings are written with (open them with the same minor version).
 pub const RERUN_VERSION: &str = "0.36.3";
 
+/// Whether this build writes recordings (the `rrd` feature).
+pub const ENABLED: bool = cfg!(feature = "rrd");
+
+/// Without the `rrd` feature: an error saying how to get recordings.
+#[cfg(not(feature = "rrd"))]
+pub fn write(path: &Path, _run: &LoggedRun) -> anyhow::Result<()> {
+    anyhow::bail!(
+        "cannot write {}: this gtfdd was built without the `rrd` feature (set outputs.rrd = false or rebuild with default features)",
+        path.display()
+    )
+}
+
 /// Writes `run` to the `.rrd` file at `path`.
+#[cfg(feature = "rrd")]
 pub fn write(path: &Path, run: &LoggedRun) -> anyhow::Result<()> {
+    use anyhow::Context;
+    use rerun::{RecordingStreamBuilder, Scalars, SeriesLines, TextLog, TextLogLevel, TimeColumn};
+
     let rec = RecordingStreamBuilder::new(APPLICATION_ID)
         .recording_id(run.recording_id.clone())
         .save(path)
@@ -70,7 +81,9 @@ pub fn write(path: &Path, run: &LoggedRun) -> anyhow::Result<()> {
     for trace in &run.traces {
         rec.log_static(
             trace.entity.as_str(),
-            &SeriesLines::new().with_names([trace.name.as_str()]).with_colors([trace.color]),
+            &SeriesLines::new()
+                .with_names([trace.name.as_str()])
+                .with_colors([trace.color]),
         )
         .with_context(|| format!("logging the style of {}", trace.entity))?;
         let values: Vec<f64> = trace.values.iter().step_by(step).copied().collect();
@@ -79,16 +92,26 @@ pub fn write(path: &Path, run: &LoggedRun) -> anyhow::Result<()> {
             .with_context(|| format!("serialising {}", trace.entity))?;
         rec.send_columns(
             trace.entity.as_str(),
-            [TimeColumn::new_duration_secs("sim_time", times.iter().copied())],
+            [TimeColumn::new_duration_secs(
+                "sim_time",
+                times.iter().copied(),
+            )],
             columns,
         )
         .with_context(|| format!("logging {}", trace.entity))?;
     }
     for event in &run.events {
         rec.set_duration_secs("sim_time", event.t_secs);
-        let level = if event.warn { TextLogLevel::WARN } else { TextLogLevel::INFO };
-        rec.log("events", &TextLog::new(event.text.as_str()).with_level(level))
-            .with_context(|| format!("logging the event `{}`", event.text))?;
+        let level = if event.warn {
+            TextLogLevel::WARN
+        } else {
+            TextLogLevel::INFO
+        };
+        rec.log(
+            "events",
+            &TextLog::new(event.text.as_str()).with_level(level),
+        )
+        .with_context(|| format!("logging the event `{}`", event.text))?;
     }
     rec.flush_blocking()
         .map_err(|err| anyhow::anyhow!("flushing the recording {}: {err}", path.display()))?;

@@ -40,6 +40,12 @@ pub mod limits {
 /// Sample time of every record, s.
 pub const SAMPLE_SECS: f64 = 0.1;
 
+/// Fewest noise seeds of a minimal detectable fault search (decision 8).
+pub const MIN_MDF_SEEDS: usize = 20;
+
+/// Residual components of every design (one per output).
+const N_RESIDUALS: usize = 6;
+
 /// A scenario error with its position in the file.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
@@ -683,6 +689,7 @@ impl Ctx<'_> {
             faults,
             outputs,
         };
+        self.cross_checks(&scenario)?;
         self.total_work(&scenario)?;
         Ok(scenario)
     }
@@ -1221,7 +1228,7 @@ impl Ctx<'_> {
         )?;
         let arx_lags = self.count(
             &key.key("arx_lags"),
-            spec.arx_lags.unwrap_or(20),
+            spec.arx_lags.unwrap_or(10),
             1,
             200,
             "lags",
@@ -1389,7 +1396,7 @@ impl Ctx<'_> {
             max_pct,
             scan_points: self.count(
                 &key.key("scan_points"),
-                spec.scan_points.unwrap_or(21),
+                spec.scan_points.unwrap_or(26),
                 2,
                 limits::MAX_SCAN_POINTS,
                 "scan points",
@@ -1624,6 +1631,58 @@ impl Ctx<'_> {
             figures: spec.figures.unwrap_or(true),
             figure_fault,
         })
+    }
+
+    /// Checks between sections: enough seeds for the statistics asked for, fault loads among the
+    /// test loads, and Rerun recordings available in this build.
+    fn cross_checks(&self, scn: &Scenario) -> Res<()> {
+        let root = KeyPath::root();
+        if scn.mdf.is_some() && scn.test.seeds < MIN_MDF_SEEDS {
+            return Err(self.err(
+                &root.key("records").key("test").key("seeds"),
+                format!(
+                    "the minimal detectable fault search needs at least {MIN_MDF_SEEDS} seeds (decision 8), got {}",
+                    scn.test.seeds
+                ),
+            ));
+        }
+        if scn.thresholds.rule == ThresholdRule::MonteCarlo {
+            let p_fa = scn.thresholds.false_alarm_probability;
+            let needed = (N_RESIDUALS as f64 / (2.0 * p_fa)).ceil() as usize;
+            if scn.calibration.seeds < needed {
+                return Err(self.err(
+                    &root.key("records").key("calibration").key("seeds"),
+                    format!(
+                        "the Monte Carlo quantile at level 1 - P_fa/m (P_fa = {p_fa}, m = {N_RESIDUALS}) needs at least \
+                         {needed} calibration seeds, got {}",
+                        scn.calibration.seeds
+                    ),
+                ));
+            }
+        }
+        for (idx, fault) in scn.faults.iter().enumerate() {
+            if !scn
+                .test
+                .loads_pct
+                .iter()
+                .any(|&l| (l - fault.load_pct).abs() < 1e-9)
+            {
+                return Err(self.err(
+                    &root.key("faults").index(idx).key("load_pct"),
+                    format!(
+                        "load {} % is not one of the test loads {:?} (records.test.loads_pct)",
+                        fault.load_pct, scn.test.loads_pct
+                    ),
+                ));
+            }
+        }
+        if scn.outputs.rrd && !crate::recording::ENABLED && scn.faults.iter().any(|f| f.log) {
+            return Err(self.err(
+                &root.key("outputs").key("rrd"),
+                "this gtfdd was built without the `rrd` feature: set outputs.rrd = false or rebuild with default features",
+            ));
+        }
+        Ok(())
     }
 
     /// Rejects scenarios whose total residual work exceeds [`limits::MAX_TOTAL_SAMPLES`].

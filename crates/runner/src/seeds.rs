@@ -79,8 +79,17 @@ mod tests {
                 }
             }
         }
-        assert_eq!(derive(7, Stream::IdentNoise, &[]), derive(7, Stream::IdentNoise, &[]));
-        assert_ne!(derive(7, Stream::IdentNoise, &[]), derive(8, Stream::IdentNoise, &[]));
-        assert_ne!(derive(7, Stream::IdentNoise, &[1, 2]), derive(7, Stream::IdentNoise, &[2, 1]));
+        assert_eq!(
+            derive(7, Stream::IdentNoise, &[]),
+            derive(7, Stream::IdentNoise, &[])
+        );
+        assert_ne!(
+            derive(7, Stream::IdentNoise, &[]),
+            derive(8, Stream::IdentNoise, &[])
+        );
+        assert_ne!(
+            derive(7, Stream::IdentNoise, &[1, 2]),
+            derive(7, Stream::IdentNoise, &[2, 1])
+        );
     }
 }
