@@ -405,8 +405,12 @@ fn figure(
     };
     ResidualFigure {
         title: format!(
-            "{} — {} {} of {:.2} % at {} s, {} % load: {verdict_text}",
-            design.label(),
+            "{}: {} {} of {:.2} % at {} s, {} % load, {verdict_text}",
+            match design {
+                Design::Classical => "Fig. 2, classical observer",
+                Design::Decoupled => "Fig. 3, decoupled observer (K = E*)",
+                Design::DeadBeat => "dead-beat observer",
+            },
             signal::label(fault.signal),
             fault.kind.name().replace('_', " "),
             size_pct,
