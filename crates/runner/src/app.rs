@@ -159,7 +159,14 @@ pub fn simulate_csv(
                 None => Vec::new(),
                 Some(run) => {
                     let size = faults::sizes(run).first().copied().unwrap_or_default();
-                    vec![faults::resolve(run, size, &means)?]
+                    let start = scn.test.transient_secs;
+                    vec![faults::resolve(
+                        run,
+                        size,
+                        start + run.onset_secs,
+                        run.end_secs.map(|e| start + e),
+                        &means,
+                    )?]
                 }
             };
             let duration = scn.test.n_samples() as f64 * scenario::SAMPLE_SECS;

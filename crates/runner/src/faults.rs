@@ -45,9 +45,16 @@ pub fn sizes(run: &FaultRun) -> Vec<Size> {
     }
 }
 
-/// The plant fault of `run` at `size`, resolved against `means`.
-pub fn resolve(run: &FaultRun, size: Size, means: &SignalMeans) -> anyhow::Result<ResolvedFault> {
-    plant_fault(run.kind, run.signal, run.onset_secs, run.end_secs, size)
+/// The plant fault of `run` at `size` with its onset and end at plant times `onset_secs`,
+/// `end_secs`, resolved against `means`.
+pub fn resolve(
+    run: &FaultRun,
+    size: Size,
+    onset_secs: f64,
+    end_secs: Option<f64>,
+    means: &SignalMeans,
+) -> anyhow::Result<ResolvedFault> {
+    plant_fault(run.kind, run.signal, onset_secs, end_secs, size)
         .resolve(means)
         .with_context(|| format!("fault `{}`", run.name))
 }

@@ -110,7 +110,7 @@ fn protocol_text(scn: &Scenario, main: &ScaleResult) -> String {
          {exc:?} excitation. Measurement noise: turbine-model.md §3.4 levels x {noise}. Clustering: {method:?}, \
          M = {m} regions. Model: MIMO ARMAX order {order}, common Q, P, one D_i per region, PEM. Test records: \
          steady loads {test_loads:?} %, {test_n} samples each ({tr} s transient, {pre} s before the onset, {hor} s \
-         horizon), first inspected sample T0 = {t0}; S = {s} noise seeds per load; thresholds: {rule} rule \
+         horizon; the transient is lengthened to the slowest observer's, method.md §5), first inspected sample T0 = {t0}; S = {s} noise seeds per load; thresholds: {rule} rule \
          (P_fa = {pfa} over a test window, κ = {kappa}, {cal} calibration seeds per load over {real} excitation \
          realisations); measured false-alarm fractions on {fa} further fault-free seeds per load. Residuals are in \
          % of the signal mean (decision 6); fault sizes in % of the signal mean over the identification record.",
@@ -129,11 +129,11 @@ fn protocol_text(scn: &Scenario, main: &ScaleResult) -> String {
         m = scn.clustering.regions,
         order = scn.identification.order,
         test_loads = test.loads_pct,
-        test_n = test.n_samples(),
+        test_n = main.detection.layout.n_samples,
         tr = test.transient_secs,
         pre = test.pre_onset_secs,
         hor = test.horizon_secs,
-        t0 = main.detection.t0_idx,
+        t0 = main.detection.layout.t0_idx,
         s = test.seeds,
         rule = thr.rule.name(),
         pfa = thr.false_alarm_probability,
@@ -1016,8 +1016,8 @@ fn protocol_json(
         "records": {
             "identification": {"loads_pct": scn.identification_record.loads_pct, "dwell_secs": scn.identification_record.dwell_secs, "ramp_secs": scn.identification_record.ramp_secs, "samples": scn.identification_record.n_samples()},
             "validation": {"loads_pct": scn.validation_record.loads_pct, "dwell_secs": scn.validation_record.dwell_secs, "ramp_secs": scn.validation_record.ramp_secs, "samples": scn.validation_record.n_samples()},
-            "calibration": {"seeds_per_load": scn.calibration.seeds, "excitation_realisations_per_load": scn.calibration.excitation_realisations, "samples": scn.test.n_samples()},
-            "test": {"loads_pct": scn.test.loads_pct, "samples": scn.test.n_samples(), "transient_secs": scn.test.transient_secs, "pre_onset_secs": scn.test.pre_onset_secs, "horizon_secs": scn.test.horizon_secs, "onset_sample": scn.test.onset_sample(), "first_inspected_sample": main.detection.t0_idx, "seeds_per_load": scn.test.seeds, "false_alarm_seeds_per_load": scn.test.false_alarm_seeds},
+            "calibration": {"seeds_per_load": scn.calibration.seeds, "excitation_realisations_per_load": scn.calibration.excitation_realisations, "samples": main.detection.layout.n_samples},
+            "test": {"loads_pct": scn.test.loads_pct, "samples": main.detection.layout.n_samples, "transient_secs_min": scn.test.transient_secs, "pre_onset_secs": scn.test.pre_onset_secs, "horizon_secs": scn.test.horizon_secs, "onset_sample": main.detection.layout.onset_idx, "first_inspected_sample": main.detection.layout.t0_idx, "seeds_per_load": scn.test.seeds, "false_alarm_seeds_per_load": scn.test.false_alarm_seeds},
         },
         "noise": {"scale": scn.noise.scale, "sigma_si": sigmas, "signals": Signal::ALL.iter().map(|s| s.name()).collect::<Vec<_>>()},
         "signal_means": Signal::ALL.iter().map(|s| (s.name().to_owned(), json!(means.get(*s)))).collect::<serde_json::Map<_, _>>(),

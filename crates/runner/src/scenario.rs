@@ -438,9 +438,9 @@ pub struct FaultRun {
     pub signal: Signal,
     /// Test operating point, % of base load.
     pub load_pct: f64,
-    /// Onset, s from the start of the test record.
+    /// Onset, s from the start of the inspected span (the end of the observer transient).
     pub onset_secs: f64,
-    /// End, s, if any.
+    /// End, s from the start of the inspected span, if any.
     pub end_secs: Option<f64>,
     /// Size(s).
     pub size: FaultSize,
@@ -1478,26 +1478,18 @@ impl Ctx<'_> {
             Some(load) => self.range(&key.key("load_pct"), load, 20.0, 100.0)?,
             None => test.loads_pct.first().copied().unwrap_or(100.0),
         };
-        let record_secs = test.n_samples() as f64 * SAMPLE_SECS;
-        let default_onset = test.onset_sample() as f64 * SAMPLE_SECS;
+        // Onsets count from the end of the observer transient, the start of the inspected span.
+        let inspected_secs = test.pre_onset_secs + test.horizon_secs;
         let onset_secs = match spec.onset_secs {
             Some(onset) => self.range(&key.key("onset_secs"), onset, 0.0, f64::INFINITY)?,
-            None => default_onset,
+            None => test.pre_onset_secs,
         };
-        if onset_secs >= record_secs {
+        if onset_secs >= inspected_secs {
             return Err(self.err(
                 &key.key("onset_secs"),
                 format!(
-                    "onset {onset_secs} s is not before the end of the {record_secs} s test record"
-                ),
-            ));
-        }
-        if onset_secs < test.transient_secs {
-            return Err(self.err(
-                &key.key("onset_secs"),
-                format!(
-                    "onset {onset_secs} s falls in the discarded observer transient (first {} s)",
-                    test.transient_secs
+                    "onset {onset_secs} s is not before the end of the {inspected_secs} s inspected span \
+                     (records.test.pre_onset_secs + horizon_secs)"
                 ),
             ));
         }

@@ -272,9 +272,10 @@ pub struct FaultSpec {
     pub signal: String,
     /// Test operating point, % of base load.
     pub load_pct: Option<f64>,
-    /// Onset, s from the start of the test record (default: after the pre-onset span).
+    /// Onset, s from the start of the inspected span, after the observer transient (default: the
+    /// pre-onset span).
     pub onset_secs: Option<f64>,
-    /// End, s from the start of the test record (default: never).
+    /// End, s from the start of the inspected span (default: never).
     pub end_secs: Option<f64>,
     /// Size in % of the signal mean (bias, stuck offset), %/s for a drift, % gain change.
     pub size_pct: Option<f64>,

@@ -78,11 +78,79 @@ pub struct Mdf {
     pub cap_pct: Vec<f64>,
 }
 
+/// The sample layout of every test and calibration record at one noise scale.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Layout {
+    /// First inspected sample T0: the end of the observer transient.
+    pub t0_idx: usize,
+    /// Onset sample of the Table-2 faults (`T0` + the pre-onset span).
+    pub onset_idx: usize,
+    /// Detection horizon, samples.
+    pub horizon_samples: usize,
+    /// Samples per record (`onset_idx + horizon_samples`).
+    pub n_samples: usize,
+}
+
+impl Layout {
+    /// T0 is `records.test.transient_secs`, and at least the transient rule of method.md §5,
+    /// `max(50, ⌈5 / -ln ρ(A_c)⌉)`, of every design: a design with a slow observer mode gets a
+    /// longer warm-up, while the inspected spans (pre-onset and horizon) keep their lengths.
+    pub fn new(scn: &Scenario, ident: &Identified) -> anyhow::Result<Self> {
+        let mut t0_idx = scn.test.transient_samples();
+        for (design, residualiser) in &ident.designs {
+            let rho = residualiser.generator.spectral_radius();
+            if !(rho < 1.0) {
+                anyhow::bail!(
+                    "the {} design is not stable (spectral radius {rho})",
+                    design.name()
+                );
+            }
+            let design_t0 = if rho <= 1e-12 {
+                50.0
+            } else {
+                (5.0 / -rho.ln()).ceil().max(50.0)
+            };
+            if design_t0 > crate::scenario::limits::MAX_RECORD_SAMPLES {
+                anyhow::bail!(
+                    "the {} design has an observer mode at {rho} that would need a transient of {design_t0:.3e} samples",
+                    design.name()
+                );
+            }
+            t0_idx = t0_idx.max(design_t0 as usize);
+        }
+        let pre_onset = (scn.test.pre_onset_secs / SAMPLE_SECS).round() as usize;
+        let horizon_samples = (scn.test.horizon_secs / SAMPLE_SECS).round() as usize;
+        let onset_idx = t0_idx + pre_onset;
+        Ok(Self {
+            t0_idx,
+            onset_idx,
+            horizon_samples,
+            n_samples: onset_idx + horizon_samples,
+        })
+    }
+
+    /// The run window of a fault with onset at `onset_idx`.
+    #[must_use]
+    pub fn run_window(&self, onset_idx: usize) -> RunWindow {
+        RunWindow {
+            inspect_start_idx: self.t0_idx,
+            onset_idx,
+            horizon_samples: self.horizon_samples,
+        }
+    }
+
+    /// Plant time of sample `idx`, s.
+    #[must_use]
+    pub fn secs(idx: usize) -> f64 {
+        idx as f64 * SAMPLE_SECS
+    }
+}
+
 /// Everything of steps 4-6 at one noise scale.
 #[derive(Debug, Clone)]
 pub struct Detection {
-    /// First inspected sample T0 of every test and calibration window.
-    pub t0_idx: usize,
+    /// The record layout (T0, onset, length).
+    pub layout: Layout,
     /// Per design, in [`Design::ALL`] order.
     pub designs: Vec<DesignDetection>,
     /// Table 2: `mdf[design][signal]` in `[mdf].signals` order, when requested.
@@ -95,16 +163,6 @@ impl Detection {
     pub fn thresholds(&self, design: Design, rule: ScenarioRule) -> &Thresholds {
         let rule_idx = RULES.iter().position(|r| *r == rule).unwrap_or(0);
         &self.designs[design as usize].thresholds[rule_idx]
-    }
-}
-
-/// Run window of a test record.
-#[must_use]
-pub fn run_window(scn: &Scenario, t0_idx: usize, onset_idx: usize) -> RunWindow {
-    RunWindow {
-        inspect_start_idx: t0_idx,
-        onset_idx,
-        horizon_samples: (scn.test.horizon_secs / SAMPLE_SECS).round() as usize,
     }
 }
 
@@ -125,6 +183,7 @@ pub struct Bench<'a> {
     ident: &'a Identified,
     sigmas: NoiseSigmas,
     means: &'a SignalMeans,
+    layout: Layout,
     /// Fault-free trajectories (open loop only).
     trajectories: Option<Trajectories>,
     /// `r(clean test trajectory)` per design and load (open loop only).
@@ -141,6 +200,7 @@ impl<'a> Bench<'a> {
         ident: &'a Identified,
         sigmas: NoiseSigmas,
         means: &'a SignalMeans,
+        layout: Layout,
     ) -> anyhow::Result<Self> {
         let open_loop = matches!(setup.operation, Operation::OpenLoop);
         let mut bench = Self {
@@ -149,6 +209,7 @@ impl<'a> Bench<'a> {
             ident,
             sigmas,
             means,
+            layout,
             trajectories: None,
             clean_test: Vec::new(),
             actuator_cache: Mutex::new(BTreeMap::new()),
@@ -206,7 +267,7 @@ impl<'a> Bench<'a> {
     }
 
     fn n_samples(&self) -> usize {
-        self.scn.test.n_samples()
+        self.layout.n_samples
     }
 
     fn duration_secs(&self) -> f64 {
@@ -328,12 +389,9 @@ impl<'a> Bench<'a> {
     }
 
     /// Step 4: thresholds under every rule and the measured false alarms.
-    pub fn calibrate(
-        &self,
-        t0_idx: usize,
-        progress: &Progress,
-    ) -> anyhow::Result<Vec<DesignDetection>> {
+    pub fn calibrate(&self, progress: &Progress) -> anyhow::Result<Vec<DesignDetection>> {
         let scn = self.scn;
+        let t0_idx = self.layout.t0_idx;
         let n_loads = scn.test.loads_pct.len();
         let n_samples = self.n_samples();
         let window = Window::new(t0_idx, n_samples - t0_idx);
@@ -462,7 +520,6 @@ impl<'a> Bench<'a> {
     pub fn table2(
         &self,
         detection: &[DesignDetection],
-        t0_idx: usize,
         progress: &Progress,
     ) -> anyhow::Result<Option<Vec<Vec<Mdf>>>> {
         let Some(mdf_cfg) = &self.scn.mdf else {
@@ -470,8 +527,8 @@ impl<'a> Bench<'a> {
         };
         let scn = self.scn;
         let n_loads = scn.test.loads_pct.len();
-        let onset_idx = scn.test.onset_sample();
-        let run = run_window(scn, t0_idx, onset_idx);
+        let onset_idx = self.layout.onset_idx;
+        let run = self.layout.run_window(onset_idx);
         let config = MdfConfig {
             min_size_pct: mdf_cfg.min_pct,
             max_size_pct: mdf_cfg.max_pct,
@@ -619,7 +676,7 @@ impl<'a> Bench<'a> {
             let physical = if self.trajectories.is_some() {
                 self.actuator_trajectory(sig, load_idx, size)?.is_some()
             } else {
-                let onset_secs = self.scn.test.onset_sample() as f64 * SAMPLE_SECS;
+                let onset_secs = Layout::secs(self.layout.onset_idx);
                 let fault = plant_fault(
                     FaultKind::ActuatorBias,
                     sig,
@@ -666,7 +723,7 @@ impl<'a> Bench<'a> {
         {
             return Ok(Arc::clone(hit));
         }
-        let onset_secs = self.scn.test.onset_sample() as f64 * SAMPLE_SECS;
+        let onset_secs = Layout::secs(self.layout.onset_idx);
         let fault = plant_fault(
             FaultKind::ActuatorBias,
             sig,
@@ -704,7 +761,7 @@ impl<'a> Bench<'a> {
         run: &RunWindow,
         config: &MdfConfig,
     ) -> anyhow::Result<MdfReport> {
-        let onset_secs = self.scn.test.onset_sample() as f64 * SAMPLE_SECS;
+        let onset_secs = Layout::secs(self.layout.onset_idx);
         let kind = if signal::is_input(sig) {
             FaultKind::ActuatorBias
         } else {

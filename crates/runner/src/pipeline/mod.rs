@@ -17,7 +17,7 @@ use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use turbine::SignalMeans;
 
-use self::detection::{Bench, Detection};
+use self::detection::{Bench, Detection, Layout};
 use self::model::Identified;
 use self::residuals::{Design, mean_squares};
 use self::runs::FaultRunResult;
@@ -115,31 +115,6 @@ pub struct ScaleResult {
     pub alpha_mean: f64,
 }
 
-/// The first inspected sample T0: the test transient, and at least the design transient of
-/// method.md §5 (`max(50, ⌈5 / -ln ρ(A_c)⌉)`) of every design.
-pub fn first_inspected_sample(scn: &Scenario, ident: &Identified) -> anyhow::Result<usize> {
-    let mut t0 = scn.test.transient_samples();
-    for (design, residualiser) in &ident.designs {
-        let rho = residualiser.generator.spectral_radius();
-        let design_t0 = if rho <= 1e-12 {
-            50
-        } else {
-            (5.0 / -rho.ln()).ceil().max(50.0) as usize
-        };
-        t0 = t0.max(design_t0);
-        if t0 >= scn.test.onset_sample() {
-            anyhow::bail!(
-                "the {} design needs a transient of {design_t0} samples (spectral radius {rho:.4}), \
-                 which does not end before the fault onset at sample {}: increase records.test.transient_secs \
-                 or pre_onset_secs",
-                design.name(),
-                scn.test.onset_sample()
-            );
-        }
-    }
-    Ok(t0)
-}
-
 /// Runs the protocol at noise `scale`; with `main`, also the explicit fault runs.
 pub fn protocol(
     scn: &Scenario,
@@ -156,27 +131,26 @@ pub fn protocol(
         .with_context(|| format!("{label}: identification"))?;
     progress.note(&format!("{label}: model identified and observers designed"));
     let sigmas = setup.noise(&scn.noise, scale)?;
+    let layout =
+        Layout::new(scn, &ident).with_context(|| format!("{label}: test record layout"))?;
     let bench = timings
         .time("test and calibration trajectories", || {
-            Bench::new(scn, setup, &ident, sigmas, means)
+            Bench::new(scn, setup, &ident, sigmas, means, layout)
         })
         .with_context(|| format!("{label}: trajectories"))?;
-    let t0_idx = first_inspected_sample(scn, &ident)?;
     let designs = timings
-        .time("thresholds and false alarms", || {
-            bench.calibrate(t0_idx, progress)
-        })
+        .time("thresholds and false alarms", || bench.calibrate(progress))
         .with_context(|| format!("{label}: calibration"))?;
     let table1 = timings
         .time("table 1", || {
-            table1(&ident, &val_record, t0_idx, scn.clustering.regions)
+            table1(&ident, &val_record, layout.t0_idx, scn.clustering.regions)
         })
         .with_context(|| format!("{label}: Table 1"))?;
     let mdf = timings
-        .time("table 2", || bench.table2(&designs, t0_idx, progress))
+        .time("table 2", || bench.table2(&designs, progress))
         .with_context(|| format!("{label}: Table 2"))?;
     let detection = Detection {
-        t0_idx,
+        layout,
         designs,
         mdf,
     };
@@ -185,7 +159,7 @@ pub fn protocol(
             .time("fault runs", || {
                 runs::fault_runs(scn, &bench, &ident, &detection, means, progress)
             })
-            .context("explicit fault runs")?
+            .with_context(|| format!("{label}: explicit fault runs"))?
     } else {
         (Vec::new(), Vec::new())
     };

@@ -2,9 +2,9 @@
 //! explicit path (measured record -> normalisation -> generator) and by the superposition fast path
 //! that the open-loop protocol uses.
 //!
-//! Every generator starts from the steady state of its first sample, `x̂(0) = (I - A_c)^{-1}
-//! (B u(0) + K y(0))`, so that a record starting at an operating point far from the identification
-//! mean has no start-up transient. `x̂(0)` is linear in the first sample, which keeps the residual
+//! Every generator starts from the steady state of the mean of its first [`INIT_SAMPLES`] samples,
+//! `x̂(0) = (I - A_c)^{-1} (B ū + K ȳ)`, so that a record starting at an operating point far from the
+//! identification mean has no large start-up transient. `x̂(0)` is linear in the data, which keeps the residual
 //! linear in the data: `r(clean + noise + fault) = r(clean) + r(noise) + r(fault)` exactly (up to
 //! rounding), the identity the fast path relies on and the tests check.
 
@@ -12,6 +12,9 @@ use anyhow::Context;
 use fdd::{Normalisation, ResidualGenerator};
 use nalgebra::{DMatrix, DVector};
 use turbine::{N_INPUTS, N_OUTPUTS, NoiseSigmas, NoiseStream, Record, Trajectory};
+
+/// Samples averaged for the steady-state initial observer state.
+pub const INIT_SAMPLES: usize = 20;
 
 /// The three designs whose residuals the tables compare (method.md decision 4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -91,19 +94,20 @@ impl Residualiser {
     }
 
     /// Residuals (`N x m`, % of mean) of normalised-unit data `u` (`N x r`), `y` (`N x m`), the
-    /// generator starting from the steady state of the first sample.
+    /// generator starting from the steady state of the mean of the first samples.
     pub fn run_normalised(
         &self,
         u: &DMatrix<f64>,
         y: &DMatrix<f64>,
     ) -> anyhow::Result<DMatrix<f64>> {
+        let n_init = u.nrows().min(INIT_SAMPLES);
         let mut first = DVector::zeros(N_INPUTS + N_OUTPUTS);
-        if u.nrows() > 0 {
+        for t in 0..n_init {
             for l in 0..N_INPUTS {
-                first[l] = u[(0, l)];
+                first[l] += u[(t, l)] / n_init as f64;
             }
             for k in 0..N_OUTPUTS {
-                first[N_INPUTS + k] = y[(0, k)];
+                first[N_INPUTS + k] += y[(t, k)] / n_init as f64;
             }
         }
         let x0 = &self.steady_gain * first;

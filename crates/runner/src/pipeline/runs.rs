@@ -8,7 +8,7 @@ use rayon::prelude::*;
 use turbine::{INPUT_NAMES, OUTPUT_NAMES, SignalMeans};
 
 use super::Progress;
-use super::detection::{Bench, Detection, run_window};
+use super::detection::{Bench, Detection, Layout};
 use super::model::Identified;
 use super::residuals::Design;
 use crate::faults::{self, Size};
@@ -104,12 +104,14 @@ pub fn fault_runs(
                     fault.name, fault.load_pct
                 )
             })?;
-        let onset_idx = (fault.onset_secs / SAMPLE_SECS).round() as usize;
-        let run = run_window(scn, detection.t0_idx, onset_idx);
+        let layout = detection.layout;
+        let onset_idx = layout.t0_idx + (fault.onset_secs / SAMPLE_SECS).round() as usize;
+        let end_secs = fault.end_secs.map(|end| Layout::secs(layout.t0_idx) + end);
+        let run = layout.run_window(onset_idx);
         let sizes = faults::sizes(fault);
         let n_sizes = sizes.len();
         for (size_idx, size) in sizes.into_iter().enumerate() {
-            let resolved = faults::resolve(fault, size, means)?;
+            let resolved = faults::resolve(fault, size, Layout::secs(onset_idx), end_secs, means)?;
             let outcomes: Vec<(
                 Vec<Outcome>,
                 Option<turbine::Record>,
@@ -299,7 +301,7 @@ fn recording(
     }
     let n = record.time_secs.len();
     let mut events = vec![Event {
-        t_secs: fault.onset_secs,
+        t_secs: Layout::secs(onset_idx),
         text: format!(
             "fault onset: {} on {} ({:.4} % of mean), {} % load",
             fault.kind.name(),
@@ -384,7 +386,7 @@ fn figure(
     onset_idx: usize,
 ) -> ResidualFigure {
     let thresholds = detection.thresholds(design, scn.thresholds.rule);
-    let t0 = detection.t0_idx;
+    let t0 = detection.layout.t0_idx;
     let panels = OUTPUT_NAMES
         .iter()
         .enumerate()
@@ -405,7 +407,7 @@ fn figure(
     };
     ResidualFigure {
         title: format!(
-            "{}: {} {} of {:.2} % at {} s, {} % load, {verdict_text}",
+            "{}: {} {} of {:.2} % at {:.1} s, {} % load, {verdict_text}",
             match design {
                 Design::Classical => "Fig. 2, classical observer",
                 Design::Decoupled => "Fig. 3, decoupled observer (K = E*)",
@@ -414,7 +416,7 @@ fn figure(
             signal::label(fault.signal),
             fault.kind.name().replace('_', " "),
             size_pct,
-            fault.onset_secs,
+            Layout::secs(onset_idx),
             fault.load_pct
         ),
         time_secs: record.time_secs.iter().skip(t0).copied().collect(),
