@@ -76,8 +76,11 @@ impl Staging {
 
     /// Moves every staged file into the output directory (one atomic rename each) and removes the
     /// staging directory. Returns the final paths.
+    ///
+    /// Every check that can fail (a staged file missing, a destination directory that cannot be
+    /// created, a directory in the way of a file) runs for all files before the first rename, so
+    /// such a failure leaves every previous result in place.
     pub fn commit(mut self) -> anyhow::Result<Vec<PathBuf>> {
-        let mut written = Vec::with_capacity(self.files.len());
         for rel in &self.files {
             let from = self.staging_dir.join(rel);
             if !from.is_file() {
@@ -91,6 +94,17 @@ impl Staging {
                 fs::create_dir_all(parent)
                     .with_context(|| format!("creating {}", parent.display()))?;
             }
+            if to.is_dir() {
+                anyhow::bail!(
+                    "cannot write {}: a directory of that name is in the way",
+                    to.display()
+                );
+            }
+        }
+        let mut written = Vec::with_capacity(self.files.len());
+        for rel in &self.files {
+            let from = self.staging_dir.join(rel);
+            let to = self.out_dir.join(rel);
             fs::rename(&from, &to)
                 .with_context(|| format!("moving {} to {}", from.display(), to.display()))?;
             written.push(to);
