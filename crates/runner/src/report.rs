@@ -769,8 +769,9 @@ fn mdf_json(mdf: &Mdf, loads: &[f64]) -> Value {
         "mdf_pct": mdf.size_pct,
         "detected": mdf.size_pct.is_some(),
         "median_delay_secs": mdf.median_delay_secs,
-        "per_load": mdf.per_load.iter().zip(loads).map(|(r, load)| json!({
+        "per_load": mdf.per_load.iter().zip(loads).zip(&mdf.cap_pct).map(|((r, load), cap)| json!({
             "load_pct": load,
+            "search_cap_pct": cap,
             "mdf_pct": match r.answer { MdfAnswer::Detected { size_pct, .. } => Some(size_pct), MdfAnswer::NotDetected { .. } => None },
             "undetected_below_pct": match r.answer { MdfAnswer::Detected { undetected_below_pct, .. } => undetected_below_pct, MdfAnswer::NotDetected { .. } => None },
             "runs": r.n_runs,

@@ -5,14 +5,15 @@
 use anyhow::Context;
 use fdd::cluster::{Algorithm, GkParams, adjusted_rand_index};
 use fdd::data::Channel;
+use fdd::ident::RankCause;
 use fdd::model::MimoArmax;
 use fdd::norms::{RegionAggregate, SelectConfig};
 use fdd::observer::{DirectConfig, DirectForm, InputFaultKind, default_poles};
 use fdd::{
-    ClusterConfig, DesignError, FaultDirections, HardWeightRule, IoData, NormKind, Normalisation,
-    RegionWeights, RegionalConfig, RegionalFit, Selection, StateSpace, ValidationConfig,
-    ValidationReport, classical, cluster, dead_beat, decoupled, direct, realise, regional_armax,
-    validate,
+    ClusterConfig, DesignError, FaultDirections, HardWeightRule, IdentError, IoData, NormKind,
+    Normalisation, RegionWeights, RegionalConfig, RegionalFit, Selection, StateSpace,
+    ValidationConfig, ValidationReport, classical, cluster, dead_beat, decoupled, direct, realise,
+    regional_armax, validate,
 };
 use nalgebra::DMatrix;
 use turbine::{INPUT_NAMES, INPUT_UNITS, OUTPUT_NAMES, OUTPUT_UNITS, Record};
@@ -161,6 +162,40 @@ fn load_labels(record: &Record, loads_pct: &[f64]) -> Vec<usize> {
         .collect()
 }
 
+/// The signals an identification error refers to by index, by name: ` (output 0 is p_ic, input 1
+/// is m_f)`, or nothing when the error names none.
+fn ident_scope(err: &IdentError) -> String {
+    let output_idx = match err {
+        IdentError::TooFewSamples { output_idx, .. }
+        | IdentError::RankDeficient { output_idx, .. }
+        | IdentError::UnstableInit { output_idx, .. }
+        | IdentError::NonFiniteCost { output_idx, .. }
+        | IdentError::NotConverged { output_idx, .. } => Some(*output_idx),
+        _ => None,
+    };
+    let mut names: Vec<String> = output_idx
+        .and_then(|k| {
+            OUTPUT_NAMES
+                .get(k)
+                .map(|name| format!("output {k} is {name}"))
+        })
+        .into_iter()
+        .collect();
+    if let IdentError::RankDeficient {
+        cause: RankCause::ConstantInput { input_idx },
+        ..
+    } = err
+        && let Some(name) = INPUT_NAMES.get(*input_idx)
+    {
+        names.push(format!("input {input_idx} is {name}"));
+    }
+    if names.is_empty() {
+        String::new()
+    } else {
+        format!(" ({})", names.join(", "))
+    }
+}
+
 /// Simulates the identification and validation records at noise `scale` and runs steps 1-3.
 pub fn identify(
     scn: &Scenario,
@@ -261,8 +296,10 @@ pub fn identify(
     regional.pem.max_iterations = scn.identification.max_iterations;
     regional.pem.init_lags = scn.identification.arx_lags;
     regional.joint_refinement = scn.identification.stage_c;
-    let fit = regional_armax(&ident, &weights, &regional)
-        .context("identifying the regional ARMAX model")?;
+    let fit = regional_armax(&ident, &weights, &regional).map_err(|err| {
+        let context = format!("identifying the regional ARMAX model{}", ident_scope(&err));
+        anyhow::Error::from(err).context(context)
+    })?;
     let validation_labels = clustering
         .predict_labels(&features(&val))
         .context("assigning the validation samples to regions")?;
