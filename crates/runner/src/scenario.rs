@@ -557,7 +557,7 @@ pub fn parse(
         source,
         locator: Locator::new(source),
     };
-    let spec: ScenarioSpec = toml::from_str(source).map_err(|err| ctx.from_toml(&err))?;
+    let spec: ScenarioSpec = toml::from_str(source).map_err(|err| ctx.toml_error(&err))?;
     ctx.validate(spec, check_param)
 }
 
@@ -586,7 +586,7 @@ impl Ctx<'_> {
         self.err_at(key, offset, message.into())
     }
 
-    fn from_toml(&self, err: &toml::de::Error) -> ScenarioError {
+    fn toml_error(&self, err: &toml::de::Error) -> ScenarioError {
         let span = err.span();
         let mut key = span
             .as_ref()
@@ -598,14 +598,13 @@ impl Ctx<'_> {
             .and_then(|rest| rest.split('`').next())
         {
             let candidate = key.key(name);
-            if let Some(found) = self.locator.span(&candidate) {
-                if self
+            if let Some(found) = self.locator.span(&candidate)
+                && self
                     .source
                     .get(found.clone())
                     .is_some_and(|text| text.trim_matches('"') == name)
-                {
-                    return self.err_at(&candidate, Some(found.start), message);
-                }
+            {
+                return self.err_at(&candidate, Some(found.start), message);
             }
             key = candidate;
         }

@@ -99,7 +99,7 @@ impl Layout {
         let mut t0_idx = scn.test.transient_samples();
         for (design, residualiser) in &ident.designs {
             let rho = residualiser.generator.spectral_radius();
-            if !(rho < 1.0) {
+            if rho.is_nan() || rho >= 1.0 {
                 anyhow::bail!(
                     "the {} design is not stable (spectral radius {rho})",
                     design.name()
@@ -175,6 +175,10 @@ pub struct Trajectories {
     pub calibration: Vec<Vec<Trajectory>>,
 }
 
+/// Memoised noise-free trajectories of actuator faults by (signal, load, size bits); `None` where
+/// the plant left its physical domain.
+type ActuatorCache = Mutex<BTreeMap<(usize, usize, u64), Arc<Option<Trajectory>>>>;
+
 /// A source of residuals for the protocol's runs: the fast path in open loop, simulation per seed
 /// in closed loop.
 pub struct Bench<'a> {
@@ -189,7 +193,7 @@ pub struct Bench<'a> {
     /// `r(clean test trajectory)` per design and load (open loop only).
     clean_test: Vec<Vec<DMatrix<f64>>>,
     /// Noise-free faulty trajectories of actuator faults, by (signal, load, size bits).
-    actuator_cache: Mutex<BTreeMap<(usize, usize, u64), Arc<Option<Trajectory>>>>,
+    actuator_cache: ActuatorCache,
 }
 
 impl<'a> Bench<'a> {

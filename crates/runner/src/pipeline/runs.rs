@@ -69,6 +69,14 @@ pub struct Logged {
 const INPUT_COLORS: [[u8; 3]; 2] = [[31, 119, 180], [255, 127, 14]];
 const DESIGN_COLORS: [[u8; 3]; 3] = [[214, 39, 40], [44, 160, 44], [148, 103, 189]];
 
+/// One seed of a fault run: the verdict of every design, and for the first seed the record and
+/// residuals kept for the recording and the figures.
+type SeedOutcome = (
+    Vec<Outcome>,
+    Option<turbine::Record>,
+    Vec<nalgebra::DMatrix<f64>>,
+);
+
 /// Runs every `[[faults]]` entry; returns the statistics and the logged runs.
 pub fn fault_runs(
     scn: &Scenario,
@@ -112,11 +120,7 @@ pub fn fault_runs(
         let n_sizes = sizes.len();
         for (size_idx, size) in sizes.into_iter().enumerate() {
             let resolved = faults::resolve(fault, size, Layout::secs(onset_idx), end_secs, means)?;
-            let outcomes: Vec<(
-                Vec<Outcome>,
-                Option<turbine::Record>,
-                Vec<nalgebra::DMatrix<f64>>,
-            )> = (0..scn.test.seeds)
+            let outcomes: Vec<SeedOutcome> = (0..scn.test.seeds)
                 .into_par_iter()
                 .map(|seed_idx| {
                     let record = bench.fault_record(load_idx, &[resolved], seed_idx)?;
