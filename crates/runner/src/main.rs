@@ -70,7 +70,34 @@ enum RecordArg {
 
 fn main() -> ExitCode {
     runner::app::install_panic_hook();
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(err) => {
+            use clap::error::ErrorKind;
+            if matches!(
+                err.kind(),
+                ErrorKind::DisplayHelp | ErrorKind::DisplayVersion
+            ) {
+                // Help and version go to stdout.
+                let _ = err.print();
+                return ExitCode::SUCCESS;
+            }
+            // A usage error as one line on stderr: the message up to its first blank line.
+            let text = err.to_string();
+            let cause: Vec<&str> = text
+                .lines()
+                .take_while(|line| !line.trim().is_empty())
+                .map(|line| line.trim().trim_start_matches("error: "))
+                .collect();
+            let cause = if err.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+                "a command is required: run, check, simulate or params".to_owned()
+            } else {
+                cause.join(" ")
+            };
+            eprintln!("gtfdd: {cause} (see `gtfdd --help`)");
+            return ExitCode::from(2);
+        }
+    };
     match execute(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
