@@ -3,9 +3,13 @@
 //!
 //! Validation also bounds the work a scenario may ask for ([`limits`]) before anything is allocated.
 
+use std::io::Read as _;
 use std::path::Path;
 
-use crate::locate::{KeyPath, Locator, line_col};
+use toml::Spanned;
+use toml::de::DeValue;
+
+use crate::locate::{KeyPath, Locator, Seg, line_col};
 use crate::signal::{self, Signal};
 use crate::spec::{self, SCHEMA_VERSION, ScenarioSpec};
 
@@ -511,21 +515,33 @@ pub fn load(
     check_param: &dyn Fn(&str, f64) -> Result<(), String>,
 ) -> Result<Scenario, ScenarioError> {
     let shown = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| ScenarioError::Io {
+    let io_error = |source| ScenarioError::Io {
         path: shown.clone(),
         source,
-    })?;
+    };
+    let file = std::fs::File::open(path).map_err(io_error)?;
+    let file_len = file.metadata().map_or(0, |meta| meta.len());
+    // Read at most one byte past the limit: a huge file (or an endless device) is refused unread.
+    let mut bytes = Vec::new();
+    file.take(limits::MAX_FILE_BYTES as u64 + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io_error)?;
+    if bytes.len() > limits::MAX_FILE_BYTES {
+        return Err(too_large(&shown, file_len.max(bytes.len() as u64)));
+    }
     let source = match String::from_utf8(bytes) {
         Ok(text) => text,
         Err(err) => {
             let offset = err.utf8_error().valid_up_to();
             let text = String::from_utf8_lossy(err.as_bytes()).into_owned();
             let (line, column) = line_col(&text, offset);
+            // The valid prefix is unchanged by the lossy conversion: name the key there.
+            let key = Locator::new(&text).path_at(&(offset..offset + 1));
             return Err(ScenarioError::Invalid {
                 path: shown,
                 line,
                 column,
-                key: KeyPath::root().to_string(),
+                key: key.to_string(),
                 message: "the file is not valid UTF-8".to_owned(),
             });
         }
@@ -540,25 +556,52 @@ pub fn parse(
     check_param: &dyn Fn(&str, f64) -> Result<(), String>,
 ) -> Result<Scenario, ScenarioError> {
     if source.len() > limits::MAX_FILE_BYTES {
-        return Err(ScenarioError::Invalid {
-            path: path.to_owned(),
-            line: 1,
-            column: 1,
-            key: KeyPath::root().to_string(),
-            message: format!(
-                "the file has {} bytes, more than the limit of {} bytes",
-                source.len(),
-                limits::MAX_FILE_BYTES
-            ),
-        });
+        return Err(too_large(path, source.len() as u64));
     }
     let ctx = Ctx {
         path,
         source,
         locator: Locator::new(source),
     };
-    let spec: ScenarioSpec = toml::from_str(source).map_err(|err| ctx.from_toml(&err))?;
+    ctx.no_array_for_a_table()?;
+    let spec: ScenarioSpec = toml::from_str(source).map_err(|err| ctx.toml_error(&err))?;
     ctx.validate(spec, check_param)
+}
+
+/// The keys whose value is a table of the schema. Serde also reads a struct from an array, by
+/// position, so an array given for one of these must be refused before deserialisation (it would
+/// otherwise be accepted, `noise = [2.0]` as `noise.scale = 2`, or refused with a misleading message).
+const TABLE_KEYS: [&[&str]; 16] = [
+    &["plant"],
+    &["plant", "disturbances"],
+    &["noise"],
+    &["programme"],
+    &["records"],
+    &["records", "identification"],
+    &["records", "validation"],
+    &["records", "calibration"],
+    &["records", "test"],
+    &["clustering"],
+    &["identification"],
+    &["observers"],
+    &["thresholds"],
+    &["mdf"],
+    &["regimes"],
+    &["outputs"],
+];
+
+/// The error for a file of `len` bytes, over [`limits::MAX_FILE_BYTES`].
+fn too_large(path: &str, len: u64) -> ScenarioError {
+    ScenarioError::Invalid {
+        path: path.to_owned(),
+        line: 1,
+        column: 1,
+        key: KeyPath::root().to_string(),
+        message: format!(
+            "the file has {len} bytes, more than the limit of {} bytes",
+            limits::MAX_FILE_BYTES
+        ),
+    }
 }
 
 struct Ctx<'s> {
@@ -586,30 +629,107 @@ impl Ctx<'_> {
         self.err_at(key, offset, message.into())
     }
 
-    fn from_toml(&self, err: &toml::de::Error) -> ScenarioError {
+    fn toml_error(&self, err: &toml::de::Error) -> ScenarioError {
         let span = err.span();
         let mut key = span
             .as_ref()
             .map_or_else(KeyPath::root, |s| self.locator.path_at(s));
         let message = err.message().trim_end_matches('.').to_owned();
-        // Unknown keys: point at the key itself.
+        // Missing keys: name the key in the table that lacks it (the error spans that table).
+        if let Some(name) = message
+            .strip_prefix("missing field `")
+            .and_then(|rest| rest.split('`').next())
+            && let Some(table) = span.as_ref().and_then(|s| self.locator.table_spanning(s))
+        {
+            return self.err_at(&table.key(name), span.map(|s| s.start), message);
+        }
+        // Duplicate keys: the error spans the repeated key; name it within its table.
+        if message == "duplicate key"
+            && let Some(dup) = span.as_ref()
+        {
+            let (key, name) = self.duplicate_key(key, dup);
+            return self.err_at(&key, Some(dup.start), format!("duplicate key `{name}`"));
+        }
+        // Unknown keys: point at the key itself (the error usually spans it already).
         if let Some(name) = message
             .strip_prefix("unknown field `")
             .and_then(|rest| rest.split('`').next())
         {
-            let candidate = key.key(name);
-            if let Some(found) = self.locator.span(&candidate) {
-                if self
+            let candidate = if key.last_key() == Some(name) {
+                key.clone()
+            } else {
+                key.key(name)
+            };
+            if let Some(found) = self.locator.span(&candidate)
+                && self
                     .source
                     .get(found.clone())
                     .is_some_and(|text| text.trim_matches('"') == name)
-                {
-                    return self.err_at(&candidate, Some(found.start), message);
-                }
+            {
+                return self.err_at(&candidate, Some(found.start), message);
             }
             key = candidate;
         }
+        // Anything else outside every key (a syntax error): name the table it is written in.
+        if key.0.is_empty()
+            && let Some(at) = span.as_ref()
+        {
+            key = self.locator.header_before(at.start);
+        }
         self.err_at(&key, span.map(|s| s.start), message)
+    }
+
+    /// Refuses an array where the schema has a table (see [`TABLE_KEYS`]), and a `[[faults]]`
+    /// element that is an array.
+    fn no_array_for_a_table(&self) -> Res<()> {
+        let faults = KeyPath::root().key("faults");
+        let n_faults = match self.locator.value(&faults).map(Spanned::get_ref) {
+            Some(DeValue::Array(items)) => items.len(),
+            _ => 0,
+        };
+        let tables = TABLE_KEYS
+            .iter()
+            .map(|segs| segs.iter().fold(KeyPath::root(), |path, seg| path.key(seg)))
+            .chain((0..n_faults).map(|idx| faults.index(idx)));
+        for path in tables {
+            if let Some(DeValue::Array(_)) = self.locator.value(&path).map(Spanned::get_ref) {
+                return Err(self.err(&path, "invalid type: array, expected a table"));
+            }
+        }
+        Ok(())
+    }
+
+    /// The key path and name of a repeated key at byte span `dup`, given the path `at` of the
+    /// deepest entry around it: a repeated `[table]` header is named by its dotted keys, a key
+    /// inside an inline table within it, any other key within the last header before it.
+    fn duplicate_key(&self, at: KeyPath, dup: &std::ops::Range<usize>) -> (KeyPath, &str) {
+        let name = self
+            .source
+            .get(dup.clone())
+            .unwrap_or_default()
+            .trim_matches(['"', '\'']);
+        let line_start = self
+            .source
+            .get(..dup.start)
+            .and_then(|text| text.rfind('\n'))
+            .map_or(0, |at| at + 1);
+        let before = self.source.get(line_start..dup.end).unwrap_or_default();
+        let key = if let Some(header) = before.trim_start().strip_prefix('[') {
+            KeyPath(
+                header
+                    .trim_start_matches('[')
+                    .split('.')
+                    .map(|part| Seg::Key(part.trim().trim_matches(['"', '\'']).to_owned()))
+                    .collect(),
+            )
+        } else if at.last_key() == Some(name) {
+            at
+        } else if at.0.is_empty() {
+            self.locator.header_before(dup.start).key(name)
+        } else {
+            at.key(name)
+        };
+        (key, name)
     }
 
     fn validate(
@@ -654,6 +774,16 @@ impl Ctx<'_> {
             .regimes
             .map(|reg| self.regimes(&root.key("regimes"), reg))
             .transpose()?;
+        if spec.faults.len() > limits::MAX_FAULTS {
+            return Err(self.err(
+                &root.key("faults"),
+                format!(
+                    "{} [[faults]] entries exceed the limit of {}",
+                    spec.faults.len(),
+                    limits::MAX_FAULTS
+                ),
+            ));
+        }
         let faults = spec
             .faults
             .into_iter()
@@ -745,6 +875,18 @@ impl Ctx<'_> {
             return Err(self.err(
                 key,
                 format!("must be greater than {lo}{upper}, got {value}"),
+            ));
+        }
+        Ok(value)
+    }
+
+    /// `0 < value < 0.5` (a false-alarm probability).
+    fn probability_below_half(&self, key: &KeyPath, value: f64) -> Res<f64> {
+        let value = self.finite(key, value)?;
+        if value <= 0.0 || value >= 0.5 {
+            return Err(self.err(
+                key,
+                format!("must be greater than 0 and less than 0.5, got {value}"),
             ));
         }
         Ok(value)
@@ -1334,11 +1476,9 @@ impl Ctx<'_> {
                 ],
             )?,
             kappa: self.range(&key.key("kappa"), spec.kappa.unwrap_or(0.1), 0.0, 10.0)?,
-            false_alarm_probability: self.above(
+            false_alarm_probability: self.probability_below_half(
                 &key.key("false_alarm_probability"),
                 spec.false_alarm_probability.unwrap_or(0.01),
-                0.0,
-                0.5,
             )?,
             consecutive_samples: self.count(
                 &key.key("consecutive_samples"),
@@ -1703,7 +1843,17 @@ impl Ctx<'_> {
             .regimes
             .as_ref()
             .map_or(1.0, |scales| scales.len() as f64 + 1.0);
-        let total = per_regime * regimes;
+        // The explicit fault runs: every size over the test seeds, in the main regime only.
+        let fault_sizes: usize = scenario
+            .faults
+            .iter()
+            .map(|fault| match &fault.size {
+                FaultSize::Pct(sizes) => sizes.len(),
+                FaultSize::Absolute(_) => 1,
+            })
+            .sum();
+        let fault_runs = fault_sizes as f64 * test.seeds as f64 * window * 3.0;
+        let total = per_regime * regimes + fault_runs;
         if total > limits::MAX_TOTAL_SAMPLES {
             return Err(self.err(
                 &KeyPath::root().key("records"),
