@@ -411,20 +411,21 @@ fn cases() -> Vec<Case> {
             (7, 1),
             "a `sensor_drift` fault needs a sensor (p_ic, p_oc, p_ot, t_oc, t_ot, p_e), got `m_f`",
         ),
-        // Fault timing (default test record: 10 + 60 + 60 = 130 s).
+        // Fault timing: onsets count from the end of the observer transient, within the inspected
+        // span of the default test record (60 s before the onset + 60 s horizon = 120 s).
         case(
             "onset after the end of the test record",
             doc(&format!("{FAULT}size_pct = 1.0\nonset_secs = 500.0\n")),
             "faults[0].onset_secs",
             (9, 1),
-            "onset 500 s is not before the end of the 130 s test record",
+            "onset 500 s is not before the end of the 120 s inspected span",
         ),
         case(
-            "onset in the observer transient",
-            doc(&format!("{FAULT}size_pct = 1.0\nonset_secs = 5.0\n")),
+            "negative onset",
+            doc(&format!("{FAULT}size_pct = 1.0\nonset_secs = -5.0\n")),
             "faults[0].onset_secs",
             (9, 1),
-            "onset 5 s falls in the discarded observer transient (first 10 s)",
+            "must be at least 0, got -5",
         ),
         case(
             "end before the onset",
