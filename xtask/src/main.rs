@@ -129,7 +129,7 @@ fn criterion_dir(root: &Path) -> PathBuf {
 fn summarise_criterion(dir: &Path) -> anyhow::Result<()> {
     let mut rows = Vec::new();
     collect_estimates(dir, dir, &mut rows)?;
-    rows.sort();
+    rows.sort_by(|a, b| a.0.cmp(&b.0));
     println!("\n{:<60} {:>14} {:>18}", "benchmark", "mean", "throughput");
     for (id, mean_ns, per_iter) in rows {
         let throughput = per_iter.map_or_else(String::new, |elements| {
