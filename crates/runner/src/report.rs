@@ -1012,7 +1012,9 @@ fn protocol_json(
         .unwrap_or_default();
     json!({
         "scenario": scn.name,
-        "seeds": scn.seed,
+        "seeds": scn.test.seeds,
+        "seeds_meaning": "S, the noise seeds per test load of every Table-2 detection fraction (decision 8)",
+        "master_seed": scn.seed,
         "sample_secs": SAMPLE_SECS,
         "records": {
             "identification": {"loads_pct": scn.identification_record.loads_pct, "dwell_secs": scn.identification_record.dwell_secs, "ramp_secs": scn.identification_record.ramp_secs, "samples": scn.identification_record.n_samples()},
