@@ -54,6 +54,22 @@ fn fmt_ratio(value: f64) -> String {
     }
 }
 
+/// The three ratio rows (ours twice, the paper's) of Tables 1 and 2.
+fn ratio_rows(ours_dec: &[f64], ours_db: &[f64], paper: &[f64]) -> Vec<Vec<String>> {
+    [
+        ("ours: classical / decoupled", ours_dec),
+        ("ours: classical / dead_beat", ours_db),
+        ("paper: classical / \"dead-beat\"", paper),
+    ]
+    .into_iter()
+    .map(|(label, values)| {
+        std::iter::once(label.to_owned())
+            .chain(values.iter().map(|v| fmt_ratio(*v)))
+            .collect()
+    })
+    .collect()
+}
+
 fn md_table(header: &[String], rows: &[Vec<String>]) -> String {
     let mut text = format!(
         "| {} |\n|{}|\n",
@@ -176,16 +192,7 @@ fn table1_files(scn: &Scenario, main: &ScaleResult) -> anyhow::Result<(String, V
     let ours_dec = ratio(&mse[0], &mse[1]);
     let ours_db = ratio(&mse[0], &mse[2]);
     let paper = ratio(&PAPER_TABLE1_CLASSICAL, &PAPER_TABLE1_ROBUST);
-    let mut ratio_rows = Vec::new();
-    for (label, values) in [
-        ("ours: classical / decoupled", &ours_dec),
-        ("ours: classical / dead_beat", &ours_db),
-        ("paper: classical / \"dead-beat\"", &paper),
-    ] {
-        let mut row = vec![label.to_owned()];
-        row.extend(values.iter().map(|v| fmt_ratio(*v)));
-        ratio_rows.push(row);
-    }
+    let ratio_rows = ratio_rows(&ours_dec, &ours_db, &paper);
     let mut notes = Vec::new();
     for (k, sig) in signal::OUTPUTS.iter().enumerate() {
         if ours_dec[k] <= 1.0 {
@@ -317,16 +324,7 @@ fn table2_files(scn: &Scenario, main: &ScaleResult) -> anyhow::Result<Option<(St
         .zip(PAPER_TABLE2_ROBUST)
         .map(|(a, b)| a / b)
         .collect();
-    let mut ratio_rows = Vec::new();
-    for (label, values) in [
-        ("ours: classical / decoupled", &ours_dec),
-        ("ours: classical / dead_beat", &ours_db),
-        ("paper: classical / \"dead-beat\"", &paper),
-    ] {
-        let mut row = vec![label.to_owned()];
-        row.extend(values.iter().map(|v| fmt_ratio(*v)));
-        ratio_rows.push(row);
-    }
+    let ratio_rows = ratio_rows(&ours_dec, &ours_db, &paper);
     let mut notes = Vec::new();
     for (idx, sig) in Signal::ALL.iter().enumerate() {
         for (design, values, reason) in [

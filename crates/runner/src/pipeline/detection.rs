@@ -680,15 +680,7 @@ impl<'a> Bench<'a> {
             let physical = if self.trajectories.is_some() {
                 self.actuator_trajectory(sig, load_idx, size)?.is_some()
             } else {
-                let onset_secs = Layout::secs(self.layout.onset_idx);
-                let fault = plant_fault(
-                    FaultKind::ActuatorBias,
-                    sig,
-                    onset_secs,
-                    None,
-                    Size::Pct(size),
-                )
-                .resolve(self.means)?;
+                let fault = self.table2_fault(sig, size)?;
                 let seed = derive(self.scn.seed, Stream::TestNoise, &[load_idx as u64, 0]);
                 self.closed_loop_record(
                     load_idx,
@@ -727,16 +719,7 @@ impl<'a> Bench<'a> {
         {
             return Ok(Arc::clone(hit));
         }
-        let onset_secs = Layout::secs(self.layout.onset_idx);
-        let fault = plant_fault(
-            FaultKind::ActuatorBias,
-            sig,
-            onset_secs,
-            None,
-            Size::Pct(size_pct),
-        )
-        .resolve(self.means)
-        .context("resolving an actuator fault")?;
+        let fault = self.table2_fault(sig, size_pct)?;
         let simulated = match self.trajectory(
             load_idx,
             Stream::TestExcitation,
@@ -755,6 +738,20 @@ impl<'a> Bench<'a> {
         Ok(value)
     }
 
+    /// The Table-2 fault on `sig`: an abrupt bias of `size_pct` % of the mean at the Table-2 onset,
+    /// on the actuator for an input, on the sensor for an output.
+    fn table2_fault(&self, sig: Signal, size_pct: f64) -> anyhow::Result<ResolvedFault> {
+        let kind = if signal::is_input(sig) {
+            FaultKind::ActuatorBias
+        } else {
+            FaultKind::SensorBias
+        };
+        let onset_secs = Layout::secs(self.layout.onset_idx);
+        plant_fault(kind, sig, onset_secs, None, Size::Pct(size_pct))
+            .resolve(self.means)
+            .with_context(|| format!("resolving a {size_pct} % fault on {}", sig.name()))
+    }
+
     /// The MDF search by explicit simulation of every run (closed loop).
     fn mdf_explicit(
         &self,
@@ -765,15 +762,8 @@ impl<'a> Bench<'a> {
         run: &RunWindow,
         config: &MdfConfig,
     ) -> anyhow::Result<MdfReport> {
-        let onset_secs = Layout::secs(self.layout.onset_idx);
-        let kind = if signal::is_input(sig) {
-            FaultKind::ActuatorBias
-        } else {
-            FaultKind::SensorBias
-        };
         fdd::minimal_detectable_fault(config, |size_pct, seed_idx| -> anyhow::Result<Outcome> {
-            let fault = plant_fault(kind, sig, onset_secs, None, Size::Pct(size_pct))
-                .resolve(self.means)?;
+            let fault = self.table2_fault(sig, size_pct)?;
             let seed = derive(
                 self.scn.seed,
                 Stream::TestNoise,
