@@ -120,7 +120,8 @@ pub(crate) fn cholesky_rows(a: &DMatrix<f64>) -> Option<Vec<f64>> {
 }
 
 /// `F_i = s2_i / s0_i - δ δ^T` with `δ = s1_i / s0_i`: the covariance about the new centre from
-/// sums taken about the old one (the upper triangle of `s2` is filled; it is mirrored here).
+/// sums taken about the old one (the upper triangle of `s2` is read and mirrored, so that `F_i` is
+/// exactly symmetric).
 fn update_covariances(
     sums: &Sums,
     covariances: &mut [DMatrix<f64>],

@@ -20,16 +20,24 @@
 //!
 //! Layout and speed: features are feature-major (`z[k * N + t]`), memberships cluster-major
 //! (`u[i * N + t]`), and the pass walks blocks of [`BLOCK`] consecutive samples, so every inner
-//! loop runs over contiguous samples of one feature and compiles to SIMD code; reductions over
-//! samples use eight interleaved partial sums (a fixed grouping: the result does not depend on
-//! anything but the data). All scratch is allocated once per run, never inside the loops.
+//! loop runs over contiguous samples of one feature and compiles to SIMD code. A pass is a single
+//! sweep over the data: per block, the differences `D_i = Z - 1 v_i^T` of all clusters are formed
+//! once and kept; the GK distances are one small matrix product `D_i L_i` per cluster; the
+//! memberships, objective and change follow; and the weighted sums of the next centres and (GK)
+//! covariances are taken from the same differences, the covariances as `G_i^T G_i` with
+//! `G_i = diag(μ^{m_f/2}) D_i` written sample-major (so that the product reads it contiguously).
+//! The products are nalgebra's `gemm`, i.e. `matrixmultiply` with the SIMD kernel the processor
+//! offers (AVX-512 or AVX2/FMA where present): the order of its sums is fixed for a given
+//! machine. Reductions over samples use a fixed grouping of partial sums (the result depends on
+//! nothing but the data, the block size and the machine's `gemm` kernel). All scratch is
+//! allocated once per run, never inside the loops.
 
 use nalgebra::{DMatrixView, DMatrixViewMut};
 
 use super::features::FeatureColumns;
 
 /// Samples per block of a pass.
-pub(crate) const BLOCK: usize = 256;
+pub(crate) const BLOCK: usize = 128;
 
 /// The number of features `p` seen by the kernels: a compile-time constant for the common sizes
 /// (so that the loops over features unroll), or a runtime value.
@@ -125,6 +133,8 @@ macro_rules! with_width {
 pub(crate) trait Fuzzifier: Copy {
     /// `μ^{m_f}`.
     fn weight(self, mu: f64) -> f64;
+    /// `μ^{m_f / 2}`.
+    fn root_weight(self, mu: f64) -> f64;
     /// `r^{1/(m_f - 1)}`.
     fn ratio_power(self, ratio: f64) -> f64;
     /// `d²_min · S^{1 - m_f}`, the objective term of a sample (`inv_total = 1 / S`).
@@ -139,6 +149,10 @@ impl Fuzzifier for SquareFuzzifier {
     #[inline(always)]
     fn weight(self, mu: f64) -> f64 {
         mu * mu
+    }
+    #[inline(always)]
+    fn root_weight(self, mu: f64) -> f64 {
+        mu
     }
     #[inline(always)]
     fn ratio_power(self, ratio: f64) -> f64 {
@@ -160,6 +174,10 @@ impl Fuzzifier for GeneralFuzzifier {
     #[inline(always)]
     fn weight(self, mu: f64) -> f64 {
         mu.powf(self.fuzzifier)
+    }
+    #[inline(always)]
+    fn root_weight(self, mu: f64) -> f64 {
+        mu.powf(0.5 * self.fuzzifier)
     }
     #[inline(always)]
     fn ratio_power(self, ratio: f64) -> f64 {
@@ -221,6 +239,10 @@ impl Metric for Euclidean {
 
 /// GK distance `||L_i^T (z - v_i)||²` from the lower Cholesky factors `L_i` of the norm matrices,
 /// stored row-major `p x p` one after the other.
+///
+/// For a block, `Y = D L_i` (`D` the `len x p` differences) is one matrix product (nalgebra's
+/// `gemm`, i.e. `matrixmultiply` with the SIMD kernel the processor offers: the order of its sums
+/// is fixed for a given machine), then `d²_t = Σ_j Y_tj²` in increasing `j`.
 pub(crate) struct CholeskyFactors<'a> {
     pub(crate) l: &'a [f64],
 }
@@ -236,110 +258,76 @@ impl Metric for CholeskyFactors<'_> {
         y: &mut [f64],
     ) {
         let p = width.p();
+        let len = out.len();
         let l = &self.l[cluster_idx * p * p..(cluster_idx + 1) * p * p];
-        match p {
-            2 => cholesky_dist2_fixed::<2>(l, diffs, out),
-            3 => cholesky_dist2_fixed::<3>(l, diffs, out),
-            4 => cholesky_dist2_fixed::<4>(l, diffs, out),
-            5 => cholesky_dist2_fixed::<5>(l, diffs, out),
-            6 => cholesky_dist2_fixed::<6>(l, diffs, out),
-            7 => cholesky_dist2_fixed::<7>(l, diffs, out),
-            8 => cholesky_dist2_fixed::<8>(l, diffs, out),
-            _ => cholesky_dist2_any(p, l, diffs, out, y),
+        let l = DMatrixView::from_slice_with_strides(l, p, p, p, 1);
+        let d = DMatrixView::from_slice_with_strides(&diffs[..p * BLOCK], len, p, 1, BLOCK);
+        let mut y_view =
+            DMatrixViewMut::from_slice_with_strides_mut(&mut y[..p * BLOCK], len, p, 1, BLOCK);
+        y_view.gemm(1.0, &d, &l, 0.0);
+        out.copy_from_slice(&y[..len]);
+        for (o, y_t) in out.iter_mut().zip(&y[..len]) {
+            *o = y_t * y_t;
         }
-    }
-}
-
-/// `||L^T d_t||²` sample by sample with `p` known at compile time: `y = L^T d_t` stays in
-/// registers, and the loop over samples (contiguous in each feature) is vectorised.
-#[inline(always)]
-fn cholesky_dist2_fixed<const P: usize>(l: &[f64], diffs: &[f64], out: &mut [f64]) {
-    let len = out.len();
-    let mut lt = [[0.0; P]; P];
-    for (k, row) in lt.iter_mut().enumerate() {
-        row.copy_from_slice(&l[k * P..(k + 1) * P]);
-    }
-    let columns: [&[f64]; P] = std::array::from_fn(|k| &diffs[k * BLOCK..k * BLOCK + len]);
-    for (t, o) in out.iter_mut().enumerate() {
-        let mut y = [0.0; P];
-        for k in 0..P {
-            let dk = columns[k][t];
-            for j in 0..=k {
-                y[j] += lt[k][j] * dk;
+        for j in 1..p {
+            for (o, y_t) in out.iter_mut().zip(&y[j * BLOCK..j * BLOCK + len]) {
+                *o += y_t * y_t;
             }
         }
-        let mut total = 0.0;
-        for yj in y {
-            total += yj * yj;
-        }
-        *o = total;
     }
 }
 
-/// `||L^T d_t||²` for any `p`, feature by feature over the block (`y` is scratch).
-fn cholesky_dist2_any(p: usize, l: &[f64], diffs: &[f64], out: &mut [f64], y: &mut [f64]) {
-    let len = out.len();
-    let y = &mut y[..len];
-    out.fill(0.0);
-    for j in 0..p {
-        // y = Σ_{k ≥ j} L_kj d_k, then out += y².
-        let l_jj = l[j * p + j];
-        for (yt, d) in y.iter_mut().zip(&diffs[j * BLOCK..j * BLOCK + len]) {
-            *yt = l_jj * d;
-        }
-        for k in j + 1..p {
-            let l_kj = l[k * p + j];
-            for (yt, d) in y.iter_mut().zip(&diffs[k * BLOCK..k * BLOCK + len]) {
-                *yt += l_kj * d;
-            }
-        }
-        for (o, yt) in out.iter_mut().zip(y.iter()) {
-            *o += yt * yt;
-        }
-    }
-}
-
-/// `Σ_t a_t b_t` with eight interleaved partial sums (a fixed grouping, so deterministic).
+/// `Σ_t a_t b_t` with sixteen interleaved partial sums (a fixed grouping, so deterministic).
 #[inline(always)]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     reduce(a, b, |x, y| x * y)
 }
 
-/// `Σ_t a_t` with eight interleaved partial sums.
+/// `Σ_t a_t` with sixteen interleaved partial sums.
 #[inline(always)]
 fn sum(a: &[f64]) -> f64 {
     reduce(a, a, |x, _| x)
 }
 
-/// `Σ_t f(a_t, b_t)` in eight interleaved partial sums (enough independent chains to hide the
-/// latency of the additions), combined pairwise, then the tail.
+/// `Σ_t f(a_t, b_t)` in sixteen interleaved partial sums, eight lane pairs (enough independent
+/// chains to hide the latency of the additions, in the shape of SIMD registers), combined
+/// pairwise, then the leftover pairs and the last odd sample.
 #[inline(always)]
 fn reduce(a: &[f64], b: &[f64], f: impl Fn(f64, f64) -> f64) -> f64 {
-    let mut lanes = [0.0; LANES];
-    let mut ca = a.chunks_exact(LANES);
-    let mut cb = b.chunks_exact(LANES);
-    for (x, y) in (&mut ca).zip(&mut cb) {
-        for lane in 0..LANES {
-            lanes[lane] += f(x[lane], y[lane]);
+    let mut acc = [[0.0; 2]; LANES / 2];
+    let (chunks_a, tail_a) = a.as_chunks::<LANES>();
+    let (chunks_b, tail_b) = b.as_chunks::<LANES>();
+    for (x, y) in chunks_a.iter().zip(chunks_b) {
+        for (r, pair) in acc.iter_mut().enumerate() {
+            for (lane, s) in pair.iter_mut().enumerate() {
+                *s += f(x[2 * r + lane], y[2 * r + lane]);
+            }
         }
     }
-    let tail: f64 = ca
-        .remainder()
-        .iter()
-        .zip(cb.remainder())
-        .map(|(x, y)| f(*x, *y))
-        .sum();
-    (((lanes[0] + lanes[1]) + (lanes[2] + lanes[3]))
-        + ((lanes[4] + lanes[5]) + (lanes[6] + lanes[7])))
-        + tail
+    let mut tail = [0.0; 2];
+    let (pairs_a, rest_a) = tail_a.as_chunks::<2>();
+    let (pairs_b, rest_b) = tail_b.as_chunks::<2>();
+    for (x, y) in pairs_a.iter().zip(pairs_b) {
+        for (lane, s) in tail.iter_mut().enumerate() {
+            *s += f(x[lane], y[lane]);
+        }
+    }
+    let mut halves = [0.0; 2];
+    for (lane, h) in halves.iter_mut().enumerate() {
+        *h = (((acc[0][lane] + acc[1][lane]) + (acc[2][lane] + acc[3][lane]))
+            + ((acc[4][lane] + acc[5][lane]) + (acc[6][lane] + acc[7][lane])))
+            + tail[lane];
+    }
+    let rest: f64 = rest_a.iter().zip(rest_b).map(|(x, y)| f(*x, *y)).sum();
+    (halves[0] + halves[1]) + rest
 }
 
 /// Partial sums of [`reduce`].
-const LANES: usize = 8;
+const LANES: usize = 16;
 
 /// Weighted sums about the centres of the pass: `s0_i = Σ w`, `s1_i = Σ w (z - v_i)`, and
-/// optionally `s2_i = Σ w (z - v_i)(z - v_i)^T` (row-major `p x p` blocks),
-/// with `w = μ^{m_f}`.
+/// optionally `s2_i = Σ (γ (z - v_i)) (γ (z - v_i))^T` (`p x p` blocks, symmetric up to
+/// rounding), with `w = μ^{m_f}` and `γ = μ^{m_f / 2}`.
 #[derive(Debug, Clone)]
 pub(crate) struct Sums {
     pub(crate) s0: Vec<f64>,
@@ -365,88 +353,85 @@ impl Sums {
         }
     }
 
-    /// Adds the block's samples of cluster `i` with weights `w[..len]` and differences `diffs`.
+    /// Adds the block's samples of cluster `i` with memberships `mu` (`len` samples) and
+    /// differences `diffs`; `work` is scratch of two [`BLOCK`]s, `rows` of `p` (it is left
+    /// holding the sample-major scaled differences).
     #[inline(always)]
-    fn add_block<W: Width>(&mut self, width: W, cluster_idx: usize, w: &[f64], diffs: &[f64]) {
+    #[allow(clippy::too_many_arguments)]
+    fn add_block<W: Width, F: Fuzzifier>(
+        &mut self,
+        width: W,
+        fuzz: F,
+        cluster_idx: usize,
+        mu: &[f64],
+        diffs: &[f64],
+        work: &mut [f64],
+        rows: &mut [f64],
+    ) {
+        let len = mu.len();
+        let (w, gamma) = work.split_at_mut(BLOCK);
+        let (w, gamma) = (&mut w[..len], &mut gamma[..len]);
+        for ((wt, gt), m) in w.iter_mut().zip(gamma.iter_mut()).zip(mu) {
+            *wt = fuzz.weight(*m);
+            *gt = fuzz.root_weight(*m);
+        }
         let p = width.p();
-        let len = w.len();
         self.s0[cluster_idx] += sum(w);
         for k in 0..p {
             self.s1[cluster_idx * p + k] += dot(w, &diffs[k * BLOCK..k * BLOCK + len]);
         }
-    }
-
-    /// Fills `s2_i = Σ_t w_t (z_t - v_i)(z_t - v_i)^T` of every cluster (when the sums carry
-    /// covariances) as one matrix product per cluster over all samples, `X^T D` with
-    /// `D = Z - 1 v_i^T` and `X = diag(w) D`, computed as `X^T Z - s1_i v_i^T` (nalgebra's `gemm`, i.e. `matrixmultiply` with the
-    /// SIMD kernel the processor offers: the order of its sums is fixed for a given machine).
-    fn add_covariances<F: Fuzzifier>(
-        &mut self,
-        features: &FeatureColumns,
-        centres: &[f64],
-        u: &[f64],
-        fuzz: F,
-        buffers: &mut CovarianceBuffers,
-    ) {
-        let Some(s2) = &mut self.s2 else {
-            return;
-        };
-        let (n, p) = (features.n_samples, features.n_features);
-        buffers.x.resize(n * p, 0.0);
-        let z = DMatrixView::from_slice(&features.values, n, p);
-        for (i, block) in s2.chunks_exact_mut(p * p).enumerate() {
-            let u_i = &u[i * n..(i + 1) * n];
-            let v_i = &centres[i * p..(i + 1) * p];
-            // X^T (p x N, sample-major) with X = diag(w) (Z - 1 v_i^T).
-            for (t, (x_t, mu)) in buffers.x.chunks_exact_mut(p).zip(u_i).enumerate() {
-                let w = fuzz.weight(*mu);
-                for (k, x) in x_t.iter_mut().enumerate() {
-                    *x = w * (features.values[k * n + t] - v_i[k]);
-                }
-            }
-            // X^T (Z - 1 v^T) = X^T Z - s1 v^T, with s1 = X^T 1 from the block sums.
-            let x_t = DMatrixView::from_slice(&buffers.x, p, n);
-            let mut out = DMatrixViewMut::from_slice(block, p, p);
-            out.gemm(1.0, &x_t, &z, 0.0);
-            let s1 = &self.s1[i * p..(i + 1) * p];
-            for (col, v) in v_i.iter().enumerate() {
-                for (row, s) in s1.iter().enumerate() {
-                    out[(row, col)] -= s * v;
-                }
-            }
+        if let Some(s2) = &mut self.s2 {
+            // G = diag(γ) D sample-major, s2 += G^T G.
+            scaled_rows(width, gamma, diffs, rows);
+            let g_t = DMatrixView::from_slice_with_strides(&rows[..len * p], p, len, 1, p);
+            let g = DMatrixView::from_slice_with_strides(&rows[..len * p], len, p, p, 1);
+            let mut block = DMatrixViewMut::from_slice(
+                &mut s2[cluster_idx * p * p..(cluster_idx + 1) * p * p],
+                p,
+                p,
+            );
+            block.gemm(1.0, &g_t, &g, 1.0);
         }
     }
 }
 
-/// The `N x p` buffer of the covariance products, grown once on first use.
-#[derive(Debug, Clone, Default)]
-pub(crate) struct CovarianceBuffers {
-    x: Vec<f64>,
+/// `out[t * p + k] = γ_t d_kt`: the scaled differences, sample-major.
+#[inline(always)]
+fn scaled_rows<W: Width>(width: W, gamma: &[f64], diffs: &[f64], out: &mut [f64]) {
+    let p = width.p();
+    let len = gamma.len();
+    for (t, (row, g)) in out[..len * p].chunks_exact_mut(p).zip(gamma).enumerate() {
+        for (k, o) in row.iter_mut().enumerate() {
+            *o = g * diffs[k * BLOCK + t];
+        }
+    }
 }
 
 /// Scratch of a pass, allocated once per run.
 #[derive(Debug, Clone)]
 pub(crate) struct Scratch {
+    /// Differences of all clusters, `diffs[(i * p + k) * BLOCK + t]`.
     diffs: Vec<f64>,
     d2: Vec<f64>,
     d2_min: Vec<f64>,
     total: Vec<f64>,
     inv_total: Vec<f64>,
     work: Vec<f64>,
-    covariance: CovarianceBuffers,
+    /// `p` columns of [`BLOCK`] values.
+    columns: Vec<f64>,
 }
 
 impl Scratch {
     /// Scratch for `n_clusters` clusters of `n_features` features.
     pub(crate) fn new(n_clusters: usize, n_features: usize) -> Self {
         Self {
-            diffs: vec![0.0; n_features * BLOCK],
+            diffs: vec![0.0; n_clusters * n_features * BLOCK],
             d2: vec![0.0; n_clusters * BLOCK],
             d2_min: vec![0.0; BLOCK],
             total: vec![0.0; BLOCK],
             inv_total: vec![0.0; BLOCK],
-            work: vec![0.0; BLOCK],
-            covariance: CovarianceBuffers::default(),
+            work: vec![0.0; 2 * BLOCK],
+            columns: vec![0.0; n_features * BLOCK],
         }
     }
 }
@@ -502,13 +487,13 @@ impl<M: Metric> Pass<'_, M> {
         mut sums: Option<&mut Sums>,
         scratch: &mut Scratch,
     ) -> PassStats {
-        let (z, n) = (&self.z.values, self.z.n_samples);
-        let n_clusters = self.centres.len() / width.p();
+        let (z, n, p) = (&self.z.values, self.z.n_samples, width.p());
+        let n_clusters = self.centres.len() / p;
         if let Some(s) = sums.as_deref_mut() {
             s.clear();
         }
         let mut objective = 0.0;
-        let mut max_change: f64 = 0.0;
+        let mut max_change = [0.0_f64; 2];
         let mut t0 = 0;
         while t0 < n {
             let len = BLOCK.min(n - t0);
@@ -519,21 +504,24 @@ impl<M: Metric> Pass<'_, M> {
                 total,
                 inv_total,
                 work,
-                ..
+                columns,
             } = &mut *scratch;
-            for i in 0..n_clusters {
-                block_diffs(width, z, n, self.centres, i, t0, len, diffs);
-                self.metric
-                    .block_dist2(width, i, diffs, &mut d2[i * BLOCK..i * BLOCK + len], work);
+            for (i, diffs_i) in diffs.chunks_exact_mut(p * BLOCK).enumerate() {
+                block_diffs(width, z, n, self.centres, i, t0, len, diffs_i);
+                self.metric.block_dist2(
+                    width,
+                    i,
+                    diffs_i,
+                    &mut d2[i * BLOCK..i * BLOCK + len],
+                    columns,
+                );
             }
             let (d2_min, total, inv_total) =
                 (&mut d2_min[..len], &mut total[..len], &mut inv_total[..len]);
             d2_min.copy_from_slice(&d2[..len]);
             for i in 1..n_clusters {
                 for (m, d) in d2_min.iter_mut().zip(&d2[i * BLOCK..i * BLOCK + len]) {
-                    if *d < *m {
-                        *m = *d;
-                    }
+                    *m = if *d < *m { *d } else { *m };
                 }
             }
             total.fill(0.0);
@@ -567,14 +555,7 @@ impl<M: Metric> Pass<'_, M> {
                 let ratios = &d2[i * BLOCK..i * BLOCK + len];
                 let u_i = &mut u[i * n + t0..i * n + t0 + len];
                 if compare {
-                    for ((mu, r), v) in u_i.iter_mut().zip(ratios).zip(inv_total.iter()) {
-                        let new = r * v;
-                        let change = (new - *mu).abs();
-                        if change > max_change {
-                            max_change = change;
-                        }
-                        *mu = new;
-                    }
+                    update_and_compare(u_i, ratios, inv_total, &mut max_change);
                 } else {
                     for ((mu, r), v) in u_i.iter_mut().zip(ratios).zip(inv_total.iter()) {
                         *mu = r * v;
@@ -582,24 +563,46 @@ impl<M: Metric> Pass<'_, M> {
                 }
             }
             if let Some(s) = sums.as_deref_mut() {
-                for i in 0..n_clusters {
-                    let w = &mut work[..len];
-                    for (wt, mu) in w.iter_mut().zip(&u[i * n + t0..i * n + t0 + len]) {
-                        *wt = fuzz.weight(*mu);
-                    }
-                    block_diffs(width, z, n, self.centres, i, t0, len, diffs);
-                    s.add_block(width, i, w, diffs);
+                for (i, diffs_i) in diffs.chunks_exact(p * BLOCK).enumerate() {
+                    let mu = &u[i * n + t0..i * n + t0 + len];
+                    s.add_block(width, fuzz, i, mu, diffs_i, work, columns);
                 }
             }
             t0 += len;
         }
-        if let Some(s) = sums {
-            s.add_covariances(self.z, self.centres, u, fuzz, &mut scratch.covariance);
-        }
         PassStats {
             objective,
-            max_change,
+            max_change: max_change[0].max(max_change[1]),
         }
+    }
+}
+
+/// `μ = r · (1 / S)` over a block, raising the two lane maxima of `|μ_new - μ_old|`.
+#[inline(always)]
+fn update_and_compare(u: &mut [f64], ratios: &[f64], inv_total: &[f64], max_change: &mut [f64; 2]) {
+    let mut step = |mu: &mut f64, r: f64, v: f64, lane: usize| {
+        let new = r * v;
+        let change = (new - *mu).abs();
+        if change > max_change[lane] {
+            max_change[lane] = change;
+        }
+        *mu = new;
+    };
+    let mut u_pairs = u.chunks_exact_mut(2);
+    let mut r_pairs = ratios.chunks_exact(2);
+    let mut v_pairs = inv_total.chunks_exact(2);
+    for ((mu, r), v) in (&mut u_pairs).zip(&mut r_pairs).zip(&mut v_pairs) {
+        for lane in 0..2 {
+            step(&mut mu[lane], r[lane], v[lane], lane);
+        }
+    }
+    for ((mu, r), v) in u_pairs
+        .into_remainder()
+        .iter_mut()
+        .zip(r_pairs.remainder())
+        .zip(v_pairs.remainder())
+    {
+        step(mu, *r, *v, 0);
     }
 }
 
@@ -666,37 +669,42 @@ pub(crate) fn accumulate(
     sums: &mut Sums,
     scratch: &mut Scratch,
 ) {
-    let (z, n_samples, n_features) = (&features.values, features.n_samples, features.n_features);
-    let width = Dynamic(n_features);
-    let n_clusters = centres.len() / n_features;
-    sums.clear();
-    let mut t0 = 0;
-    while t0 < n_samples {
-        let len = BLOCK.min(n_samples - t0);
-        for i in 0..n_clusters {
-            let w = &mut scratch.work[..len];
-            for (wt, mu) in w
-                .iter_mut()
-                .zip(&u[i * n_samples + t0..i * n_samples + t0 + len])
-            {
-                *wt = weight(*mu, fuzzifier);
-            }
-            block_diffs(width, z, n_samples, centres, i, t0, len, &mut scratch.diffs);
-            sums.add_block(width, i, w, &scratch.diffs);
-        }
-        t0 += len;
-    }
     if fuzzifier == 2.0 {
-        sums.add_covariances(
-            features,
-            centres,
-            u,
-            SquareFuzzifier,
-            &mut scratch.covariance,
-        );
+        accumulate_with(features, u, centres, SquareFuzzifier, sums, scratch);
     } else {
         let fuzz = GeneralFuzzifier { fuzzifier };
-        sums.add_covariances(features, centres, u, fuzz, &mut scratch.covariance);
+        accumulate_with(features, u, centres, fuzz, sums, scratch);
+    }
+}
+
+fn accumulate_with<F: Fuzzifier>(
+    features: &FeatureColumns,
+    u: &[f64],
+    centres: &[f64],
+    fuzz: F,
+    sums: &mut Sums,
+    scratch: &mut Scratch,
+) {
+    let (z, n, p) = (&features.values, features.n_samples, features.n_features);
+    let width = Dynamic(p);
+    let n_clusters = centres.len() / p;
+    sums.clear();
+    let mut t0 = 0;
+    while t0 < n {
+        let len = BLOCK.min(n - t0);
+        let Scratch {
+            diffs,
+            work,
+            columns,
+            ..
+        } = &mut *scratch;
+        let diffs = &mut diffs[..p * BLOCK];
+        for i in 0..n_clusters {
+            block_diffs(width, z, n, centres, i, t0, len, diffs);
+            let mu = &u[i * n + t0..i * n + t0 + len];
+            sums.add_block(width, fuzz, i, mu, diffs, work, columns);
+        }
+        t0 += len;
     }
 }
 
@@ -785,7 +793,7 @@ mod tests {
             diffs[k * BLOCK] = d[k];
         }
         let mut out = [0.0];
-        let mut y = vec![0.0; BLOCK];
+        let mut y = vec![0.0; 3 * BLOCK];
         CholeskyFactors { l: &l }.block_dist2(Fixed::<3>, 0, &diffs, &mut out, &mut y);
         assert!((out[0] - full).abs() < 1e-14);
         CholeskyFactors { l: &l }.block_dist2(Dynamic(3), 0, &diffs, &mut out, &mut y);
