@@ -226,14 +226,34 @@ impl Metric for Euclidean {
         out: &mut [f64],
         _: &mut [f64],
     ) {
-        let len = out.len();
-        out.fill(0.0);
-        for k in 0..width.p() {
-            let d = &diffs[k * BLOCK..k * BLOCK + len];
-            for (o, x) in out.iter_mut().zip(d) {
-                *o += x * x;
+        column_squares(width, diffs, out);
+    }
+}
+
+/// `out[t] = Σ_k c_kt²` (in increasing `k`) for the block columns `c_k = columns[k * BLOCK..]`,
+/// two samples at a time with the running sums in registers.
+#[inline(always)]
+fn column_squares<W: Width>(width: W, columns: &[f64], out: &mut [f64]) {
+    let p = width.p();
+    let columns = &columns[..p * BLOCK];
+    let len = out.len();
+    let (pairs, rest) = out.as_chunks_mut::<2>();
+    for (q, o) in pairs.iter_mut().enumerate() {
+        let t = 2 * q;
+        let mut acc = [0.0; 2];
+        for column in columns.chunks_exact(BLOCK) {
+            let c = &column[t..t + 2];
+            for (a, x) in acc.iter_mut().zip(c) {
+                *a += x * x;
             }
         }
+        *o = acc;
+    }
+    if let [o] = rest {
+        let t = len - 1;
+        *o = columns
+            .chunks_exact(BLOCK)
+            .fold(0.0, |a, column| a + column[t] * column[t]);
     }
 }
 
@@ -265,15 +285,7 @@ impl Metric for CholeskyFactors<'_> {
         let mut y_view =
             DMatrixViewMut::from_slice_with_strides_mut(&mut y[..p * BLOCK], len, p, 1, BLOCK);
         y_view.gemm(1.0, &d, &l, 0.0);
-        out.copy_from_slice(&y[..len]);
-        for (o, y_t) in out.iter_mut().zip(&y[..len]) {
-            *o = y_t * y_t;
-        }
-        for j in 1..p {
-            for (o, y_t) in out.iter_mut().zip(&y[j * BLOCK..j * BLOCK + len]) {
-                *o += y_t * y_t;
-            }
-        }
+        column_squares(width, y, out);
     }
 }
 
@@ -395,14 +407,31 @@ impl Sums {
     }
 }
 
-/// `out[t * p + k] = γ_t d_kt`: the scaled differences, sample-major.
+/// `out[t * p + k] = γ_t d_kt`: the scaled differences, sample-major, two samples at a time.
 #[inline(always)]
 fn scaled_rows<W: Width>(width: W, gamma: &[f64], diffs: &[f64], out: &mut [f64]) {
     let p = width.p();
     let len = gamma.len();
-    for (t, (row, g)) in out[..len * p].chunks_exact_mut(p).zip(gamma).enumerate() {
-        for (k, o) in row.iter_mut().enumerate() {
-            *o = g * diffs[k * BLOCK + t];
+    let diffs = &diffs[..p * BLOCK];
+    let (gamma_pairs, gamma_rest) = gamma.as_chunks::<2>();
+    let (out_pairs, out_rest) = out[..len * p].split_at_mut(gamma_pairs.len() * 2 * p);
+    for (q, (g, rows)) in gamma_pairs
+        .iter()
+        .zip(out_pairs.chunks_exact_mut(2 * p))
+        .enumerate()
+    {
+        let t = 2 * q;
+        let (row0, row1) = rows.split_at_mut(p);
+        for (k, (o0, o1)) in row0.iter_mut().zip(row1.iter_mut()).enumerate() {
+            let d = &diffs[k * BLOCK + t..k * BLOCK + t + 2];
+            *o0 = g[0] * d[0];
+            *o1 = g[1] * d[1];
+        }
+    }
+    if let [g] = gamma_rest {
+        let t = len - 1;
+        for (o, column) in out_rest.iter_mut().zip(diffs.chunks_exact(BLOCK)) {
+            *o = g * column[t];
         }
     }
 }
@@ -800,12 +829,108 @@ mod tests {
         assert!((out[0] - full).abs() < 1e-14);
     }
 
+    /// A reproducible value in [-1, 1) for test data.
+    fn pseudo(i: usize) -> f64 {
+        let x = (i as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        ((x >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    }
+
+    #[test]
+    fn gk_pass_matches_direct_distances_and_sums() {
+        // Eight features (the gemm kernels), two clusters, 300 samples: two full blocks and a
+        // partial one of odd length.
+        let (n, p, n_clusters) = (2 * BLOCK + 45, 8, 2);
+        let values: Vec<f64> = (0..n * p).map(|i| 3.0 * pseudo(i)).collect();
+        let z = FeatureColumns {
+            values,
+            n_samples: n,
+            n_features: p,
+        };
+        let centres: Vec<f64> = (0..n_clusters * p).map(|i| pseudo(i + 7_000)).collect();
+        // Lower factors with a positive diagonal, row-major.
+        let mut l = vec![0.0; n_clusters * p * p];
+        for i in 0..n_clusters {
+            for r in 0..p {
+                for c in 0..=r {
+                    l[(i * p + r) * p + c] = if r == c {
+                        1.0 + 0.5 * pseudo(9_000 + r).abs()
+                    } else {
+                        0.3 * pseudo(9_100 + i * 64 + r * p + c)
+                    };
+                }
+            }
+        }
+        for fuzzifier in [2.0, 1.7] {
+            let mut u = vec![0.5; n * n_clusters];
+            let mut sums = Sums::new(n_clusters, p, true);
+            let mut scratch = Scratch::new(n_clusters, p);
+            let metric = CholeskyFactors { l: &l };
+            let pass = Pass {
+                z: &z,
+                centres: &centres,
+                metric: &metric,
+                fuzzifier,
+            };
+            let stats = pass.run(&mut u, true, Some(&mut sums), &mut scratch);
+            let e = 1.0 / (fuzzifier - 1.0);
+            let mut j_ref = 0.0;
+            let mut s0 = vec![0.0; n_clusters];
+            let mut s1 = vec![0.0; n_clusters * p];
+            let mut s2 = vec![0.0; n_clusters * p * p];
+            for t in 0..n {
+                let diff = |i: usize| -> Vec<f64> {
+                    (0..p)
+                        .map(|k| z.values[k * n + t] - centres[i * p + k])
+                        .collect()
+                };
+                let d2: Vec<f64> = (0..n_clusters)
+                    .map(|i| {
+                        let d = diff(i);
+                        (0..p)
+                            .map(|j| {
+                                let y: f64 = (j..p).map(|k| l[(i * p + k) * p + j] * d[k]).sum();
+                                y * y
+                            })
+                            .sum()
+                    })
+                    .collect();
+                for i in 0..n_clusters {
+                    let total: f64 = d2.iter().map(|dj| (d2[i] / dj).powf(e)).sum();
+                    let mu = 1.0 / total;
+                    assert!((u[i * n + t] - mu).abs() < 1e-13, "sample {t} cluster {i}");
+                    let w = mu.powf(fuzzifier);
+                    j_ref += w * d2[i];
+                    let d = diff(i);
+                    s0[i] += w;
+                    for j in 0..p {
+                        s1[i * p + j] += w * d[j];
+                        for k in 0..p {
+                            s2[(i * p + j) * p + k] += w * d[j] * d[k];
+                        }
+                    }
+                }
+            }
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-11 * (1.0 + b.abs());
+            assert!(close(stats.objective, j_ref));
+            assert!(s0.iter().zip(&sums.s0).all(|(a, b)| close(*b, *a)));
+            assert!(s1.iter().zip(&sums.s1).all(|(a, b)| close(*b, *a)));
+            let s2_pass = sums.s2.as_ref().unwrap();
+            assert!(s2.iter().zip(s2_pass).all(|(a, b)| close(*b, *a)));
+        }
+    }
+
     #[test]
     fn lane_sums_equal_plain_sums() {
-        let a: Vec<f64> = (0..11).map(|k| k as f64 * 0.5).collect();
-        let b: Vec<f64> = (0..11).map(|k| 1.0 - k as f64).collect();
-        let plain: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
-        assert!((dot(&a, &b) - plain).abs() < 1e-12);
-        assert!((sum(&a) - a.iter().sum::<f64>()).abs() < 1e-12);
+        // Every length from empty through two full lane groups, leftover pairs and an odd sample.
+        for len in 0..40 {
+            let a: Vec<f64> = (0..len).map(|k| k as f64 * 0.5).collect();
+            let b: Vec<f64> = (0..len).map(|k| 1.0 - k as f64).collect();
+            let plain: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
+            assert!((dot(&a, &b) - plain).abs() < 1e-12, "length {len}");
+            assert!(
+                (sum(&a) - a.iter().sum::<f64>()).abs() < 1e-12,
+                "length {len}"
+            );
+        }
     }
 }
