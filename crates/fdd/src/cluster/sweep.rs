@@ -837,9 +837,17 @@ mod tests {
 
     #[test]
     fn gk_pass_matches_direct_distances_and_sums() {
-        // Eight features (the gemm kernels), two clusters, 300 samples: two full blocks and a
-        // partial one of odd length.
-        let (n, p, n_clusters) = (2 * BLOCK + 45, 8, 2);
+        // Eight features (the common width, m_f = 2 and another), a few features (nalgebra's own
+        // small products), one, and thirteen (a run-time width); two clusters and two full
+        // blocks plus a partial one of odd length.
+        for (p, fuzzifier) in [(8, 2.0), (8, 1.7), (3, 2.0), (1, 2.0), (13, 2.0)] {
+            check_gk_pass(p, fuzzifier);
+        }
+    }
+
+    /// One GK pass on `p` features against memberships, objective and sums computed directly.
+    fn check_gk_pass(p: usize, fuzzifier: f64) {
+        let (n, n_clusters) = (2 * BLOCK + 45, 2);
         let values: Vec<f64> = (0..n * p).map(|i| 3.0 * pseudo(i)).collect();
         let z = FeatureColumns {
             values,
@@ -855,68 +863,69 @@ mod tests {
                     l[(i * p + r) * p + c] = if r == c {
                         1.0 + 0.5 * pseudo(9_000 + r).abs()
                     } else {
-                        0.3 * pseudo(9_100 + i * 64 + r * p + c)
+                        0.3 * pseudo(9_100 + (i * p + r) * p + c)
                     };
                 }
             }
         }
-        for fuzzifier in [2.0, 1.7] {
-            let mut u = vec![0.5; n * n_clusters];
-            let mut sums = Sums::new(n_clusters, p, true);
-            let mut scratch = Scratch::new(n_clusters, p);
-            let metric = CholeskyFactors { l: &l };
-            let pass = Pass {
-                z: &z,
-                centres: &centres,
-                metric: &metric,
-                fuzzifier,
+        let mut u = vec![0.5; n * n_clusters];
+        let mut sums = Sums::new(n_clusters, p, true);
+        let mut scratch = Scratch::new(n_clusters, p);
+        let metric = CholeskyFactors { l: &l };
+        let pass = Pass {
+            z: &z,
+            centres: &centres,
+            metric: &metric,
+            fuzzifier,
+        };
+        let stats = pass.run(&mut u, true, Some(&mut sums), &mut scratch);
+        let e = 1.0 / (fuzzifier - 1.0);
+        let mut j_ref = 0.0;
+        let mut s0 = vec![0.0; n_clusters];
+        let mut s1 = vec![0.0; n_clusters * p];
+        let mut s2 = vec![0.0; n_clusters * p * p];
+        for t in 0..n {
+            let diff = |i: usize| -> Vec<f64> {
+                (0..p)
+                    .map(|k| z.values[k * n + t] - centres[i * p + k])
+                    .collect()
             };
-            let stats = pass.run(&mut u, true, Some(&mut sums), &mut scratch);
-            let e = 1.0 / (fuzzifier - 1.0);
-            let mut j_ref = 0.0;
-            let mut s0 = vec![0.0; n_clusters];
-            let mut s1 = vec![0.0; n_clusters * p];
-            let mut s2 = vec![0.0; n_clusters * p * p];
-            for t in 0..n {
-                let diff = |i: usize| -> Vec<f64> {
-                    (0..p)
-                        .map(|k| z.values[k * n + t] - centres[i * p + k])
-                        .collect()
-                };
-                let d2: Vec<f64> = (0..n_clusters)
-                    .map(|i| {
-                        let d = diff(i);
-                        (0..p)
-                            .map(|j| {
-                                let y: f64 = (j..p).map(|k| l[(i * p + k) * p + j] * d[k]).sum();
-                                y * y
-                            })
-                            .sum()
-                    })
-                    .collect();
-                for i in 0..n_clusters {
-                    let total: f64 = d2.iter().map(|dj| (d2[i] / dj).powf(e)).sum();
-                    let mu = 1.0 / total;
-                    assert!((u[i * n + t] - mu).abs() < 1e-13, "sample {t} cluster {i}");
-                    let w = mu.powf(fuzzifier);
-                    j_ref += w * d2[i];
+            let d2: Vec<f64> = (0..n_clusters)
+                .map(|i| {
                     let d = diff(i);
-                    s0[i] += w;
-                    for j in 0..p {
-                        s1[i * p + j] += w * d[j];
-                        for k in 0..p {
-                            s2[(i * p + j) * p + k] += w * d[j] * d[k];
-                        }
+                    (0..p)
+                        .map(|j| {
+                            let y: f64 = (j..p).map(|k| l[(i * p + k) * p + j] * d[k]).sum();
+                            y * y
+                        })
+                        .sum()
+                })
+                .collect();
+            for i in 0..n_clusters {
+                let total: f64 = d2.iter().map(|dj| (d2[i] / dj).powf(e)).sum();
+                let mu = 1.0 / total;
+                assert!(
+                    (u[i * n + t] - mu).abs() < 1e-13,
+                    "p {p} sample {t} cluster {i}"
+                );
+                let w = mu.powf(fuzzifier);
+                j_ref += w * d2[i];
+                let d = diff(i);
+                s0[i] += w;
+                for j in 0..p {
+                    s1[i * p + j] += w * d[j];
+                    for k in 0..p {
+                        s2[(i * p + j) * p + k] += w * d[j] * d[k];
                     }
                 }
             }
-            let close = |a: f64, b: f64| (a - b).abs() <= 1e-11 * (1.0 + b.abs());
-            assert!(close(stats.objective, j_ref));
-            assert!(s0.iter().zip(&sums.s0).all(|(a, b)| close(*b, *a)));
-            assert!(s1.iter().zip(&sums.s1).all(|(a, b)| close(*b, *a)));
-            let s2_pass = sums.s2.as_ref().unwrap();
-            assert!(s2.iter().zip(s2_pass).all(|(a, b)| close(*b, *a)));
         }
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-11 * (1.0 + b.abs());
+        assert!(close(stats.objective, j_ref), "p {p}");
+        assert!(s0.iter().zip(&sums.s0).all(|(a, b)| close(*b, *a)), "p {p}");
+        assert!(s1.iter().zip(&sums.s1).all(|(a, b)| close(*b, *a)), "p {p}");
+        let s2_pass = sums.s2.as_ref().unwrap();
+        assert!(s2.iter().zip(s2_pass).all(|(a, b)| close(*b, *a)), "p {p}");
     }
 
     #[test]
