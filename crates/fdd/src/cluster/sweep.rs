@@ -202,7 +202,7 @@ pub(crate) fn weight(mu: f64, fuzzifier: f64) -> f64 {
 /// Distance of the samples of a block to one cluster centre.
 pub(crate) trait Metric {
     /// Writes `d²` of the block's differences `diffs[k * BLOCK + t] = z_tk - v_ik` (`t < len`)
-    /// into `out[..len]`; `y` is scratch of [`BLOCK`] values.
+    /// into `out[..len]`; `y` is scratch of `p` [`BLOCK`]-long columns.
     fn block_dist2<W: Width>(
         &self,
         width: W,
