@@ -3,9 +3,9 @@
 //! bad input.
 
 use fdd::cluster::{
-    Algorithm, ClusterConfig, ClusterError, GkParams, HardWeightConfig, adjusted_rand_index,
-    cluster, hard_weights,
+    Algorithm, ClusterConfig, ClusterError, GkParams, adjusted_rand_index, cluster,
 };
+use fdd::{HardWeightRule, RegionWeights};
 use nalgebra::DMatrix;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -207,16 +207,17 @@ fn hard_weights_of_a_clustering_cover_the_confident_samples() {
     let (x, _) = three_blobs();
     let result = cluster(&x, &ClusterConfig::fcm(3, 1)).unwrap();
     // Interleaved labels form runs of one sample: every run is shorter than L_min.
-    let w = hard_weights(result.memberships(), &HardWeightConfig::for_order(2)).unwrap();
-    assert_eq!(w.sum(), 0.0);
-    let w = hard_weights(
-        result.memberships(),
-        &HardWeightConfig {
-            min_run_samples: 1,
-            transient_samples: 0,
-        },
-    )
-    .unwrap();
+    let w = RegionWeights::hard(result.memberships(), &HardWeightRule::standard(2)).unwrap();
+    assert_eq!(w.matrix().sum(), 0.0);
+    let rule = HardWeightRule {
+        min_membership: 0.5,
+        min_run: 1,
+        transient: 0,
+    };
+    let w = RegionWeights::hard(result.memberships(), &rule)
+        .unwrap()
+        .matrix()
+        .clone();
     let confident = result.memberships().iter().filter(|mu| **mu >= 0.5).count();
     assert_eq!(w.sum() as usize, confident);
 }

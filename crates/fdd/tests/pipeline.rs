@@ -9,9 +9,7 @@ mod common;
 use std::sync::OnceLock;
 
 use common::{N_INPUTS, N_OUTPUTS, N_REGIONS, ORDER, Record};
-use fdd::cluster::{
-    ClusterConfig, Clustering, HardWeightConfig, adjusted_rand_index, cluster, hard_weights,
-};
+use fdd::cluster::{ClusterConfig, Clustering, adjusted_rand_index, cluster};
 use fdd::data::{IoData, Normalisation};
 use fdd::evaluate::{
     Calibration, Detector, MdfAnswer, MdfConfig, Outcome, RunWindow, ThresholdRule, Thresholds,
@@ -135,12 +133,6 @@ fn t3_regional_d_recovered_from_fcm_and_gk_labels() {
         assert!(
             n_wrong * 50 < labels.len(),
             "{name}: {n_wrong} samples in another cluster than their region"
-        );
-        let mu = clustering.memberships();
-        assert_eq!(
-            hard_region_weights(clustering).matrix(),
-            &hard_weights(mu, &HardWeightConfig::for_order(ORDER)).unwrap(),
-            "{name}: the hard-weight rules of ident and cluster differ"
         );
         let d_error = max_d_error(fit);
         let q_error = (0..N_OUTPUTS)

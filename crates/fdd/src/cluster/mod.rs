@@ -21,7 +21,7 @@ pub use ari::adjusted_rand_index;
 pub use error::ClusterError;
 pub use features::Standardisation;
 pub use restarts::cluster;
-pub use weights::{HardWeightConfig, fuzzy_weights, hard_labels, hard_weights};
+pub use weights::hard_labels;
 
 use sweep::{CholeskyFactors, Euclidean, Pass, Scratch};
 

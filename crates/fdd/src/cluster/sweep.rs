@@ -189,16 +189,6 @@ impl Fuzzifier for GeneralFuzzifier {
     }
 }
 
-/// `μ^{m_f}` outside the kernels.
-#[inline]
-pub(crate) fn weight(mu: f64, fuzzifier: f64) -> f64 {
-    if fuzzifier == 2.0 {
-        mu * mu
-    } else {
-        mu.powf(fuzzifier)
-    }
-}
-
 /// Distance of the samples of a block to one cluster centre.
 pub(crate) trait Metric {
     /// Writes `d²` of the block's differences `diffs[k * BLOCK + t] = z_tk - v_ik` (`t < len`)
