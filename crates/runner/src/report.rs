@@ -22,7 +22,7 @@ use crate::pipeline::runs::Logged;
 use crate::pipeline::{ScaleResult, Timings};
 use crate::plant::PlantSetup;
 use crate::recording;
-use crate::scenario::{SAMPLE_SECS, Scenario};
+use crate::scenario::{MdfConfig, SAMPLE_SECS, Scenario};
 use crate::signal::{self, Signal};
 
 /// The paper's Table 1 (mean squares of the fault-free residuals), outputs p_ic .. P_e.
@@ -46,16 +46,117 @@ fn fmt_num(value: f64) -> String {
     }
 }
 
-fn fmt_ratio(value: f64) -> String {
-    if value.is_finite() {
-        format!("{value:.2}")
-    } else {
-        "—".to_owned()
+/// A ratio classical / robust. A minimal detectable fault may be "not detected up to its cap", so
+/// a Table-2 ratio may only be known as a bound.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Ratio {
+    /// Both sides known.
+    Exact(f64),
+    /// The robust side is not detected up to its cap: the ratio is below this value.
+    Below(f64),
+    /// The classical side is not detected up to its cap: the ratio is above this value.
+    Above(f64),
+    /// Neither side is detected up to its cap (or the cell does not exist).
+    Undefined,
+}
+
+impl Ratio {
+    fn of(num: f64, den: f64) -> Self {
+        let value = num / den;
+        if value.is_finite() {
+            Self::Exact(value)
+        } else {
+            Self::Undefined
+        }
+    }
+
+    /// The ratio of two MDF cells; an undetected cell counts as its search cap, which turns the
+    /// ratio into a bound.
+    fn of_mdf(num: &Mdf, den: &Mdf) -> Self {
+        match (num.size_pct, den.size_pct) {
+            (Some(a), Some(b)) => Self::of(a, b),
+            (Some(a), None) => match Self::of(a, mdf_cap(den)) {
+                Self::Exact(v) => Self::Below(v),
+                other => other,
+            },
+            (None, Some(b)) => match Self::of(mdf_cap(num), b) {
+                Self::Exact(v) => Self::Above(v),
+                other => other,
+            },
+            (None, None) => Self::Undefined,
+        }
+    }
+
+    /// The value when both sides are known (the JSON and CSV cell; a bound is `null`/empty there,
+    /// the MDF cells beside it carry the caps).
+    fn exact(self) -> Option<f64> {
+        match self {
+            Self::Exact(v) => Some(v),
+            _ => None,
+        }
+    }
+
+    /// The robust design is known to be better (the paper's direction).
+    fn favours_robust(self) -> bool {
+        match self {
+            Self::Exact(v) => v > 1.0,
+            Self::Above(v) => v >= 1.0,
+            Self::Below(_) | Self::Undefined => false,
+        }
+    }
+
+    /// The robust design is known to be no better (against the paper's direction).
+    fn against_robust(self) -> bool {
+        match self {
+            Self::Exact(v) | Self::Below(v) => v <= 1.0,
+            Self::Above(_) | Self::Undefined => false,
+        }
+    }
+
+    fn csv(self) -> String {
+        self.exact().map_or_else(String::new, |v| v.to_string())
     }
 }
 
+impl std::fmt::Display for Ratio {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Exact(v) => write!(f, "{v:.2}"),
+            Self::Below(v) => write!(f, "< {v:.2}"),
+            Self::Above(v) => write!(f, "> {v:.2}"),
+            Self::Undefined => f.write_str("—"),
+        }
+    }
+}
+
+fn ratios(num: &[f64], den: &[f64]) -> Vec<Ratio> {
+    num.iter()
+        .zip(den)
+        .map(|(a, b)| Ratio::of(*a, *b))
+        .collect()
+}
+
+/// The Table-2 ratios classical / `robust` for all 8 signals (`Undefined` where a signal was not
+/// searched).
+fn mdf_ratios(cfg: &MdfConfig, table: &[Vec<Mdf>], robust: Design) -> Vec<Ratio> {
+    Signal::ALL
+        .iter()
+        .map(|&sig| {
+            cfg.signals
+                .iter()
+                .position(|s| *s == sig)
+                .map_or(Ratio::Undefined, |c| {
+                    Ratio::of_mdf(
+                        &table[Design::Classical as usize][c],
+                        &table[robust as usize][c],
+                    )
+                })
+        })
+        .collect()
+}
+
 /// The three ratio rows (ours twice, the paper's) of Tables 1 and 2.
-fn ratio_rows(ours_dec: &[f64], ours_db: &[f64], paper: &[f64]) -> Vec<Vec<String>> {
+fn ratio_rows(ours_dec: &[Ratio], ours_db: &[Ratio], paper: &[Ratio]) -> Vec<Vec<String>> {
     [
         ("ours: classical / decoupled", ours_dec),
         ("ours: classical / dead_beat", ours_db),
@@ -64,7 +165,7 @@ fn ratio_rows(ours_dec: &[f64], ours_db: &[f64], paper: &[f64]) -> Vec<Vec<Strin
     .into_iter()
     .map(|(label, values)| {
         std::iter::once(label.to_owned())
-            .chain(values.iter().map(|v| fmt_ratio(*v)))
+            .chain(values.iter().map(ToString::to_string))
             .collect()
     })
     .collect()
@@ -93,25 +194,23 @@ fn csv_bytes(header: &[String], rows: &[Vec<String>]) -> anyhow::Result<Vec<u8>>
         .map_err(|err| anyhow::anyhow!("formatting a CSV file: {err}"))
 }
 
-fn mdf_value(mdf: &Mdf) -> f64 {
-    mdf.size_pct.unwrap_or(f64::INFINITY)
+/// The size up to which an undetected MDF was searched: the smallest cap among the loads where the
+/// search found nothing (infinite when every load detected).
+fn mdf_cap(mdf: &Mdf) -> f64 {
+    mdf.per_load
+        .iter()
+        .filter_map(|r| match r.answer {
+            MdfAnswer::NotDetected { cap_pct } => Some(cap_pct),
+            MdfAnswer::Detected { .. } => None,
+        })
+        .fold(f64::INFINITY, f64::min)
 }
 
 fn fmt_mdf(mdf: &Mdf) -> String {
     match (mdf.size_pct, mdf.median_delay_secs) {
         (Some(size), Some(delay)) => format!("{} % ({delay:.1} s)", fmt_num(size)),
         (Some(size), None) => format!("{} %", fmt_num(size)),
-        (None, _) => {
-            let cap = mdf
-                .per_load
-                .iter()
-                .filter_map(|r| match r.answer {
-                    MdfAnswer::NotDetected { cap_pct } => Some(cap_pct),
-                    MdfAnswer::Detected { .. } => None,
-                })
-                .fold(f64::INFINITY, f64::min);
-            format!("> {} % (not detected)", fmt_num(cap))
-        }
+        (None, _) => format!("> {} % (not detected)", fmt_num(mdf_cap(mdf))),
     }
 }
 
@@ -186,32 +285,29 @@ fn table1_files(scn: &Scenario, main: &ScaleResult) -> anyhow::Result<(String, V
     let mut paper_row = vec!["paper: \"dead-beat\" observer (its robust design)".to_owned()];
     paper_row.extend(PAPER_TABLE1_ROBUST.iter().map(|v| fmt_num(*v)));
     rows.push(paper_row);
-    let ratio = |num: &[f64], den: &[f64]| -> Vec<f64> {
-        num.iter().zip(den).map(|(a, b)| a / b).collect()
-    };
-    let ours_dec = ratio(&mse[0], &mse[1]);
-    let ours_db = ratio(&mse[0], &mse[2]);
-    let paper = ratio(&PAPER_TABLE1_CLASSICAL, &PAPER_TABLE1_ROBUST);
+    let ours_dec = ratios(&mse[0], &mse[1]);
+    let ours_db = ratios(&mse[0], &mse[2]);
+    let paper = ratios(&PAPER_TABLE1_CLASSICAL, &PAPER_TABLE1_ROBUST);
     let ratio_rows = ratio_rows(&ours_dec, &ours_db, &paper);
     let mut notes = Vec::new();
     for (k, sig) in signal::OUTPUTS.iter().enumerate() {
-        if ours_dec[k] <= 1.0 {
+        if ours_dec[k].against_robust() {
             notes.push(format!(
                 "- {}: the decoupled residual is not below the classical one (ratio {}), against the paper's direction. \
                  K = E* removes the state-coupled disturbance only in the region whose E is E*; in the other regions \
                  the mismatch E_j - E* remains, filtered by the slow zeros of D*.",
                 signal::label(*sig),
-                fmt_ratio(ours_dec[k])
+                ours_dec[k]
             ));
         }
-        if ours_db[k] <= 1.0 {
+        if ours_db[k].against_robust() {
             notes.push(format!(
                 "- {}: the dead-beat residual is above the classical one (ratio {}). The paper's ordering does not hold \
                  for the literal dead-beat design at this noise level: its residual is the equation error Q(z)y - P(z)u, \
                  a near double difference that amplifies white measurement noise, while the classical observer low-passes \
                  it (method.md decision 9; see regimes.md).",
                 signal::label(*sig),
-                fmt_ratio(ours_db[k])
+                ours_db[k]
             ));
         }
     }
@@ -275,7 +371,7 @@ fn table1_files(scn: &Scenario, main: &ScaleResult) -> anyhow::Result<(String, V
         ("paper classical/dead_beat", &paper),
     ] {
         let mut row = vec!["ratio".to_owned(), name.to_owned()];
-        row.extend(values.iter().map(|v| v.to_string()));
+        row.extend(values.iter().map(|v| v.csv()));
         csv_rows.push(row);
     }
     let mut header = vec!["quantity".to_owned(), "design".to_owned()];
@@ -307,23 +403,9 @@ fn table2_files(scn: &Scenario, main: &ScaleResult) -> anyhow::Result<Option<(St
         row.extend(values.iter().map(|v| format!("{} %", fmt_num(*v))));
         rows.push(row);
     }
-    let ratio_of = |num: Design, den: Design| -> Vec<f64> {
-        Signal::ALL
-            .iter()
-            .map(|&sig| {
-                col_of(sig).map_or(f64::NAN, |c| {
-                    mdf_value(&table[num as usize][c]) / mdf_value(&table[den as usize][c])
-                })
-            })
-            .collect()
-    };
-    let ours_dec = ratio_of(Design::Classical, Design::Decoupled);
-    let ours_db = ratio_of(Design::Classical, Design::DeadBeat);
-    let paper: Vec<f64> = PAPER_TABLE2_CLASSICAL
-        .iter()
-        .zip(PAPER_TABLE2_ROBUST)
-        .map(|(a, b)| a / b)
-        .collect();
+    let ours_dec = mdf_ratios(mdf_cfg, table, Design::Decoupled);
+    let ours_db = mdf_ratios(mdf_cfg, table, Design::DeadBeat);
+    let paper = ratios(&PAPER_TABLE2_CLASSICAL, &PAPER_TABLE2_ROBUST);
     let ratio_rows = ratio_rows(&ours_dec, &ours_db, &paper);
     let mut notes = Vec::new();
     for (idx, sig) in Signal::ALL.iter().enumerate() {
@@ -339,12 +421,19 @@ fn table2_files(scn: &Scenario, main: &ScaleResult) -> anyhow::Result<Option<(St
                 "the finite-memory residual forgets a step fault after n = 2 samples (it sees the difference, not the level) and its thresholds are set by amplified white noise (decision 9)",
             ),
         ] {
-            if values[idx].is_finite() && values[idx] <= 1.0 {
+            if values[idx].against_robust() {
                 notes.push(format!(
                     "- {}: the {} MDF is not below the classical one (ratio {}): {reason}.",
                     signal::label(*sig),
                     design.name(),
-                    fmt_ratio(values[idx])
+                    values[idx]
+                ));
+            } else if values[idx] == Ratio::Undefined && col_of(*sig).is_some() {
+                notes.push(format!(
+                    "- {}: neither classical nor {} detects this fault up to the search cap, so the two cannot be \
+                     ordered.",
+                    signal::label(*sig),
+                    design.name()
                 ));
             }
         }
@@ -404,7 +493,11 @@ fn table2_files(scn: &Scenario, main: &ScaleResult) -> anyhow::Result<Option<(St
         mdf_cfg.bisection_rel_tol
     );
     md.push_str(&md_table(&all_headers("minimal detectable fault"), &rows));
-    md.push_str("\nRatios classical / robust (above 1: the robust design detects smaller faults, the paper's direction):\n\n");
+    md.push_str(
+        "\nRatios classical / robust (above 1: the robust design detects smaller faults, the paper's direction; \
+         `< x`: the robust design detects nothing up to its search cap, so the ratio is below x = classical MDF / cap; \
+         `> x`: the classical one detects nothing up to its cap; `—`: neither does):\n\n",
+    );
     md.push_str(&md_table(&all_headers("ratio"), &ratio_rows));
     md.push_str("\nFalse alarms measured on fault-free seeds (fraction of test windows with an alarm; target P_fa for the Monte Carlo rule):\n\n");
     let mut fa_rows = Vec::new();
@@ -430,7 +523,11 @@ fn table2_files(scn: &Scenario, main: &ScaleResult) -> anyhow::Result<Option<(St
         md,
         "\nThe paper's rule ((1 + κ) max over one fault-free record) is shown for comparison: on test windows as long as \
          its calibration record a large fraction of fault-free seeds cross it, so it cannot define a minimal \
-         detectable fault (decision 7).\n"
+         detectable fault (decision 7). The Monte Carlo rule's measured fraction lies below its target by design: \
+         the quantile is taken at 1 - P_fa / m (a Bonferroni split over the m components, exact only for \
+         independent ones) and then multiplied by 1 + κ, so P_fa is an upper bound, not a rate met exactly. Without \
+         the margin (κ = 0) the calibration meets its target within the binomial band (the fdd test \
+         `monte_carlo_false_alarm_fraction_is_within_the_binomial_band_of_its_target`).\n"
     );
     md.push_str("Per test load (MDF in %, `>` = not detected up to the cap):\n\n");
     let mut load_rows = Vec::new();
@@ -514,35 +611,20 @@ fn igv_headroom(scn: &Scenario, main: &ScaleResult) -> Option<(usize, Vec<(f64, 
 /// output and `[T2 ...]` per signal.
 struct RegimeRatios {
     scale: f64,
-    t1: [Vec<f64>; 2],
-    t2: [Vec<f64>; 2],
+    t1: [Vec<Ratio>; 2],
+    t2: [Vec<Ratio>; 2],
     fa: Vec<f64>,
 }
 
 fn regime_ratios(scn: &Scenario, result: &ScaleResult) -> RegimeRatios {
     let mse = &result.table1.mse;
-    let t1 = [
-        mse[0].iter().zip(&mse[1]).map(|(a, b)| a / b).collect(),
-        mse[0].iter().zip(&mse[2]).map(|(a, b)| a / b).collect(),
-    ];
+    let t1 = [ratios(&mse[0], &mse[1]), ratios(&mse[0], &mse[2])];
     let t2 = match (&scn.mdf, &result.detection.mdf) {
-        (Some(cfg), Some(table)) => {
-            let ratio = |den: usize| {
-                Signal::ALL
-                    .iter()
-                    .map(|&sig| {
-                        cfg.signals
-                            .iter()
-                            .position(|s| *s == sig)
-                            .map_or(f64::NAN, |c| {
-                                mdf_value(&table[0][c]) / mdf_value(&table[den][c])
-                            })
-                    })
-                    .collect()
-            };
-            [ratio(1), ratio(2)]
-        }
-        _ => [vec![f64::NAN; 8], vec![f64::NAN; 8]],
+        (Some(cfg), Some(table)) => [
+            mdf_ratios(cfg, table, Design::Decoupled),
+            mdf_ratios(cfg, table, Design::DeadBeat),
+        ],
+        _ => [vec![Ratio::Undefined; 8], vec![Ratio::Undefined; 8]],
     };
     let rule_idx = RULES
         .iter()
@@ -567,29 +649,24 @@ fn regimes_files(
     main: &ScaleResult,
     regimes: &[ScaleResult],
 ) -> anyhow::Result<(String, Vec<u8>, Vec<RatioPlot>)> {
-    let ratios: Vec<RegimeRatios> = regimes.iter().map(|r| regime_ratios(scn, r)).collect();
+    let per_scale: Vec<RegimeRatios> = regimes.iter().map(|r| regime_ratios(scn, r)).collect();
     let mut md = String::from("# Regime study: where the paper's ordering holds\n\n");
     let _ = writeln!(
         md,
         "The whole pipeline (identification included) is repeated with the measurement noise of turbine-model.md §3.4 \
          scaled by {:?}, on the same seeds (common random numbers). Each cell is a ratio classical / robust: above 1 \
-         the robust design wins, the paper's direction. Which design wins depends on whether the equation error is \
+         the robust design wins, the paper's direction (a Table-2 cell `< x` or `> x` is a bound, where one design \
+         detects nothing up to its search cap; the count in brackets takes a bound only when it decides the \
+         direction; regimes.csv and summary.json leave a bound empty, and the MDF cells of summary.json carry the \
+         caps). Which design wins depends on whether the equation error is \
          dominated by measurement noise (a parity residual amplifies white noise, a low-pass observer attenuates it) \
          or by low-frequency model mismatch across operating points (a slow observer integrates it, a finite-memory \
          one forgets it) (method.md decision 9).\n\n{}\n",
         regimes.iter().map(|r| r.scale).collect::<Vec<_>>(),
         protocol_text(scn, main)
     );
-    let paper_t1: Vec<f64> = PAPER_TABLE1_CLASSICAL
-        .iter()
-        .zip(PAPER_TABLE1_ROBUST)
-        .map(|(a, b)| a / b)
-        .collect();
-    let paper_t2: Vec<f64> = PAPER_TABLE2_CLASSICAL
-        .iter()
-        .zip(PAPER_TABLE2_ROBUST)
-        .map(|(a, b)| a / b)
-        .collect();
+    let paper_t1 = ratios(&PAPER_TABLE1_CLASSICAL, &PAPER_TABLE1_ROBUST);
+    let paper_t2 = ratios(&PAPER_TABLE2_CLASSICAL, &PAPER_TABLE2_ROBUST);
     let mut csv_rows = Vec::new();
     for (title, t_idx, which, headers, paper) in [
         (
@@ -622,19 +699,19 @@ fn regimes_files(
         ),
     ] {
         let mut rows = Vec::new();
-        for r in &ratios {
+        for r in &per_scale {
             let values = if t_idx == 1 {
                 &r.t1[which]
             } else {
                 &r.t2[which]
             };
-            let wins = values.iter().filter(|v| v.is_finite() && **v > 1.0).count();
+            let wins = values.iter().filter(|v| v.favours_robust()).count();
             let mut row = vec![format!(
                 "{} ({wins}/{} in the paper's direction)",
                 r.scale,
                 values.len()
             )];
-            row.extend(values.iter().map(|v| fmt_ratio(*v)));
+            row.extend(values.iter().map(ToString::to_string));
             rows.push(row);
             let mut csv_row = vec![
                 format!("table{t_idx}"),
@@ -646,14 +723,14 @@ fn regimes_files(
                 .to_owned(),
                 r.scale.to_string(),
             ];
-            csv_row.extend(values.iter().map(|v| v.to_string()));
+            csv_row.extend(values.iter().map(|v| v.csv()));
             if t_idx == 1 {
                 csv_row.extend([String::new(), String::new()]);
             }
             csv_rows.push(csv_row);
         }
         let mut paper_row = vec!["paper".to_owned()];
-        paper_row.extend(paper.iter().map(|v| fmt_ratio(*v)));
+        paper_row.extend(paper.iter().map(ToString::to_string));
         rows.push(paper_row);
         let _ = writeln!(md, "## {title}\n");
         md.push_str(&md_table(&headers, &rows));
@@ -663,7 +740,7 @@ fn regimes_files(
         "## False alarms (Monte Carlo rule, fraction of fault-free test windows with an alarm)\n\n",
     );
     let mut fa_rows = Vec::new();
-    for r in &ratios {
+    for r in &per_scale {
         let mut row = vec![r.scale.to_string()];
         row.extend(r.fa.iter().map(|v| format!("{v:.4}")));
         fa_rows.push(row);
@@ -698,29 +775,27 @@ fn regimes_files(
             .enumerate()
             .map(|(c, sig)| Series {
                 label: signal::label(*sig).to_owned(),
-                points: ratios
+                points: per_scale
                     .iter()
                     .map(|r| {
-                        (
-                            r.scale,
-                            if t_idx == 1 {
-                                r.t1[which][c]
-                            } else {
-                                r.t2[which][sig.index()]
-                            },
-                        )
+                        let ratio = if t_idx == 1 {
+                            r.t1[which][c]
+                        } else {
+                            r.t2[which][sig.index()]
+                        };
+                        (r.scale, ratio.exact().unwrap_or(f64::NAN))
                     })
                     .collect(),
                 reference: false,
             })
             .collect();
         let paper = if t_idx == 1 { &paper_t1 } else { &paper_t2 };
-        let mut sorted: Vec<f64> = paper.clone();
+        let mut sorted: Vec<f64> = paper.iter().filter_map(|r| r.exact()).collect();
         sorted.sort_by(f64::total_cmp);
         let median = crate::pipeline::runs::median(&sorted).unwrap_or(f64::NAN);
         let (lo, hi) = (
-            ratios.first().map_or(0.1, |r| r.scale),
-            ratios.last().map_or(3.0, |r| r.scale),
+            per_scale.first().map_or(0.1, |r| r.scale),
+            per_scale.last().map_or(3.0, |r| r.scale),
         );
         out.push(Series {
             label: "paper (median over signals)".to_owned(),
@@ -977,6 +1052,7 @@ fn timings_json(timings: &Timings) -> Value {
 }
 
 fn regimes_json(scn: &Scenario, regimes: &[ScaleResult]) -> Value {
+    let exact = |values: &[Ratio]| values.iter().map(|r| r.exact()).collect::<Vec<_>>();
     Value::Array(
         regimes
             .iter()
@@ -987,10 +1063,10 @@ fn regimes_json(scn: &Scenario, regimes: &[ScaleResult]) -> Value {
                     "noise_scale": r.scale,
                     "table1": t1,
                     "table2": t2,
-                    "table1_ratio_classical_over_decoupled": ratios.t1[0],
-                    "table1_ratio_classical_over_dead_beat": ratios.t1[1],
-                    "table2_ratio_classical_over_decoupled": ratios.t2[0],
-                    "table2_ratio_classical_over_dead_beat": ratios.t2[1],
+                    "table1_ratio_classical_over_decoupled": exact(&ratios.t1[0]),
+                    "table1_ratio_classical_over_dead_beat": exact(&ratios.t1[1]),
+                    "table2_ratio_classical_over_decoupled": exact(&ratios.t2[0]),
+                    "table2_ratio_classical_over_dead_beat": exact(&ratios.t2[1]),
                     "false_alarm_fraction": ratios.fa,
                 })
             })
@@ -1286,4 +1362,66 @@ pub fn console_summary(scn: &Scenario, main: &ScaleResult) -> String {
         }
     }
     text
+}
+
+#[cfg(test)]
+mod tests {
+    use fdd::evaluate::MdfReport;
+
+    use super::*;
+
+    fn mdf(size_pct: Option<f64>, cap_pct: f64) -> Mdf {
+        let answer = size_pct.map_or(MdfAnswer::NotDetected { cap_pct }, |size_pct| {
+            MdfAnswer::Detected {
+                size_pct,
+                undetected_below_pct: None,
+                median_delay_samples: 1.0,
+            }
+        });
+        Mdf {
+            size_pct,
+            median_delay_secs: size_pct.map(|_| 0.1),
+            per_load: vec![MdfReport {
+                answer,
+                scan: Vec::new(),
+                bisection: Vec::new(),
+                n_runs: 20,
+            }],
+            cap_pct: vec![cap_pct],
+        }
+    }
+
+    #[test]
+    fn an_undetected_mdf_makes_its_ratio_a_bound_at_the_cap() {
+        let detected = mdf(Some(3.0), 100.0);
+        let capped = mdf(None, 60.0);
+        assert_eq!(
+            Ratio::of_mdf(&detected, &mdf(Some(1.5), 100.0)),
+            Ratio::Exact(2.0)
+        );
+        // The robust side is undetected up to 60 %: classical / robust < 3 / 60.
+        assert_eq!(Ratio::of_mdf(&detected, &capped), Ratio::Below(0.05));
+        assert_eq!(Ratio::of_mdf(&capped, &detected), Ratio::Above(20.0));
+        assert_eq!(Ratio::of_mdf(&capped, &capped), Ratio::Undefined);
+        assert_eq!(Ratio::Below(0.05).to_string(), "< 0.05");
+        assert_eq!(Ratio::Above(20.0).to_string(), "> 20.00");
+        assert_eq!(Ratio::Undefined.to_string(), "—");
+        assert_eq!(Ratio::Below(0.05).exact(), None);
+        assert_eq!(Ratio::Below(0.05).csv(), "");
+    }
+
+    #[test]
+    fn the_paper_direction_counts_only_what_is_known() {
+        assert!(Ratio::Exact(1.2).favours_robust());
+        assert!(!Ratio::Exact(1.0).favours_robust());
+        assert!(Ratio::Exact(1.0).against_robust());
+        assert!(Ratio::Above(2.0).favours_robust());
+        assert!(!Ratio::Above(0.5).favours_robust());
+        assert!(!Ratio::Above(0.5).against_robust());
+        assert!(Ratio::Below(0.03).against_robust());
+        assert!(!Ratio::Below(3.0).against_robust());
+        assert!(!Ratio::Undefined.favours_robust());
+        assert!(!Ratio::Undefined.against_robust());
+        assert_eq!(Ratio::of(1.0, 0.0), Ratio::Undefined);
+    }
 }
