@@ -31,7 +31,7 @@
 //! let fit = ident::armax(&data, 2, &PemConfig::standard())?;
 //! assert!((fit.outputs[0].params.a()[0] + 1.2).abs() < 0.05);
 //! let report = ident::validate(&fit.model, &data, None, &ValidationConfig::standard())?;
-//! assert!(report.outputs[0].one_step_fit_pct.unwrap() > 90.0);
+//! assert!(report.outputs[0].one_step_fit_pct.is_some_and(|fit_pct| fit_pct > 90.0));
 //! # Ok::<(), fdd::FddError>(())
 //! ```
 
