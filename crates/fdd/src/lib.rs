@@ -6,6 +6,8 @@
 //! know the gas turbine. The equations are those of `method.md` (section numbers in the docs).
 
 #![warn(missing_docs)]
+// Library code never panics on bad input: no unwrap, expect or panic outside tests.
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
 pub mod cluster;
 pub mod data;

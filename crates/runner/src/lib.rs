@@ -2,6 +2,8 @@
 //! Rerun recordings. The `gtfdd` binary is a thin CLI over this library.
 
 #![warn(missing_docs)]
+// Library code never panics on bad input: no unwrap, expect or panic outside tests.
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
 pub mod app;
 pub mod faults;
