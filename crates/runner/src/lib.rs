@@ -3,9 +3,13 @@
 
 #![warn(missing_docs)]
 // Library code never panics on bad input: no unwrap, expect or panic outside tests.
-#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
+)]
 
 pub mod app;
+pub mod design;
 pub mod faults;
 pub mod figures;
 pub mod locate;
@@ -14,7 +18,9 @@ pub mod pipeline;
 pub mod plant;
 pub mod recording;
 pub mod report;
+pub mod results;
 pub mod scenario;
 pub mod seeds;
 pub mod signal;
 pub mod spec;
+pub mod stats;

@@ -9,6 +9,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
+use crate::report::{Artifact, Content};
+
 const STAGING_PREFIX: &str = ".gtfdd-staging-";
 
 /// A set of output files being written; nothing is visible in the output directory until
@@ -123,6 +125,29 @@ impl Drop for Staging {
             let _ = fs::remove_dir_all(&self.staging_dir);
         }
     }
+}
+
+/// Stages every artifact of a run: bytes as they are, figures drawn as PNG, recordings written by
+/// the Rerun SDK.
+pub fn stage_all(staging: &mut Staging, artifacts: &[Artifact]) -> anyhow::Result<()> {
+    for artifact in artifacts {
+        match &artifact.content {
+            Content::Bytes(bytes) => staging.write(&artifact.path, bytes)?,
+            Content::ResidualFigure(figure) => {
+                let path = staging.path_for(&artifact.path)?;
+                crate::figures::draw_residuals(&path, figure)?;
+            }
+            Content::RegimeFigure { title, plots } => {
+                let path = staging.path_for(&artifact.path)?;
+                crate::figures::draw_regimes(&path, title, plots)?;
+            }
+            Content::Recording(run) => {
+                let path = staging.path_for(&artifact.path)?;
+                crate::recording::write(&path, run)?;
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Writes one file atomically (temporary file in the same directory, then rename).

@@ -46,3 +46,36 @@ pub fn output_idx(signal: Signal) -> Option<usize> {
 pub fn names() -> String {
     Signal::ALL.map(Signal::name).join(", ")
 }
+
+/// Serialises a list of [`Signal`]s as a list of channel names.
+pub(crate) mod list_by_name {
+    use serde::de::Error as _;
+    use serde::ser::SerializeSeq as _;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    use super::Signal;
+
+    /// Writes the channel names.
+    pub(crate) fn serialize<S: Serializer>(signals: &[Signal], ser: S) -> Result<S::Ok, S::Error> {
+        let mut seq = ser.serialize_seq(Some(signals.len()))?;
+        for signal in signals {
+            seq.serialize_element(signal.name())?;
+        }
+        seq.end()
+    }
+
+    /// Reads channel names.
+    pub(crate) fn deserialize<'de, D: Deserializer<'de>>(de: D) -> Result<Vec<Signal>, D::Error> {
+        Vec::<String>::deserialize(de)?
+            .iter()
+            .map(|name| {
+                Signal::from_name(name).ok_or_else(|| {
+                    D::Error::custom(format!(
+                        "unknown signal `{name}` (known: {})",
+                        super::names()
+                    ))
+                })
+            })
+            .collect()
+    }
+}

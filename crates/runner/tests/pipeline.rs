@@ -19,11 +19,12 @@ use common::{
 };
 use fdd::evaluate::{Detector, MdfConfig, Outcome, Thresholds, scan_sizes};
 use nalgebra::DMatrix;
+use runner::design::Design;
 use runner::faults::{Size, plant_fault};
-use runner::pipeline::detection::Layout;
 use runner::pipeline::model::{Identified, identify};
-use runner::pipeline::residuals::{Design, NoiseMatrices};
+use runner::pipeline::residuals::NoiseMatrices;
 use runner::plant::{PlantSetup, check_param};
+use runner::results::Layout;
 use runner::scenario::{FaultKind, SAMPLE_SECS, Scenario, parse};
 use runner::seeds::{Stream, derive};
 use runner::signal::{self, Signal};
@@ -51,7 +52,7 @@ impl Fixture {
         let means = runner::app::reference_means(&scn, &setup).unwrap();
         let (ident, _, _) = identify(&scn, &setup, 1.0).unwrap();
         let sigmas = setup.noise(&scn.noise, 1.0).unwrap();
-        let layout = Layout::new(&scn, &ident).unwrap();
+        let layout = runner::pipeline::layout(&scn, &ident).unwrap();
         let load_pct = scn.test.loads_pct[0];
         Self {
             scn,
@@ -69,7 +70,7 @@ impl Fixture {
     }
 
     fn onset_secs(&self) -> f64 {
-        Layout::secs(self.layout.onset_idx)
+        self.layout.onset_idx as f64 * SAMPLE_SECS
     }
 
     /// The noise-free test trajectory of the first test load (the pipeline's excitation stream),
@@ -386,8 +387,12 @@ fn extreme_actuator_fault_is_a_recorded_failure_and_caps_the_search() {
         .iter()
         .map(|d| {
             let detail = &summary["table2_detail"][d.name()]["m_f"];
-            let per_load = &detail["per_load"][0];
-            let cap = per_load["search_cap_pct"].as_f64().unwrap();
+            let per_load = &detail["per_load"][0]["positive"];
+            let cap = per_load["cap"]["size_pct"].as_f64().unwrap();
+            assert_eq!(
+                per_load["cap"]["cause"]["cause"], "unphysical",
+                "{per_load}"
+            );
             // The search ended: a bounded number of runs, and an answer at or below the cap.
             let runs = per_load["runs"].as_u64().unwrap();
             let bound = (config.n_scan_points + config.max_bisections) * seeds;
@@ -395,7 +400,7 @@ fn extreme_actuator_fault_is_a_recorded_failure_and_caps_the_search() {
             if let Some(size) = detail["mdf_pct"].as_f64() {
                 assert!(size <= cap * (1.0 + 1e-12), "{detail}");
             } else {
-                assert_eq!(detail["detected"], Value::Bool(false));
+                assert_eq!(per_load["answer"]["answer"], "not_detected", "{per_load}");
             }
             cap
         })
@@ -406,10 +411,9 @@ fn extreme_actuator_fault_is_a_recorded_failure_and_caps_the_search() {
         "{caps:?}"
     );
     assert!(cap < mdf.max_pct, "the cap {cap} was not lowered");
-    // serde_json (without `float_roundtrip`) may parse the last digit one ulp off.
     let cap_idx = sizes
         .iter()
-        .position(|s| (s - cap).abs() <= 1e-12 * s)
+        .position(|s| s.to_bits() == cap.to_bits())
         .unwrap_or_else(|| panic!("cap {cap} is not a scan size of {sizes:?}"));
     let cap = sizes[cap_idx];
     let fx = Fixture::new(&source);
@@ -447,11 +451,12 @@ fn search_reaching_its_cap_reports_not_detected() {
     let summary = read_json(&out.join("summary.json"));
     for design in Design::ALL {
         let detail = &summary["table2_detail"][design.name()]["p_ot"];
-        assert_eq!(detail["detected"], Value::Bool(false), "{detail}");
-        assert_eq!(detail["mdf_pct"], Value::Null);
+        assert_eq!(detail["mdf_pct"], Value::Null, "{detail}");
         assert_eq!(summary["table2"][design.name()]["p_ot"], Value::Null);
-        let per_load = &detail["per_load"][0];
-        assert_eq!(per_load["search_cap_pct"].as_f64(), Some(0.001));
+        let per_load = &detail["per_load"][0]["positive"];
+        assert_eq!(per_load["answer"]["answer"], "not_detected", "{per_load}");
+        assert_eq!(per_load["cap"]["size_pct"].as_f64(), Some(0.001));
+        assert_eq!(per_load["cap"]["cause"]["cause"], "search_limit");
         let runs = per_load["runs"].as_u64().unwrap();
         assert!((1..=3 * 20).contains(&runs), "{per_load}");
     }

@@ -1,279 +1,296 @@
-//! The paper protocol, end to end (issue 4 steps 1-9): records, clustering, identification, designs,
-//! thresholds, Table 1, Table 2, the explicit fault runs, the regime study, and the output files.
+//! The paper protocol, end to end, as pure computation: records, clustering, identification,
+//! designs, thresholds, Table 1, Table 2, the explicit fault runs and the regime study. It returns
+//! typed [`RunResults`]; it writes no file and prints nothing (progress goes to the caller's
+//! [`Progress`] observer).
 //!
-//! Every stage is deterministic: its random streams are derived from the scenario seed
-//! ([`crate::seeds`]) and parallel work (rayon) collects its results in a fixed order, so one thread
-//! or many give the same bits.
+//! A run is a list of cells ([`plan`]): the protocol at one noise scale each. The shared stage
+//! (the plant and the reference means, [`Context`]) is cheap and deterministic, so any process can
+//! rebuild it. Every stage derives its random streams from the scenario seed ([`crate::seeds`]) and
+//! parallel work (rayon) collects its results in a fixed order, so one thread or many give the same
+//! bits.
 
-pub mod detection;
+pub mod bench;
+pub mod calibrate;
+pub mod convert;
 pub mod model;
+pub mod progress;
+pub mod records;
 pub mod residuals;
 pub mod runs;
+pub mod table1;
+pub mod table2;
 
-use std::path::Path;
 use std::time::Instant;
 
-use anyhow::Context;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use anyhow::Context as _;
 use turbine::SignalMeans;
 
-use self::detection::{Bench, Detection, Layout};
+use self::bench::Bench;
 use self::model::Identified;
-use self::residuals::{Design, mean_squares};
-use self::runs::FaultRunResult;
-use crate::output::Staging;
+pub use self::progress::{Progress, Silent, Ticker};
 use crate::plant::PlantSetup;
-use crate::scenario::Scenario;
+use crate::results::{CellResult, IgvFacts, Layout, RunResults, StageTime};
+use crate::scenario::{SAMPLE_SECS, Scenario};
 
-/// Progress reporting on stderr (hidden when disabled or when stderr is not a terminal).
-#[derive(Debug, Clone, Copy)]
-pub struct Progress {
-    enabled: bool,
+/// What every cell shares: the scenario, the plant built from it and the reference means.
+pub struct Context<'s> {
+    /// The scenario.
+    pub scn: &'s Scenario,
+    /// The plant, integrator, disturbances and programmes.
+    pub setup: PlantSetup,
+    /// The means that "% of the signal mean" refers to.
+    pub means: SignalMeans,
 }
 
-impl Progress {
-    /// Progress bars if `enabled`.
-    #[must_use]
-    pub fn new(enabled: bool) -> Self {
-        Self { enabled }
-    }
-
-    /// No output at all.
-    #[must_use]
-    pub fn hidden() -> Self {
-        Self { enabled: false }
-    }
-
-    /// A bar of `len` steps.
-    #[must_use]
-    pub fn bar(&self, message: &str, len: u64) -> ProgressBar {
-        if !self.enabled {
-            return ProgressBar::hidden();
-        }
-        let bar = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
-        let style = ProgressStyle::with_template("{msg:<44} [{bar:30}] {pos}/{len} ({elapsed})")
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> ");
-        bar.set_style(style);
-        bar.set_message(message.to_owned());
-        bar
-    }
-
-    /// A one-line note of a finished stage.
-    pub fn note(&self, message: &str) {
-        if self.enabled {
-            eprintln!("gtfdd: {message}");
-        }
+impl<'s> Context<'s> {
+    /// Builds the plant and computes the reference means (noise-free identification record).
+    pub fn new(scn: &'s Scenario) -> anyhow::Result<Self> {
+        let setup = PlantSetup::new(scn)?;
+        let means = records::reference_means(scn, &setup)?;
+        Ok(Self { scn, setup, means })
     }
 }
 
-/// Wall time of the named stages, s.
-#[derive(Debug, Clone, Default)]
-pub struct Timings(pub Vec<(String, f64)>);
+/// One cell of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cell {
+    /// Noise scale relative to `[noise]`.
+    pub noise_scale: f64,
+    /// The main protocol: also the explicit fault runs, figures and recordings.
+    pub main: bool,
+}
+
+/// The cells of a run, in a fixed order: the main protocol (noise scale 1) first, then every
+/// other regime-study scale in the scenario's order.
+#[must_use]
+pub fn plan(scn: &Scenario) -> Vec<Cell> {
+    let mut cells = vec![Cell {
+        noise_scale: 1.0,
+        main: true,
+    }];
+    for &scale in scn.regimes.iter().flatten() {
+        if !is_main_scale(scale) {
+            cells.push(Cell {
+                noise_scale: scale,
+                main: false,
+            });
+        }
+    }
+    cells
+}
+
+fn is_main_scale(scale: f64) -> bool {
+    (scale - 1.0).abs() < 1e-12
+}
+
+/// The index in `cells` of each regime-study scale, in the scenario's order.
+#[must_use]
+pub fn regime_cells(scn: &Scenario, cells: &[CellResult]) -> Vec<usize> {
+    scn.regimes
+        .iter()
+        .flatten()
+        .filter_map(|&scale| {
+            cells.iter().position(|c| {
+                if is_main_scale(scale) {
+                    c.main
+                } else {
+                    !c.main && c.noise_scale.to_bits() == scale.to_bits()
+                }
+            })
+        })
+        .collect()
+}
+
+/// Runs the whole scenario.
+pub fn run(scn: &Scenario, progress: &dyn Progress) -> anyhow::Result<RunResults> {
+    let started = Instant::now();
+    let ctx = Context::new(scn)?;
+    let shared_secs = started.elapsed().as_secs_f64();
+    let plan = plan(scn);
+    let mut cells = Vec::with_capacity(plan.len());
+    let ticker = progress.stage(
+        "regime study (noise scales)",
+        plan.len().saturating_sub(1) as u64,
+    );
+    for cell in &plan {
+        let quiet = Silent;
+        let cell_progress: &dyn Progress = if cell.main { progress } else { &quiet };
+        cells.push(run_cell(&ctx, cell, cell_progress)?);
+        if !cell.main {
+            ticker.tick();
+        }
+    }
+    drop(ticker);
+    assemble(
+        &ctx,
+        cells,
+        vec![StageTime {
+            stage: "plant and signal means".to_owned(),
+            secs: shared_secs,
+        }],
+    )
+}
+
+/// The results of a run from its cells (in plan order).
+pub fn assemble(
+    ctx: &Context<'_>,
+    cells: Vec<CellResult>,
+    timings: Vec<StageTime>,
+) -> anyhow::Result<RunResults> {
+    let scn = ctx.scn;
+    let main_cell = cells
+        .iter()
+        .position(|c| c.main)
+        .context("the run has no main cell")?;
+    let sigmas = ctx.setup.noise(&scn.noise, 1.0)?;
+    Ok(RunResults {
+        scenario: scn.name.clone(),
+        signal_means: ctx.means.values.to_vec(),
+        noise_sigmas_si: sigmas.sigma.to_vec(),
+        signals: crate::signal::Signal::ALL
+            .iter()
+            .map(|s| s.name().to_owned())
+            .collect(),
+        regime_cells: regime_cells(scn, &cells),
+        main_cell,
+        cells,
+        timings,
+    })
+}
+
+/// Wall times of named stages.
+#[derive(Debug, Default)]
+struct Timings(Vec<StageTime>);
 
 impl Timings {
     fn time<T>(&mut self, stage: &str, f: impl FnOnce() -> anyhow::Result<T>) -> anyhow::Result<T> {
         let start = Instant::now();
         let res = f();
-        self.0
-            .push((stage.to_owned(), start.elapsed().as_secs_f64()));
+        self.0.push(StageTime {
+            stage: stage.to_owned(),
+            secs: start.elapsed().as_secs_f64(),
+        });
         res
     }
 }
 
-/// Table 1 of one noise scale.
-#[derive(Debug, Clone)]
-pub struct Table1 {
-    /// `mse[design][output]`, %² of the mean, over the validation record after T0.
-    pub mse: Vec<Vec<f64>>,
-    /// `mse_region[design][region][output]`.
-    pub mse_region: Vec<Vec<Vec<f64>>>,
-    /// Samples per region (after T0).
-    pub region_samples: Vec<usize>,
-}
-
-/// Everything of one noise scale.
-#[derive(Debug, Clone)]
-pub struct ScaleResult {
-    /// Noise scale relative to `[noise]`.
-    pub scale: f64,
-    /// Model and designs.
-    pub ident: Identified,
-    /// Thresholds, false alarms, Table 2.
-    pub detection: Detection,
-    /// Table 1.
-    pub table1: Table1,
-    /// Stage timings.
-    pub timings: Timings,
-    /// Explicit fault runs (main scale only).
-    pub faults: Vec<FaultRunResult>,
-    /// Mean IGV position of each fault-free test trajectory, deg.
-    pub igv_positions_deg: Vec<f64>,
-    /// The IGV's mechanical maximum, deg.
-    pub igv_stop_deg: f64,
-    /// Mean α over the identification record (the reference of % sizes), deg.
-    pub alpha_mean: f64,
-}
-
-/// Runs the protocol at noise `scale`; with `main`, also the explicit fault runs.
-pub fn protocol(
-    scn: &Scenario,
-    setup: &PlantSetup,
-    means: &SignalMeans,
-    scale: f64,
-    main: bool,
-    progress: &Progress,
-) -> anyhow::Result<(ScaleResult, Vec<runs::Logged>)> {
+/// Runs the protocol of one cell.
+pub fn run_cell(
+    ctx: &Context<'_>,
+    cell: &Cell,
+    progress: &dyn Progress,
+) -> anyhow::Result<CellResult> {
+    let scn = ctx.scn;
     let mut timings = Timings::default();
-    let label = format!("noise x{scale}");
+    let label = format!("noise x{}", cell.noise_scale);
     let (ident, _ident_record, val_record) = timings
-        .time("identification", || model::identify(scn, setup, scale))
+        .time("identification", || {
+            model::identify(scn, &ctx.setup, cell.noise_scale)
+        })
         .with_context(|| format!("{label}: identification"))?;
     progress.note(&format!("{label}: model identified and observers designed"));
-    let sigmas = setup.noise(&scn.noise, scale)?;
-    let layout =
-        Layout::new(scn, &ident).with_context(|| format!("{label}: test record layout"))?;
+    let sigmas = ctx.setup.noise(&scn.noise, cell.noise_scale)?;
+    let layout = layout(scn, &ident).with_context(|| format!("{label}: test record layout"))?;
     let bench = timings
         .time("test and calibration trajectories", || {
-            Bench::new(scn, setup, &ident, sigmas, means, layout)
+            Bench::new(ctx, &ident, sigmas, layout)
         })
         .with_context(|| format!("{label}: trajectories"))?;
-    let designs = timings
-        .time("thresholds and false alarms", || bench.calibrate(progress))
+    let calibrated = timings
+        .time("thresholds and false alarms", || {
+            calibrate::calibrate(&bench, scn, progress)
+        })
         .with_context(|| format!("{label}: calibration"))?;
     let table1 = timings
         .time("table 1", || {
-            table1(&ident, &val_record, layout.t0_idx, scn.clustering.regions)
+            table1::table1(&ident, &val_record, layout.t0_idx, scn.clustering.regions)
         })
         .with_context(|| format!("{label}: Table 1"))?;
-    let mdf = timings
-        .time("table 2", || bench.table2(&designs, progress))
+    let table2 = timings
+        .time("table 2", || {
+            table2::table2(&bench, scn, &calibrated, progress)
+        })
         .with_context(|| format!("{label}: Table 2"))?;
-    let detection = Detection {
-        layout,
-        designs,
-        mdf,
-    };
-    let (faults, logged) = if main {
+    let fault_runs = if cell.main {
         timings
             .time("fault runs", || {
-                runs::fault_runs(scn, &bench, &ident, &detection, means, progress)
+                runs::fault_runs(&bench, scn, &calibrated, progress)
             })
             .with_context(|| format!("{label}: explicit fault runs"))?
     } else {
-        (Vec::new(), Vec::new())
+        runs::FaultRuns::default()
     };
-    let igv_positions_deg = bench.igv_positions_deg();
+    let igv = IgvFacts {
+        positions_deg: bench.igv_positions_deg(),
+        stop_deg: ctx.setup.plant.spec().igv_max_deg,
+        alpha_mean_deg: ctx.means.get(turbine::Signal::Alpha),
+    };
     drop(bench);
-    Ok((
-        ScaleResult {
-            scale,
-            ident,
-            detection,
-            table1,
-            timings,
-            faults,
-            igv_positions_deg,
-            igv_stop_deg: setup.plant.spec().igv_max_deg,
-            alpha_mean: means.get(turbine::Signal::Alpha),
-        },
-        logged,
-    ))
-}
-
-fn table1(
-    ident: &Identified,
-    val_record: &turbine::Record,
-    t0_idx: usize,
-    n_regions: usize,
-) -> anyhow::Result<Table1> {
-    let mut mse = Vec::new();
-    let mut mse_region = Vec::new();
-    let labels = &ident.validation_labels;
-    let mut region_samples = vec![0; n_regions];
-    for &label in labels.iter().skip(t0_idx) {
-        if let Some(count) = region_samples.get_mut(label) {
-            *count += 1;
-        }
-    }
-    for design in Design::ALL {
-        let residuals = ident.design(design).run_record(val_record)?;
-        mse.push(mean_squares(&residuals, t0_idx));
-        let mut per_region = vec![vec![0.0; residuals.ncols()]; n_regions];
-        for (t, &label) in labels.iter().enumerate().skip(t0_idx) {
-            if let Some(acc) = per_region.get_mut(label) {
-                for (k, value) in acc.iter_mut().enumerate() {
-                    *value += residuals[(t, k)] * residuals[(t, k)];
-                }
-            }
-        }
-        for (acc, &count) in per_region.iter_mut().zip(&region_samples) {
-            acc.iter_mut().for_each(|v| {
-                *v = if count > 0 {
-                    *v / count as f64
-                } else {
-                    f64::NAN
-                }
-            });
-        }
-        mse_region.push(per_region);
-    }
-    Ok(Table1 {
-        mse,
-        mse_region,
-        region_samples,
+    Ok(CellResult {
+        noise_scale: cell.noise_scale,
+        main: cell.main,
+        layout,
+        model: convert::model_file(&scn.name, &ident, &calibrated.thresholds),
+        identification: convert::identification(&ident),
+        e_star: convert::e_star(&ident),
+        direct: ident.direct.clone(),
+        classical_poles: ident.classical_poles.clone(),
+        table1,
+        false_alarms: calibrated.false_alarms,
+        table2,
+        igv,
+        faults: fault_runs.results,
+        logged: fault_runs.logged,
+        timings: timings.0,
     })
 }
 
-/// `gtfdd run`: the whole scenario, outputs written all-or-nothing into `out_dir`.
-pub fn run_and_write(
-    scn: &Scenario,
-    scenario_path: &Path,
-    out_dir: &Path,
-    progress: bool,
-) -> anyhow::Result<()> {
-    let started = Instant::now();
-    let progress = Progress::new(progress);
-    let mut staging = Staging::new(out_dir)?;
-    let mut timings = Timings::default();
-    let setup = timings.time("plant", || PlantSetup::new(scn))?;
-    let means = timings.time("signal means", || crate::app::reference_means(scn, &setup))?;
-    let (main, logged) = protocol(scn, &setup, &means, 1.0, true, &progress)?;
-    let mut regimes = Vec::new();
-    if let Some(scales) = &scn.regimes {
-        let bar = progress.bar("regime study (noise scales)", scales.len() as u64);
-        for &scale in scales {
-            if (scale - 1.0).abs() < 1e-12 {
-                regimes.push(main.clone());
-            } else {
-                let (result, _) = protocol(scn, &setup, &means, scale, false, &Progress::hidden())?;
-                regimes.push(result);
-            }
-            bar.inc(1);
+impl Layout {
+    /// The run window of a fault with onset at `onset_idx`: inspected from T0, detected within the
+    /// horizon after the onset.
+    #[must_use]
+    pub fn run_window(&self, onset_idx: usize) -> fdd::evaluate::RunWindow {
+        fdd::evaluate::RunWindow {
+            inspect_start_idx: self.t0_idx,
+            onset_idx,
+            horizon_samples: self.horizon_samples,
         }
-        bar.finish_and_clear();
     }
-    let report_start = Instant::now();
-    crate::report::write_all(
-        &mut staging,
-        scn,
-        scenario_path,
-        &setup,
-        &means,
-        &main,
-        &regimes,
-        &logged,
-        &timings,
-        started,
-    )?;
-    let written = staging.commit()?;
-    progress.note(&format!(
-        "wrote {} files to {} in {:.1} s (reports {:.1} s)",
-        written.len(),
-        out_dir.display(),
-        started.elapsed().as_secs_f64(),
-        report_start.elapsed().as_secs_f64()
-    ));
-    println!("{}", crate::report::console_summary(scn, &main));
-    Ok(())
+}
+
+/// The layout of every test and calibration record of a cell. T0 is `records.test.transient_secs`,
+/// and at least the transient rule of method.md §5 of every design: a design with a slow observer
+/// mode gets a longer warm-up, while the inspected spans (pre-onset and horizon) keep their lengths.
+pub fn layout(scn: &Scenario, ident: &Identified) -> anyhow::Result<Layout> {
+    let mut t0_idx = scn.test.transient_samples();
+    for (design, residualiser) in ident.designs.iter() {
+        let rho = residualiser.generator.spectral_radius();
+        if rho.is_nan() || rho >= 1.0 {
+            anyhow::bail!(
+                "the {} design is not stable (spectral radius {rho})",
+                design.name()
+            );
+        }
+        let design_t0 = if rho <= 1e-12 {
+            50.0
+        } else {
+            (5.0 / -rho.ln()).ceil().max(50.0)
+        };
+        if design_t0 > crate::scenario::limits::MAX_RECORD_SAMPLES {
+            anyhow::bail!(
+                "the {} design has an observer mode at {rho} that would need a transient of {design_t0:.3e} samples",
+                design.name()
+            );
+        }
+        t0_idx = t0_idx.max(design_t0 as usize);
+    }
+    let pre_onset = (scn.test.pre_onset_secs / SAMPLE_SECS).round() as usize;
+    let horizon_samples = (scn.test.horizon_secs / SAMPLE_SECS).round() as usize;
+    let onset_idx = t0_idx + pre_onset;
+    Ok(Layout {
+        t0_idx,
+        onset_idx,
+        horizon_samples,
+        n_samples: onset_idx + horizon_samples,
+    })
 }

@@ -18,54 +18,12 @@ use fdd::{
 use nalgebra::DMatrix;
 use turbine::{INPUT_NAMES, INPUT_UNITS, OUTPUT_NAMES, OUTPUT_UNITS, Record};
 
-use super::residuals::{Design, Residualiser, columns_to_matrices};
+use super::residuals::{Residualiser, columns_to_matrices};
+use crate::design::{Design, PerDesign};
 use crate::plant::PlantSetup;
+use crate::results::{ClusteringSummary, DirectAttempt};
 use crate::scenario::{ClusterMethod, NormKind as ScenarioNorm, Scenario, WeightKind};
 use crate::seeds::{Stream, derive};
-
-/// Clustering of the identification record.
-#[derive(Debug, Clone)]
-pub struct ClusteringSummary {
-    /// Final objective J.
-    pub objective: f64,
-    /// Iterations of the kept restart.
-    pub iterations: usize,
-    /// Whether it converged.
-    pub converged: bool,
-    /// Centres in raw units, `M x 8` (`[u; y]`), regions sorted by increasing P_e.
-    pub centres: DMatrix<f64>,
-    /// Fraction of samples in each region (hard labels).
-    pub fractions: Vec<f64>,
-    /// Fraction of samples whose region matches the load dwell they belong to.
-    pub load_agreement: f64,
-    /// Adjusted Rand index of the labels against the load dwells.
-    pub load_ari: f64,
-}
-
-/// Outcome of one attempt at the direct design.
-#[derive(Debug, Clone)]
-pub enum DirectOutcome {
-    /// Feasible: residuals of `p` rows, with the achieved coupling norms.
-    Feasible {
-        /// Rank of Ψ.
-        rank: usize,
-        /// Residual rows.
-        n_residuals: usize,
-        /// `||H A_c||_F`.
-        h_ac_norm: f64,
-        /// `||H E_d||_F`.
-        h_ed_norm: f64,
-    },
-    /// Structurally infeasible (the expected answer for this model class, method.md §3.4).
-    Infeasible {
-        /// Rank of Ψ found.
-        rank: usize,
-        /// Largest rank that admits a residual.
-        required: usize,
-    },
-    /// Another numerical failure.
-    Failed(String),
-}
 
 /// The identified model and the designs built on it.
 #[derive(Debug, Clone)]
@@ -82,12 +40,12 @@ pub struct Identified {
     pub sys: StateSpace,
     /// E* scores of every candidate.
     pub selection: Selection,
-    /// The designs, in [`Design::ALL`] order.
-    pub designs: Vec<(Design, Residualiser)>,
+    /// The designs.
+    pub designs: PerDesign<Residualiser>,
     /// Classical poles used.
     pub classical_poles: Vec<f64>,
     /// Direct design, Chen-Patton form then innovations form.
-    pub direct: Vec<(&'static str, DirectOutcome)>,
+    pub direct: Vec<DirectAttempt>,
     /// Region label of every validation sample.
     pub validation_labels: Vec<usize>,
 }
@@ -96,8 +54,7 @@ impl Identified {
     /// The residualiser of `design`.
     #[must_use]
     pub fn design(&self, design: Design) -> &Residualiser {
-        // `designs` always holds the three designs in `Design::ALL` order.
-        &self.designs[design as usize].1
+        &self.designs[design]
     }
 
     /// The model.
@@ -196,46 +153,72 @@ fn ident_scope(err: &IdentError) -> String {
     }
 }
 
-/// Simulates the identification and validation records at noise `scale` and runs steps 1-3.
+/// The identification and validation records at noise `scale` (steps 1), then steps 2-3 on them.
 pub fn identify(
     scn: &Scenario,
     setup: &PlantSetup,
     scale: f64,
 ) -> anyhow::Result<(Identified, Record, Record)> {
-    let sigmas = setup.noise(&scn.noise, scale)?;
-    let simulate =
-        |programme_cfg, excitation: Stream, noise: Stream, what: &str| -> anyhow::Result<Record> {
-            let programme = setup.programme(programme_cfg, derive(scn.seed, excitation, &[]))?;
-            turbine::simulate(
-                &setup.plant,
-                &programme,
-                &setup.disturbances,
-                &[],
-                &sigmas,
-                derive(scn.seed, noise, &[]),
-                &setup.settings,
-            )
-            .with_context(|| format!("simulating the {what} record"))
-        };
-    let ident_record = simulate(
-        &scn.identification_record,
-        Stream::IdentExcitation,
-        Stream::IdentNoise,
-        "identification",
-    )?;
-    let val_record = simulate(
-        &scn.validation_record,
-        Stream::ValExcitation,
-        Stream::ValNoise,
-        "validation",
-    )?;
-    let ident_raw = io_data(&ident_record).context("identification data")?;
-    let val_raw = io_data(&val_record).context("validation data")?;
+    let ident_record = super::records::identification(scn, setup, scale)?;
+    let val_record = super::records::validation(scn, setup, scale)?;
+    let identified = identify_records(scn, &ident_record, &val_record)?;
+    Ok((identified, ident_record, val_record))
+}
+
+/// Steps 2-3 on given identification and validation records: clustering, identification of common
+/// Q, P and regional D_i, validation, realisation, E* and the designs.
+pub fn identify_records(
+    scn: &Scenario,
+    ident_record: &Record,
+    val_record: &Record,
+) -> anyhow::Result<Identified> {
+    let ident_raw = io_data(ident_record).context("identification data")?;
+    let val_raw = io_data(val_record).context("validation data")?;
     let norm = Normalisation::fit(&ident_raw).context("normalising the identification data")?;
     let ident = norm.apply(&ident_raw)?;
     let val = norm.apply(&val_raw)?;
+    let (clustering, summary) = regions(scn, &ident, &norm, ident_record)?;
+    let fit = regional_fit(scn, &ident, &clustering)?;
+    let validation_labels = clustering
+        .predict_labels(&features(&val))
+        .context("assigning the validation samples to regions")?;
+    let validation = validate(
+        &fit.model,
+        &val,
+        Some(&validation_labels),
+        &ValidationConfig::standard(),
+    )
+    .context("validating the model")?;
+    let sys = realise(&fit.model).context("realising the model")?;
+    let selection = select_e_star(scn, &sys, &summary.region_fractions)?;
+    let e_star = selection.e_star().context("no stable E candidate")?.clone();
+    let (designs, poles) = designs(scn, &sys, &e_star, &norm)?;
+    let direct = if scn.observers.direct {
+        direct_attempts(scn, &sys, &e_star)
+    } else {
+        Vec::new()
+    };
+    Ok(Identified {
+        norm,
+        clustering: summary,
+        fit,
+        validation,
+        sys,
+        selection,
+        designs,
+        classical_poles: poles,
+        direct,
+        validation_labels,
+    })
+}
 
-    // Step 2a: operating regions (decision 10), regions sorted by increasing P_e.
+/// Step 2a: operating regions (decision 10), regions sorted by increasing P_e.
+fn regions(
+    scn: &Scenario,
+    ident: &IoData,
+    norm: &Normalisation,
+    ident_record: &Record,
+) -> anyhow::Result<(fdd::Clustering, ClusteringSummary)> {
     let cfg = &scn.clustering;
     let algorithm = match cfg.method {
         ClusterMethod::Fcm => Algorithm::Fcm,
@@ -251,69 +234,81 @@ pub fn identify(
         seed: derive(scn.seed, Stream::Clustering, &[]),
         sort_feature_idx: ident.n_inputs() + ident.n_outputs() - 1,
     };
-    let ident_features = features(&ident);
     let clustering =
-        cluster(&ident_features, &cluster_config).context("clustering the identification data")?;
+        cluster(&features(ident), &cluster_config).context("clustering the identification data")?;
     let labels = clustering.labels();
-    let truth = load_labels(&ident_record, &scn.identification_record.loads_pct);
+    let truth = load_labels(ident_record, &scn.identification_record.loads_pct);
     let load_agreement =
         labels.iter().zip(&truth).filter(|(a, b)| a == b).count() as f64 / labels.len() as f64;
     let load_ari = adjusted_rand_index(labels, &truth).context("comparing regions and loads")?;
     let mut fractions = vec![0.0; cfg.regions];
     for &label in labels {
-        fractions[label] += 1.0 / labels.len() as f64;
+        if let Some(fraction) = fractions.get_mut(label) {
+            *fraction += 1.0 / labels.len() as f64;
+        }
     }
-    let centres_n = clustering.centres_in_feature_units();
     // Centres back to raw units (the clustering ran on normalised data).
-    let centres = DMatrix::from_fn(centres_n.nrows(), centres_n.ncols(), |i, j| {
-        let stats = if j < ident.n_inputs() {
-            &norm.inputs()[j]
-        } else {
-            &norm.outputs()[j - ident.n_inputs()]
-        };
-        stats.mean + stats.std * centres_n[(i, j)]
-    });
+    let centres_n = clustering.centres_in_feature_units();
+    let stats: Vec<_> = norm.inputs().iter().chain(norm.outputs()).collect();
+    let centres = (0..centres_n.nrows())
+        .map(|i| {
+            stats
+                .iter()
+                .enumerate()
+                .map(|(j, s)| s.mean + s.std * centres_n[(i, j)])
+                .collect()
+        })
+        .collect();
     let summary = ClusteringSummary {
         objective: clustering.objective(),
         iterations: clustering.n_iterations(),
         converged: clustering.converged(),
-        centres,
-        fractions,
-        load_agreement,
-        load_ari,
+        region_fractions: fractions,
+        agreement_with_load_dwells: load_agreement,
+        adjusted_rand_index_vs_loads: load_ari,
+        centres_raw_units: centres,
+        centre_columns: INPUT_NAMES
+            .iter()
+            .chain(OUTPUT_NAMES.iter())
+            .map(|s| (*s).to_owned())
+            .collect(),
     };
+    Ok((clustering, summary))
+}
 
-    // Step 2b: common Q, P and regional D_i (§1.4).
+/// Step 2b: common Q, P and regional D_i (§1.4).
+fn regional_fit(
+    scn: &Scenario,
+    ident: &IoData,
+    clustering: &fdd::Clustering,
+) -> anyhow::Result<RegionalFit> {
     let order = scn.identification.order;
-    let weights = match cfg.weights {
+    let weights = match scn.clustering.weights {
         WeightKind::Hard => {
             RegionWeights::hard(clustering.memberships(), &HardWeightRule::standard(order))
         }
-        WeightKind::Fuzzy => RegionWeights::fuzzy(clustering.memberships(), cfg.fuzzifier),
+        WeightKind::Fuzzy => {
+            RegionWeights::fuzzy(clustering.memberships(), scn.clustering.fuzzifier)
+        }
     }
     .context("region weights")?;
     let mut regional = RegionalConfig::standard(order);
     regional.pem.max_iterations = scn.identification.max_iterations;
     regional.pem.init_lags = scn.identification.arx_lags;
     regional.joint_refinement = scn.identification.stage_c;
-    let fit = regional_armax(&ident, &weights, &regional).map_err(|err| {
+    regional_armax(ident, &weights, &regional).map_err(|err| {
         let context = format!("identifying the regional ARMAX model{}", ident_scope(&err));
         anyhow::Error::from(err).context(context)
-    })?;
-    let validation_labels = clustering
-        .predict_labels(&features(&val))
-        .context("assigning the validation samples to regions")?;
-    let validation = validate(
-        &fit.model,
-        &val,
-        Some(&validation_labels),
-        &ValidationConfig::standard(),
-    )
-    .context("validating the model")?;
+    })
+}
 
-    // Step 3: realisation, E* and the designs.
-    let sys = realise(&fit.model).context("realising the model")?;
-    let faults = FaultDirections::all(&sys, InputFaultKind::Actuator);
+/// Step 3a: the E* scores of every candidate under the scenario's norm (eq. 10).
+fn select_e_star(
+    scn: &Scenario,
+    sys: &StateSpace,
+    region_fractions: &[f64],
+) -> anyhow::Result<Selection> {
+    let faults = FaultDirections::all(sys, InputFaultKind::Actuator);
     let criterion = match scn.observers.e_star_norm {
         ScenarioNorm::H2 => NormKind::H2,
         ScenarioNorm::Hinf => NormKind::HInf,
@@ -322,10 +317,18 @@ pub fn identify(
     let select = SelectConfig {
         criterion,
         aggregate: RegionAggregate::Max,
-        region_weights: Some(summary.fractions.clone()),
+        region_weights: Some(region_fractions.to_vec()),
     };
-    let selection = fdd::select_optimal_e(&sys, &faults, &select).context("selecting E*")?;
-    let e_star = selection.e_star().context("no stable E candidate")?.clone();
+    fdd::select_optimal_e(sys, &faults, &select).context("selecting E*")
+}
+
+/// Step 3b: the three designs (decision 4) and the classical poles used.
+fn designs(
+    scn: &Scenario,
+    sys: &StateSpace,
+    e_star: &DMatrix<f64>,
+    norm: &Normalisation,
+) -> anyhow::Result<(PerDesign<Residualiser>, Vec<f64>)> {
     let poles = scn
         .observers
         .classical_poles
@@ -339,63 +342,58 @@ pub fn identify(
             poles.len()
         );
     }
-    let generators = [
-        (
-            Design::Classical,
-            classical(&sys, &poles).context("classical design")?,
-        ),
-        (
-            Design::Decoupled,
-            decoupled(&sys, &e_star).context("decoupled design (K = E*)")?,
-        ),
-        (
-            Design::DeadBeat,
-            dead_beat(&sys).context("dead-beat design")?,
-        ),
-    ];
-    let designs = generators
-        .into_iter()
-        .map(|(design, generator)| Ok((design, Residualiser::new(generator, &norm)?)))
-        .collect::<anyhow::Result<Vec<_>>>()?;
-    let mut direct_outcomes = Vec::new();
-    if scn.observers.direct {
-        for (name, form) in [
-            ("chen_patton", DirectForm::ChenPatton),
-            ("innovations", DirectForm::Innovations),
-        ] {
-            let config = DirectConfig {
-                tol: scn.observers.direct_tolerance,
-                ..DirectConfig::exact(form)
-            };
-            let outcome = match direct(&sys, &e_star, &config) {
-                Ok(design) => DirectOutcome::Feasible {
-                    rank: design.rank,
-                    n_residuals: design.generator.n_residuals(),
-                    h_ac_norm: design.h_ac_norm,
-                    h_ed_norm: design.h_ed_norm,
-                },
-                Err(DesignError::Infeasible { rank, required }) => {
-                    DirectOutcome::Infeasible { rank, required }
-                }
-                Err(other) => DirectOutcome::Failed(other.to_string()),
-            };
-            direct_outcomes.push((name, outcome));
+    let designs = PerDesign::try_from_fn(|design| -> anyhow::Result<Residualiser> {
+        let generator = match design {
+            Design::Classical => classical(sys, &poles).context("classical design")?,
+            Design::Decoupled => decoupled(sys, e_star).context("decoupled design (K = E*)")?,
+            Design::DeadBeat => dead_beat(sys).context("dead-beat design")?,
+        };
+        Residualiser::new(generator, norm)
+    })?;
+    Ok((designs, poles))
+}
+
+/// Step 3c: the direct design in both forms, with its existence test (§3.3-3.4).
+fn direct_attempts(scn: &Scenario, sys: &StateSpace, e_star: &DMatrix<f64>) -> Vec<DirectAttempt> {
+    [
+        ("chen_patton", DirectForm::ChenPatton),
+        ("innovations", DirectForm::Innovations),
+    ]
+    .into_iter()
+    .map(|(name, form)| {
+        let config = DirectConfig {
+            tol: scn.observers.direct_tolerance,
+            ..DirectConfig::exact(form)
+        };
+        let mut attempt = DirectAttempt {
+            form: name.to_owned(),
+            feasible: false,
+            rank: None,
+            required_rank_at_most: None,
+            residuals: None,
+            h_ac_norm: None,
+            h_ed_norm: None,
+            reason: None,
+        };
+        match direct(sys, e_star, &config) {
+            Ok(design) => {
+                attempt.feasible = true;
+                attempt.rank = Some(design.rank);
+                attempt.residuals = Some(design.generator.n_residuals());
+                attempt.h_ac_norm = Some(design.h_ac_norm);
+                attempt.h_ed_norm = Some(design.h_ed_norm);
+            }
+            Err(DesignError::Infeasible { rank, required }) => {
+                attempt.rank = Some(rank);
+                attempt.required_rank_at_most = Some(required);
+                attempt.reason = Some(
+                    "no residual row H = W C satisfies H A_c = 0 and H E_d = 0: rank(Psi) = 2m (method.md §3.4)"
+                        .to_owned(),
+                );
+            }
+            Err(other) => attempt.reason = Some(other.to_string()),
         }
-    }
-    Ok((
-        Identified {
-            norm,
-            clustering: summary,
-            fit,
-            validation,
-            sys,
-            selection,
-            designs,
-            classical_poles: poles,
-            direct: direct_outcomes,
-            validation_labels,
-        },
-        ident_record,
-        val_record,
-    ))
+        attempt
+    })
+    .collect()
 }

@@ -1,4 +1,4 @@
-//! Residuals of the three designs on plant data, in % of the signal mean (decision 6), by the
+//! Residuals of a design on plant data, in % of the signal mean (decision 6), by the
 //! explicit path (measured record -> normalisation -> generator) and by the superposition fast path
 //! that the open-loop protocol uses.
 //!
@@ -15,42 +15,6 @@ use turbine::{N_INPUTS, N_OUTPUTS, NoiseSigmas, NoiseStream, Record, Trajectory}
 
 /// Samples averaged for the steady-state initial observer state.
 pub const INIT_SAMPLES: usize = 20;
-
-/// The three designs whose residuals the tables compare (method.md decision 4).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum Design {
-    /// Luenberger observer, no decoupling.
-    Classical,
-    /// `K = E*`: the paper's robust design (its tables' "dead-beat observer").
-    Decoupled,
-    /// `A - KC` nilpotent: the literal dead-beat (finite-memory parity) design.
-    DeadBeat,
-}
-
-impl Design {
-    /// All designs, in table order.
-    pub const ALL: [Design; 3] = [Design::Classical, Design::Decoupled, Design::DeadBeat];
-
-    /// Name in files (`classical`, `decoupled`, `dead_beat`).
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Design::Classical => "classical",
-            Design::Decoupled => "decoupled",
-            Design::DeadBeat => "dead_beat",
-        }
-    }
-
-    /// Label in tables and figures.
-    #[must_use]
-    pub fn label(self) -> &'static str {
-        match self {
-            Design::Classical => "classical observer",
-            Design::Decoupled => "decoupled observer (K = E*, the paper's robust design)",
-            Design::DeadBeat => "dead-beat observer (A - KC nilpotent)",
-        }
-    }
-}
 
 /// A generator with what turns its residuals into % of the signal means.
 #[derive(Debug, Clone)]

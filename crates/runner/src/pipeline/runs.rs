@@ -1,105 +1,48 @@
 //! Explicit fault runs (`[[faults]]`): each fault at each of its sizes, over the test seeds, for every
-//! design, by the explicit path (simulated, measured, residuals, verdict); the recordings of the
-//! logged runs and the data of Figures 2-3.
+//! design, by the explicit path (simulated, measured, residuals, verdict), and the data of the logged
+//! runs (recordings, Figures 2-3).
 
-use anyhow::Context;
-use fdd::evaluate::{Detector, Outcome};
+use anyhow::Context as _;
+use fdd::evaluate::{Detector, Outcome, RunWindow};
+use nalgebra::DMatrix;
 use rayon::prelude::*;
-use turbine::{INPUT_NAMES, OUTPUT_NAMES, SignalMeans};
 
 use super::Progress;
-use super::detection::{Bench, Detection, Layout};
-use super::model::Identified;
-use super::residuals::Design;
+use super::bench::Bench;
+use super::calibrate::Calibrated;
+use super::records::PlantRun;
+use crate::design::PerDesign;
 use crate::faults::{self, Size};
-use crate::figures::{ResidualFigure, ResidualPanel};
-use crate::recording::{Event, LoggedRun, Trace};
-use crate::scenario::{FaultKind, SAMPLE_SECS, Scenario};
-use crate::signal::{self, Signal};
+use crate::results::{FaultRunResult, LoggedRunData, RecordSeries, RunStats, Verdict};
+use crate::scenario::{FaultRun, SAMPLE_SECS, Scenario};
 
-/// Outcomes of one design over the seeds of one fault run.
+/// The explicit fault runs and the data of the logged ones.
 #[derive(Debug, Clone, Default)]
-pub struct RunStats {
-    /// Seeds run.
-    pub n_runs: usize,
-    /// Detected within the horizon, no earlier alarm.
-    pub n_detected: usize,
-    /// Alarm before the onset.
-    pub n_pre_onset: usize,
-    /// No alarm within the horizon.
-    pub n_missed: usize,
-    /// The plant left its physical domain.
-    pub n_failed: usize,
-    /// Median detection delay of the detected seeds, s.
-    pub median_delay_secs: Option<f64>,
+pub struct FaultRuns {
+    /// One entry per fault and size.
+    pub results: Vec<FaultRunResult>,
+    /// The first seed of every logged run (and of the figure fault).
+    pub logged: Vec<LoggedRunData>,
 }
-
-/// One explicit fault at one size.
-#[derive(Debug, Clone)]
-pub struct FaultRunResult {
-    /// `[[faults]]` name.
-    pub name: String,
-    /// Kind.
-    pub kind: FaultKind,
-    /// Signal.
-    pub signal: Signal,
-    /// Test load, %.
-    pub load_pct: f64,
-    /// Onset, s.
-    pub onset_secs: f64,
-    /// Size, % of the signal mean (or %/s, % gain; stuck-at offset).
-    pub size_pct: f64,
-    /// Size in SI units (per second for a drift).
-    pub size_si: f64,
-    /// Per design, in [`Design::ALL`] order.
-    pub per_design: Vec<RunStats>,
-}
-
-/// A logged run: its recording and, for the figure fault, the residual figures.
-#[derive(Debug, Clone)]
-pub struct Logged {
-    /// Path under the output directory, e.g. `runs/paper-alpha_actuator.rrd`.
-    pub rrd_path: Option<String>,
-    /// The recording content.
-    pub run: LoggedRun,
-    /// `(design, figure)` for Figures 2-3.
-    pub figures: Vec<(Design, ResidualFigure)>,
-}
-
-const INPUT_COLORS: [[u8; 3]; 2] = [[31, 119, 180], [255, 127, 14]];
-const DESIGN_COLORS: [[u8; 3]; 3] = [[214, 39, 40], [44, 160, 44], [148, 103, 189]];
 
 /// One seed of a fault run: the verdict of every design, and for the first seed the record and
 /// residuals kept for the recording and the figures.
-type SeedOutcome = (
-    Vec<Outcome>,
-    Option<turbine::Record>,
-    Vec<nalgebra::DMatrix<f64>>,
-);
+struct SeedOutcome {
+    verdicts: PerDesign<Outcome>,
+    kept: Option<(turbine::Record, PerDesign<DMatrix<f64>>)>,
+}
 
-/// Runs every `[[faults]]` entry; returns the statistics and the logged runs.
+/// Runs every `[[faults]]` entry.
 pub fn fault_runs(
-    scn: &Scenario,
     bench: &Bench<'_>,
-    ident: &Identified,
-    detection: &Detection,
-    means: &SignalMeans,
-    progress: &Progress,
-) -> anyhow::Result<(Vec<FaultRunResult>, Vec<Logged>)> {
-    let rule = scn.thresholds.rule;
-    let detectors: Vec<Detector> = Design::ALL
-        .iter()
-        .map(|&d| {
-            Detector::new(
-                detection.thresholds(d, rule).clone(),
-                scn.thresholds.consecutive_samples,
-            )
-        })
-        .collect::<Result<_, _>>()?;
-    let mut results = Vec::new();
-    let mut logged = Vec::new();
+    scn: &Scenario,
+    calibrated: &Calibrated,
+    progress: &dyn Progress,
+) -> anyhow::Result<FaultRuns> {
+    let detectors = calibrated.detectors(scn)?;
+    let mut out = FaultRuns::default();
     let n_jobs: usize = scn.faults.iter().map(|f| faults::sizes(f).len()).sum();
-    let bar = progress.bar("explicit fault runs", n_jobs as u64);
+    let ticker = progress.stage("explicit fault runs", n_jobs as u64);
     for fault in &scn.faults {
         let load_idx = scn
             .test
@@ -112,320 +55,159 @@ pub fn fault_runs(
                     fault.name, fault.load_pct
                 )
             })?;
-        let layout = detection.layout;
+        let layout = bench.layout();
         let onset_idx = layout.t0_idx + (fault.onset_secs / SAMPLE_SECS).round() as usize;
-        let end_secs = fault.end_secs.map(|end| Layout::secs(layout.t0_idx) + end);
         let run = layout.run_window(onset_idx);
         let sizes = faults::sizes(fault);
         let n_sizes = sizes.len();
         for (size_idx, size) in sizes.into_iter().enumerate() {
-            let resolved = faults::resolve(fault, size, Layout::secs(onset_idx), end_secs, means)?;
-            let outcomes: Vec<SeedOutcome> = (0..scn.test.seeds)
-                .into_par_iter()
-                .map(|seed_idx| {
-                    let record = bench.fault_record(load_idx, &[resolved], seed_idx)?;
-                    let Some(record) = record else {
-                        return Ok((
-                            vec![Outcome::Failed { sample_idx: None }; Design::ALL.len()],
-                            None,
-                            Vec::new(),
-                        ));
-                    };
-                    let residuals = Design::ALL
-                        .iter()
-                        .map(|&d| ident.design(d).run_record(&record))
-                        .collect::<anyhow::Result<Vec<_>>>()?;
-                    let verdicts = residuals
-                        .iter()
-                        .zip(&detectors)
-                        .map(|(r, det)| det.verdict(r, &run).map_err(anyhow::Error::from))
-                        .collect::<anyhow::Result<Vec<_>>>()?;
-                    // Keep the first seed's record and residuals for the recording and figures.
-                    if seed_idx == 0 {
-                        Ok((verdicts, Some(record), residuals))
-                    } else {
-                        Ok((verdicts, None, Vec::new()))
-                    }
-                })
-                .collect::<anyhow::Result<Vec<_>>>()
+            let outcomes = seeds(bench, scn, &detectors, fault, size, load_idx, &run)
                 .with_context(|| format!("fault `{}`", fault.name))?;
-            let per_design = (0..Design::ALL.len())
-                .map(|d| stats(outcomes.iter().map(|(verdicts, _, _)| verdicts[d])))
-                .collect();
-            let mean = means.get(fault.signal);
-            results.push(FaultRunResult {
+            let mean = bench.mean(fault.signal);
+            let resolved = resolve(bench, fault, size, onset_idx)?;
+            out.results.push(FaultRunResult {
                 name: fault.name.clone(),
-                kind: fault.kind,
-                signal: fault.signal,
+                kind: fault.kind.name().to_owned(),
+                signal: fault.signal.name().to_owned(),
                 load_pct: fault.load_pct,
                 onset_secs: fault.onset_secs,
                 size_pct: size.pct_of(mean),
                 size_si: resolved.size_abs,
-                per_design,
+                per_design: PerDesign::from_fn(|d| {
+                    stats(outcomes.iter().map(|seed| seed.verdicts[d]))
+                }),
             });
-            let wants_figure = scn.outputs.figures
-                && scn.outputs.figure_fault.as_deref() == Some(fault.name.as_str());
-            if let Some((verdicts, Some(record), residuals)) = outcomes.first()
-                && (fault.log || (wants_figure && size_idx == 0))
+            let figures = scn.outputs.figures
+                && scn.outputs.figure_fault.as_deref() == Some(fault.name.as_str())
+                && size_idx == 0;
+            if let Some(SeedOutcome {
+                verdicts,
+                kept: Some((record, residuals)),
+            }) = outcomes.first()
+                && (fault.log || figures)
             {
                 let suffix = if n_sizes > 1 {
                     format!("-{}pct", size.pct_of(mean))
                 } else {
                     String::new()
                 };
-                let id = format!("{}-{}{}", scn.name, fault.name, suffix);
-                let run_data = recording(
-                    scn, &id, record, residuals, detection, verdicts, onset_idx, fault, size, mean,
-                );
-                let figures = if wants_figure && size_idx == 0 {
-                    [Design::Classical, Design::Decoupled]
-                        .into_iter()
-                        .map(|d| {
-                            (
-                                d,
-                                figure(
-                                    scn,
-                                    fault,
-                                    size.pct_of(mean),
-                                    record,
-                                    &residuals[d as usize],
-                                    detection,
-                                    d,
-                                    verdicts[d as usize],
-                                    onset_idx,
-                                ),
-                            )
-                        })
-                        .collect()
-                } else {
-                    Vec::new()
-                };
-                logged.push(Logged {
-                    rrd_path: (fault.log && scn.outputs.rrd).then(|| format!("runs/{id}.rrd")),
-                    run: run_data,
+                out.logged.push(LoggedRunData {
+                    id: format!("{}-{}{}", scn.name, fault.name, suffix),
+                    fault: fault.name.clone(),
+                    kind: fault.kind.name().to_owned(),
+                    signal: fault.signal.name().to_owned(),
+                    size_pct: size.pct_of(mean),
+                    load_pct: fault.load_pct,
+                    onset_idx,
+                    write_recording: fault.log && scn.outputs.rrd,
                     figures,
+                    record: record_series(record),
+                    residuals: residuals.map(|_, r| {
+                        r.column_iter()
+                            .map(|col| col.iter().copied().collect())
+                            .collect()
+                    }),
+                    verdicts: verdicts.map(|_, v| verdict(*v)),
                 });
             }
-            bar.inc(1);
+            ticker.tick();
         }
     }
-    bar.finish_and_clear();
-    Ok((results, logged))
+    Ok(out)
+}
+
+/// The plant fault of `fault` at `size`, its onset at sample `onset_idx` (end times count from T0).
+fn resolve(
+    bench: &Bench<'_>,
+    fault: &FaultRun,
+    size: Size,
+    onset_idx: usize,
+) -> anyhow::Result<turbine::ResolvedFault> {
+    let t0_secs = bench.layout().t0_idx as f64 * SAMPLE_SECS;
+    let end_secs = fault.end_secs.map(|end| t0_secs + end);
+    faults::resolve(
+        fault,
+        size,
+        onset_idx as f64 * SAMPLE_SECS,
+        end_secs,
+        bench.means(),
+    )
+}
+
+/// Every test seed of one fault at one size.
+fn seeds(
+    bench: &Bench<'_>,
+    scn: &Scenario,
+    detectors: &PerDesign<Detector>,
+    fault: &FaultRun,
+    size: Size,
+    load_idx: usize,
+    run: &RunWindow,
+) -> anyhow::Result<Vec<SeedOutcome>> {
+    let resolved = resolve(bench, fault, size, run.onset_idx)?;
+    (0..scn.test.seeds)
+        .into_par_iter()
+        .map(|seed_idx| {
+            let PlantRun::Simulated(record) =
+                bench.fault_record(load_idx, &[resolved], seed_idx)?
+            else {
+                return Ok(SeedOutcome {
+                    verdicts: PerDesign::from_fn(|_| Outcome::Failed { sample_idx: None }),
+                    kept: None,
+                });
+            };
+            let residuals =
+                PerDesign::try_from_fn(|d| bench.ident().design(d).run_record(&record))?;
+            let verdicts = PerDesign::try_from_fn(|d| {
+                detectors[d]
+                    .verdict(&residuals[d], run)
+                    .map_err(anyhow::Error::from)
+            })?;
+            // Keep the first seed's record and residuals for the recording and figures.
+            let kept = (seed_idx == 0).then_some((record, residuals));
+            Ok(SeedOutcome { verdicts, kept })
+        })
+        .collect()
 }
 
 fn stats(outcomes: impl Iterator<Item = Outcome>) -> RunStats {
     let mut stats = RunStats::default();
     let mut delays = Vec::new();
     for outcome in outcomes {
-        stats.n_runs += 1;
+        stats.runs += 1;
         match outcome {
             Outcome::Detected { delay_samples } => {
-                stats.n_detected += 1;
+                stats.detected += 1;
                 delays.push(delay_samples as f64 * SAMPLE_SECS);
             }
-            Outcome::PreOnsetAlarm { .. } => stats.n_pre_onset += 1,
-            Outcome::Missed { .. } => stats.n_missed += 1,
-            Outcome::Failed { .. } => stats.n_failed += 1,
+            Outcome::PreOnsetAlarm { .. } => stats.pre_onset_alarms += 1,
+            Outcome::Missed { .. } => stats.missed += 1,
+            Outcome::Failed { .. } => stats.failed += 1,
         }
     }
     delays.sort_by(f64::total_cmp);
-    stats.median_delay_secs = median(&delays);
+    stats.median_delay_secs = crate::stats::median(&delays);
     stats
 }
 
-/// Median of sorted values.
+/// The results form of an `fdd` verdict.
 #[must_use]
-pub fn median(sorted: &[f64]) -> Option<f64> {
-    let n = sorted.len();
-    match n {
-        0 => None,
-        n if n % 2 == 1 => Some(sorted[n / 2]),
-        n => Some(0.5 * (sorted[n / 2 - 1] + sorted[n / 2])),
-    }
-}
-
-fn detection_secs(outcome: Outcome, onset_idx: usize) -> Option<f64> {
+pub fn verdict(outcome: Outcome) -> Verdict {
     match outcome {
-        Outcome::Detected { delay_samples } => {
-            Some((onset_idx + delay_samples) as f64 * SAMPLE_SECS)
-        }
-        _ => None,
+        Outcome::Detected { delay_samples } => Verdict::Detected { delay_samples },
+        Outcome::PreOnsetAlarm { alarm_idx } => Verdict::PreOnsetAlarm { alarm_idx },
+        Outcome::Missed { .. } => Verdict::Missed,
+        Outcome::Failed { .. } => Verdict::Failed,
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn recording(
-    scn: &Scenario,
-    id: &str,
-    record: &turbine::Record,
-    residuals: &[nalgebra::DMatrix<f64>],
-    detection: &Detection,
-    verdicts: &[Outcome],
-    onset_idx: usize,
-    fault: &crate::scenario::FaultRun,
-    size: Size,
-    mean: f64,
-) -> LoggedRun {
-    let mut traces = Vec::new();
-    for (l, name) in INPUT_NAMES.iter().enumerate() {
-        let unit = Signal::ALL[l].unit();
-        traces.push(Trace {
-            entity: format!("plant/inputs/{name}/commanded"),
-            name: format!("{name} commanded [{unit}]"),
-            color: INPUT_COLORS[l],
-            values: record.commanded_inputs[l].clone(),
-        });
-        traces.push(Trace {
-            entity: format!("plant/inputs/{name}/measured"),
-            name: format!("{name} measured [{unit}]"),
-            color: [120, 120, 120],
-            values: record.measured_inputs[l].clone(),
-        });
-        traces.push(Trace {
-            entity: format!("plant/inputs/{name}/actuator"),
-            name: format!("{name} actuator position [{unit}]"),
-            color: [23, 190, 207],
-            values: record.actuator_positions[l].clone(),
-        });
-    }
-    for (k, name) in OUTPUT_NAMES.iter().enumerate() {
-        let unit = signal::OUTPUTS[k].unit();
-        traces.push(Trace {
-            entity: format!("plant/outputs/{name}/true"),
-            name: format!("{name} true [{unit}]"),
-            color: [31, 119, 180],
-            values: record.true_outputs[k].clone(),
-        });
-        traces.push(Trace {
-            entity: format!("plant/outputs/{name}/measured"),
-            name: format!("{name} measured [{unit}]"),
-            color: [120, 120, 120],
-            values: record.measured_outputs[k].clone(),
-        });
-    }
-    let n = record.time_secs.len();
-    let mut events = vec![Event {
-        t_secs: Layout::secs(onset_idx),
-        text: format!(
-            "fault onset: {} on {} ({:.4} % of mean), {} % load",
-            fault.kind.name(),
-            fault.signal.name(),
-            size.pct_of(mean),
-            fault.load_pct
-        ),
-        warn: true,
-    }];
-    for (d, design) in Design::ALL.iter().enumerate() {
-        let thresholds = detection.thresholds(*design, scn.thresholds.rule);
-        for (k, name) in OUTPUT_NAMES.iter().enumerate() {
-            let base = format!("fdi/{}/{name}", design.name());
-            traces.push(Trace {
-                entity: format!("{base}/residual"),
-                name: format!("r_{name} {} [% of mean]", design.name()),
-                color: DESIGN_COLORS[d],
-                values: residuals[d].column(k).iter().copied().collect(),
-            });
-            let (mu, tau) = (thresholds.mean()[k], thresholds.tau()[k]);
-            for (which, level) in [("upper", mu + tau), ("lower", mu - tau)] {
-                traces.push(Trace {
-                    entity: format!("{base}/{which}"),
-                    name: format!("{which} threshold"),
-                    color: [0, 0, 0],
-                    values: vec![level; n],
-                });
-            }
-        }
-        let text = match verdicts[d] {
-            Outcome::Detected { delay_samples } => {
-                format!(
-                    "{} design: fault detected after {:.1} s",
-                    design.name(),
-                    delay_samples as f64 * SAMPLE_SECS
-                )
-            }
-            Outcome::PreOnsetAlarm { alarm_idx } => {
-                format!(
-                    "{} design: false alarm before the onset at {:.1} s",
-                    design.name(),
-                    alarm_idx as f64 * SAMPLE_SECS
-                )
-            }
-            Outcome::Missed { .. } => format!(
-                "{} design: fault not detected within the horizon",
-                design.name()
-            ),
-            Outcome::Failed { .. } => format!("{} design: run failed", design.name()),
-        };
-        let t_secs = detection_secs(verdicts[d], onset_idx)
-            .or(match verdicts[d] {
-                Outcome::PreOnsetAlarm { alarm_idx } => Some(alarm_idx as f64 * SAMPLE_SECS),
-                _ => None,
-            })
-            .unwrap_or(record.time_secs.last().copied().unwrap_or(0.0));
-        events.push(Event {
-            t_secs,
-            text,
-            warn: verdicts[d].is_detected(),
-        });
-    }
-    LoggedRun {
-        recording_id: id.to_owned(),
+fn record_series(record: &turbine::Record) -> RecordSeries {
+    RecordSeries {
         time_secs: record.time_secs.clone(),
-        traces,
-        events,
-        decimation: scn.outputs.decimation,
-    }
-}
-
-#[allow(clippy::too_many_arguments)]
-fn figure(
-    scn: &Scenario,
-    fault: &crate::scenario::FaultRun,
-    size_pct: f64,
-    record: &turbine::Record,
-    residuals: &nalgebra::DMatrix<f64>,
-    detection: &Detection,
-    design: Design,
-    verdict: Outcome,
-    onset_idx: usize,
-) -> ResidualFigure {
-    let thresholds = detection.thresholds(design, scn.thresholds.rule);
-    let t0 = detection.layout.t0_idx;
-    let panels = OUTPUT_NAMES
-        .iter()
-        .enumerate()
-        .map(|(k, name)| ResidualPanel {
-            label: format!("r_{name} ({})", signal::label(signal::OUTPUTS[k])),
-            values: residuals.column(k).iter().skip(t0).copied().collect(),
-            mean: thresholds.mean()[k],
-            threshold: thresholds.tau()[k],
-        })
-        .collect();
-    let verdict_text = match verdict {
-        Outcome::Detected { delay_samples } => {
-            format!("detected after {:.1} s", delay_samples as f64 * SAMPLE_SECS)
-        }
-        Outcome::PreOnsetAlarm { .. } => "false alarm before the onset".to_owned(),
-        Outcome::Missed { .. } => "not detected".to_owned(),
-        Outcome::Failed { .. } => "run failed".to_owned(),
-    };
-    ResidualFigure {
-        title: format!(
-            "{}: {} {} of {:.2} % at {:.1} s, {} % load, {verdict_text}",
-            match design {
-                Design::Classical => "Fig. 2, classical observer",
-                Design::Decoupled => "Fig. 3, decoupled observer (K = E*)",
-                Design::DeadBeat => "dead-beat observer",
-            },
-            signal::label(fault.signal),
-            fault.kind.name().replace('_', " "),
-            size_pct,
-            Layout::secs(onset_idx),
-            fault.load_pct
-        ),
-        time_secs: record.time_secs.iter().skip(t0).copied().collect(),
-        onset_secs: onset_idx as f64 * SAMPLE_SECS,
-        detection_secs: detection_secs(verdict, onset_idx),
-        panels,
+        commanded_inputs: record.commanded_inputs.to_vec(),
+        measured_inputs: record.measured_inputs.to_vec(),
+        actuator_positions: record.actuator_positions.to_vec(),
+        true_outputs: record.true_outputs.to_vec(),
+        measured_outputs: record.measured_outputs.to_vec(),
     }
 }

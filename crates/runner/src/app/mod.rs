@@ -1,17 +1,22 @@
 //! The commands of the `gtfdd` binary as library functions: `run`, `check`, `simulate`, `params`,
-//! plus the error and panic reporting of the command line.
+//! plus the error and panic reporting of the command line. This is the one layer that reads the
+//! inputs, drives the pipeline, renders and writes the outputs, and talks to the terminal.
+
+pub mod console;
 
 use std::fmt::Write as _;
 use std::path::Path;
+use std::time::Instant;
 
 use anyhow::Context;
 use turbine::{PlantSpec, Record, ResolvedFault, SignalMeans};
 
-use crate::output::write_atomic;
+use self::console::Console;
+use crate::output::{Staging, stage_all, write_atomic};
 use crate::plant::{PlantSetup, check_param};
 use crate::scenario::{self, FaultRun, Scenario};
 use crate::seeds::{Stream, derive};
-use crate::{faults, pipeline};
+use crate::{faults, pipeline, report};
 
 /// Installs a panic hook that turns an unexpected panic into one bug-report line on stderr instead
 /// of Rust's panic message (a panic is always a bug of gtfdd, never a user error).
@@ -77,7 +82,27 @@ pub fn check(path: &Path) -> anyhow::Result<String> {
 /// `gtfdd run`: runs a scenario and writes its outputs into `out_dir` (all-or-nothing).
 pub fn run(path: &Path, out_dir: &Path, progress: bool) -> anyhow::Result<()> {
     let scn = load(path)?;
-    pipeline::run_and_write(&scn, path, out_dir, progress)
+    let started = Instant::now();
+    let console = Console::new(progress);
+    let mut staging = Staging::new(out_dir)?;
+    let results = pipeline::run(&scn, &console)?;
+    let total_secs = started.elapsed().as_secs_f64();
+    let report_start = Instant::now();
+    let artifacts = report::render(&scn, path, &results, total_secs)?;
+    stage_all(&mut staging, &artifacts)?;
+    let written = staging.commit()?;
+    pipeline::Progress::note(
+        &console,
+        &format!(
+            "wrote {} files to {} in {:.1} s (reports {:.1} s)",
+            written.len(),
+            out_dir.display(),
+            started.elapsed().as_secs_f64(),
+            report_start.elapsed().as_secs_f64()
+        ),
+    );
+    println!("{}", report::console_summary(&scn, &results));
+    Ok(())
 }
 
 /// Which record `gtfdd simulate` exports.
@@ -195,29 +220,9 @@ pub fn simulate_csv(
         .with_context(|| format!("writing {}", csv_path.display()))
 }
 
-/// The means that "% of the signal mean" refers to: the fault-free, noise-free identification
-/// record (commanded inputs and true outputs).
+/// The means that "% of the signal mean" refers to (see [`pipeline::records::reference_means`]).
 pub fn reference_means(scn: &Scenario, setup: &PlantSetup) -> anyhow::Result<SignalMeans> {
-    let programme = setup.programme(
-        &scn.identification_record,
-        derive(scn.seed, Stream::IdentExcitation, &[]),
-    )?;
-    let record = turbine::simulate(
-        &setup.plant,
-        &programme,
-        &setup.disturbances,
-        &[],
-        &turbine::NoiseSpec::none().resolve(&SignalMeans::base_load(&setup.plant))?,
-        0,
-        &setup.settings,
-    )
-    .context("simulating the identification record for the signal means")?;
-    let mut values = [0.0; turbine::N_SIGNALS];
-    let columns = record.commanded_inputs.iter().chain(&record.true_outputs);
-    for (value, column) in values.iter_mut().zip(columns) {
-        *value = column.iter().sum::<f64>() / column.len().max(1) as f64;
-    }
-    Ok(SignalMeans { values })
+    pipeline::records::reference_means(scn, setup)
 }
 
 fn record_csv(record: &Record, fault_names: &[String]) -> anyhow::Result<Vec<u8>> {

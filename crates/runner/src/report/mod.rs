@@ -1,0 +1,182 @@
+//! The reports of a run: every output file rendered from the typed [`RunResults`], one module per
+//! product. Rendering writes nothing: it returns [`Artifact`]s, which [`crate::output`] stages and
+//! commits.
+
+pub mod faults;
+pub mod format;
+pub mod json;
+pub mod paper;
+pub mod protocol;
+pub mod ratio;
+pub mod regimes;
+pub mod runs;
+pub mod table1;
+pub mod table2;
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::Context as _;
+
+use self::format::fmt_num;
+use crate::design::Design;
+use crate::figures::{RatioPlot, ResidualFigure};
+use crate::recording::LoggedRun;
+use crate::results::RunResults;
+use crate::scenario::Scenario;
+use crate::signal;
+
+/// What an output file holds.
+#[derive(Debug, Clone)]
+pub enum Content {
+    /// Bytes written as they are.
+    Bytes(Vec<u8>),
+    /// A residual figure, drawn as PNG.
+    ResidualFigure(ResidualFigure),
+    /// The regime figure, drawn as PNG.
+    RegimeFigure {
+        /// Title.
+        title: String,
+        /// Subplots.
+        plots: Vec<RatioPlot>,
+    },
+    /// A Rerun recording.
+    Recording(Box<LoggedRun>),
+}
+
+/// One output file, by its path relative to the output directory.
+#[derive(Debug, Clone)]
+pub struct Artifact {
+    /// Relative path, e.g. `table1.md`.
+    pub path: String,
+    /// Its content.
+    pub content: Content,
+}
+
+impl Artifact {
+    fn bytes(path: &str, bytes: Vec<u8>) -> Self {
+        Self {
+            path: path.to_owned(),
+            content: Content::Bytes(bytes),
+        }
+    }
+}
+
+/// Every output file of a run. `total_secs` is the wall time of the computation (for
+/// `summary.json`'s timing object).
+pub fn render(
+    scn: &Scenario,
+    scenario_path: &Path,
+    results: &RunResults,
+    total_secs: f64,
+) -> anyhow::Result<Vec<Artifact>> {
+    let main = results.main().context("the results have no main cell")?;
+    let mut out = Vec::new();
+    let (md, csv) = table1::files(scn, main)?;
+    out.push(Artifact::bytes("table1.md", md.into_bytes()));
+    out.push(Artifact::bytes("table1.csv", csv));
+    if let Some((md, csv)) = table2::files(scn, main)? {
+        out.push(Artifact::bytes("table2.md", md.into_bytes()));
+        out.push(Artifact::bytes("table2.csv", csv));
+    }
+    let regime_cells: Vec<_> = results.regimes().collect();
+    if !regime_cells.is_empty() {
+        let (md, csv, plots) = regimes::files(scn, main, &regime_cells)?;
+        out.push(Artifact::bytes("regimes.md", md.into_bytes()));
+        out.push(Artifact::bytes("regimes.csv", csv));
+        if scn.outputs.figures {
+            out.push(Artifact {
+                path: "figures/regimes.png".to_owned(),
+                content: Content::RegimeFigure {
+                    title: "Regime study: classical / robust ratios against the measurement-noise scale"
+                        .to_owned(),
+                    plots,
+                },
+            });
+        }
+    }
+    if !main.faults.is_empty() {
+        out.push(Artifact::bytes("faults.csv", faults::csv(main)?));
+    }
+    for run in &main.logged {
+        if run.write_recording {
+            out.push(Artifact {
+                path: format!("runs/{}.rrd", run.id),
+                content: Content::Recording(Box::new(runs::recording(scn, main, run))),
+            });
+        }
+        if run.figures {
+            for (design, path) in [
+                (Design::Classical, "figures/fig2.png"),
+                (Design::Decoupled, "figures/fig3.png"),
+            ] {
+                out.push(Artifact {
+                    path: path.to_owned(),
+                    content: Content::ResidualFigure(runs::figure(scn, main, run, design)),
+                });
+            }
+        }
+    }
+    out.push(Artifact::bytes(
+        "summary.json",
+        json::summary(scn, scenario_path, results, main, total_secs)?,
+    ));
+    out.push(Artifact::bytes("models.json", json::models(main)?));
+    Ok(out)
+}
+
+/// A short text summary for the terminal.
+#[must_use]
+pub fn console_summary(scn: &Scenario, results: &RunResults) -> String {
+    let Some(main) = results.main() else {
+        return String::new();
+    };
+    let mut text = format!(
+        "scenario `{}`: Table 1 (residual mean square, %²)\n",
+        scn.name
+    );
+    let _ = writeln!(
+        text,
+        "  {:<12}{}",
+        "",
+        signal::OUTPUTS
+            .iter()
+            .map(|s| format!("{:>12}", signal::label(*s)))
+            .collect::<String>()
+    );
+    for (design, mse) in main.table1.mse_pct2.iter() {
+        let _ = writeln!(
+            text,
+            "  {:<12}{}",
+            design.name(),
+            mse.iter()
+                .map(|v| format!("{:>12}", fmt_num(*v)))
+                .collect::<String>()
+        );
+    }
+    if let Some(table) = &main.table2 {
+        let _ = writeln!(text, "Table 2 (minimal detectable fault, % of mean)");
+        let _ = writeln!(
+            text,
+            "  {:<12}{}",
+            "",
+            table
+                .signals
+                .iter()
+                .map(|s| format!("{:>10}", signal::label(*s)))
+                .collect::<String>()
+        );
+        for (design, cells) in table.cells.iter() {
+            let _ = writeln!(
+                text,
+                "  {:<12}{}",
+                design.name(),
+                cells
+                    .iter()
+                    .map(|m| format!("{:>10}", m.mdf_pct.map_or(">cap".to_owned(), fmt_num)))
+                    .collect::<String>()
+            );
+        }
+    }
+    text
+}
