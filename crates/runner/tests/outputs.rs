@@ -97,6 +97,7 @@ fn killed_run_leaves_previous_results_intact() {
         "table1.csv",
         "table2.md",
         "table2.csv",
+        "table2_detail.csv",
         "faults.csv",
         "summary.json",
         "models.json",
@@ -108,7 +109,7 @@ fn killed_run_leaves_previous_results_intact() {
             "missing {expected}"
         );
     }
-    assert_eq!(previous.len(), 9, "{:?}", previous.keys());
+    assert_eq!(previous.len(), 10, "{:?}", previous.keys());
     let second = write_scenario(dir.path(), "second.toml", &other_seed());
 
     // Killed during the computation.

@@ -411,30 +411,46 @@ fn extreme_actuator_fault_is_a_recorded_failure_and_caps_the_search() {
         "{caps:?}"
     );
     assert!(cap < mdf.max_pct, "the cap {cap} was not lowered");
-    let cap_idx = sizes
-        .iter()
-        .position(|s| s.to_bits() == cap.to_bits())
-        .unwrap_or_else(|| panic!("cap {cap} is not a scan size of {sizes:?}"));
-    let cap = sizes[cap_idx];
+    // The cap is the bisected boundary: the plant survives it and fails at `failed_pct`, less than
+    // the bisection tolerance above it.
+    let cause =
+        &summary["table2_detail"]["classical"]["m_f"]["per_load"][0]["positive"]["cap"]["cause"];
+    let failed = cause["failed_pct"].as_f64().unwrap();
+    assert!(
+        failed > cap && failed - cap <= config.rel_tol * failed,
+        "{cap} {failed}"
+    );
+    assert!(sizes.iter().any(|s| *s > cap), "{sizes:?}");
     let fx = Fixture::new(&source);
     fx.trajectory(&[fx.fault(FaultKind::ActuatorBias, Signal::MFuel, cap)])
         .unwrap_or_else(|err| panic!("the plant does not survive the cap {cap} %: {err}"));
-    let next = sizes[cap_idx + 1];
     let err = fx
-        .trajectory(&[fx.fault(FaultKind::ActuatorBias, Signal::MFuel, next)])
-        .expect_err("the scan size above the cap is physical");
+        .trajectory(&[fx.fault(FaultKind::ActuatorBias, Signal::MFuel, failed)])
+        .expect_err("the size above the cap is physical");
     assert!(
         matches!(err, TurbineError::Unphysical { .. }),
-        "{next} %: {err}"
+        "{failed} %: {err}"
     );
+    // A note names the surge interval exactly where a search ended at it without detection.
     let md = std::fs::read_to_string(out.join("table2.md")).unwrap();
+    let capped = Design::ALL.iter().any(|d| {
+        summary["table2_detail"][d.name()]["m_f"]["per_load"][0]["positive"]["answer"]["answer"]
+            == "not_detected"
+    });
+    assert_eq!(
+        md.contains("- M_f, positive sign: a larger bias drives the plant out of its physical domain (surge)"),
+        capped,
+        "table2.md:\n{md}"
+    );
+    let detail = std::fs::read_to_string(out.join("table2_detail.csv")).unwrap();
     assert!(
-        md.contains("M_f at 100 % load: an actuator bias above")
-            && md.contains("drives the plant out"),
-        "table2.md has no note on the capped search:\n{md}"
+        detail
+            .lines()
+            .any(|l| l.starts_with("classical,m_f,100,1,") && l.contains(",surge,")),
+        "{detail}"
     );
     eprintln!(
-        "surge: {seeds}/{seeds} seeds failed per design; M_f search capped at {cap} % (next scan size {next} % unphysical)"
+        "surge: {seeds}/{seeds} seeds failed per design; M_f search capped at {cap} % (surge at {failed} %)"
     );
 }
 
@@ -462,7 +478,7 @@ fn search_reaching_its_cap_reports_not_detected() {
     }
     let md = std::fs::read_to_string(out.join("table2.md")).unwrap();
     assert!(
-        md.matches("(not detected)").count() >= Design::ALL.len(),
+        md.matches("(not detected; search limit)").count() >= Design::ALL.len(),
         "table2.md:\n{md}"
     );
 }

@@ -135,6 +135,12 @@ impl<'a> Bench<'a> {
         self.ctx.means.get(sig)
     }
 
+    /// The plant's parameters (actuator stops, ...).
+    #[must_use]
+    pub fn plant_spec(&self) -> &turbine::PlantSpec {
+        self.ctx.setup.plant.spec()
+    }
+
     /// The means that "% of the mean" refers to.
     #[must_use]
     pub fn means(&self) -> &turbine::SignalMeans {

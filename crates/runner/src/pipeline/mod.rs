@@ -223,6 +223,7 @@ pub fn run_cell(
     let igv = IgvFacts {
         positions_deg: bench.igv_positions_deg(),
         stop_deg: ctx.setup.plant.spec().igv_max_deg,
+        min_stop_deg: ctx.setup.plant.spec().igv_min_deg,
         alpha_mean_deg: ctx.means.get(turbine::Signal::Alpha),
     };
     drop(bench);

@@ -53,6 +53,16 @@ impl<T> PlantRun<T> {
     }
 }
 
+/// A short name of a physical failure for tables and notes (`surge`, `flame-out`, ...).
+#[must_use]
+pub fn failure_name(what: &Unphysical) -> String {
+    match what {
+        Unphysical::Surge { .. } => "surge".to_owned(),
+        Unphysical::FlameOut { .. } => "flame-out".to_owned(),
+        other => other.to_string(),
+    }
+}
+
 /// The excitation realisation of a steady test-load record.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Realisation {

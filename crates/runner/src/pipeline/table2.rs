@@ -5,6 +5,8 @@
 //! biases go through the non-linear plant, one noise-free trajectory per size serving every seed in
 //! open loop, one simulation per seed and size in closed loop.
 
+use std::collections::BTreeMap;
+
 use anyhow::Context as _;
 use fdd::evaluate::{Detector, MdfConfig, MdfReport, Outcome, RunWindow};
 use nalgebra::DMatrix;
@@ -13,7 +15,7 @@ use rayon::prelude::*;
 use super::Progress;
 use super::bench::Bench;
 use super::calibrate::Calibrated;
-use super::records::{PlantRun, Realisation};
+use super::records::{self, PlantRun, Realisation};
 use crate::design::{Design, PerDesign};
 use crate::results::{CapCause, LoadMdf, MdfAnswer, MdfCell, SearchCap, SignedSearch, Table2};
 use crate::scenario::{SAMPLE_SECS, Scenario};
@@ -41,13 +43,15 @@ pub fn table2(
     };
     let seeds = TestSeeds::new(bench, scn)?;
     let detectors = calibrated.detectors(scn)?;
-    let searcher = Searcher {
+    let mut searcher = Searcher {
         bench,
         scn,
         seeds: &seeds,
         detectors: &detectors,
         config,
+        caps: BTreeMap::new(),
     };
+    searcher.caps = searcher.actuator_caps(&mdf_cfg.signals)?;
     let tasks: Vec<(Design, usize, usize)> = Design::ALL
         .iter()
         .flat_map(|&d| {
@@ -59,19 +63,29 @@ pub fn table2(
         .par_iter()
         .map(|&(design, s, l)| {
             let sig = mdf_cfg.signals[s];
-            let positive = searcher.search(design, sig, l).with_context(|| {
-                format!(
-                    "minimal detectable fault of {} ({} design, {} % load)",
-                    sig.name(),
-                    design.name(),
-                    scn.test.loads_pct[l]
-                )
-            })?;
+            let search = |sign| {
+                searcher.search(design, sig, l, sign).with_context(|| {
+                    format!(
+                        "minimal detectable fault of {} ({} design, {} % load, {} sign)",
+                        sig.name(),
+                        design.name(),
+                        scn.test.loads_pct[l],
+                        if sign > 0 { "positive" } else { "negative" }
+                    )
+                })
+            };
+            let positive = search(1)?;
+            // Actuator biases are searched in both signs (an IGV near its stop saturates one way).
+            let negative = if signal::is_input(sig) {
+                Some(search(-1)?)
+            } else {
+                None
+            };
             ticker.tick();
             Ok(LoadMdf {
                 load_pct: scn.test.loads_pct[l],
                 positive,
-                negative: None,
+                negative,
             })
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
@@ -165,6 +179,9 @@ impl TestSeeds {
     }
 }
 
+/// The effective caps of the actuator searches by (signal index, load index, sign).
+type Caps = BTreeMap<(usize, usize, i8), SearchCap>;
+
 /// Runs the searches of one cell.
 struct Searcher<'a> {
     bench: &'a Bench<'a>,
@@ -172,6 +189,8 @@ struct Searcher<'a> {
     seeds: &'a TestSeeds,
     detectors: &'a PerDesign<Detector>,
     config: MdfConfig,
+    /// Effective caps of the actuator searches (sensor searches stop at `[mdf].max_pct`).
+    caps: Caps,
 }
 
 impl Searcher<'_> {
@@ -180,29 +199,47 @@ impl Searcher<'_> {
         layout.run_window(layout.onset_idx)
     }
 
-    /// The search of a positive fault on `sig` at load `load_idx` for `design`.
-    fn search(&self, design: Design, sig: Signal, load_idx: usize) -> anyhow::Result<SignedSearch> {
-        let (config, cap) = if signal::is_input(sig) {
-            self.physical_cap(sig, load_idx)?
-        } else {
-            (
-                self.config,
-                SearchCap {
-                    size_pct: self.config.max_size_pct,
-                    cause: CapCause::SearchLimit,
-                },
-            )
+    /// The search of a fault of sign `sign` on `sig` at load `load_idx` for `design`, up to its
+    /// effective cap.
+    fn search(
+        &self,
+        design: Design,
+        sig: Signal,
+        load_idx: usize,
+        sign: i8,
+    ) -> anyhow::Result<SignedSearch> {
+        let cap = self
+            .caps
+            .get(&(sig.index(), load_idx, sign))
+            .cloned()
+            .unwrap_or(SearchCap {
+                size_pct: self.config.max_size_pct,
+                cause: CapCause::SearchLimit,
+            });
+        if cap.size_pct <= self.config.min_size_pct {
+            // No size of the scan fits under the cap: nothing can be searched.
+            return Ok(SignedSearch {
+                sign,
+                answer: MdfAnswer::NotDetected,
+                cap,
+                runs: 0,
+            });
+        }
+        let config = MdfConfig {
+            max_size_pct: cap.size_pct,
+            ..self.config
         };
+        let signed = f64::from(sign);
         let report = if !self.bench.is_open_loop() {
-            self.search_explicit(design, sig, load_idx, &config)?
+            self.search_explicit(design, sig, load_idx, signed, &config)?
         } else if let Some(k) = signal::output_idx(sig) {
-            self.search_sensor(design, k, sig, load_idx, &config)?
+            self.search_sensor(design, k, sig, load_idx, signed, &config)?
         } else {
-            self.search_actuator(design, sig, load_idx, &config)?
+            self.search_actuator(design, sig, load_idx, signed, &config)?
         };
         Ok(SignedSearch {
-            sign: 1,
-            answer: answer(&report),
+            sign,
+            answer: answer(&report, signed),
             cap,
             runs: report.n_runs,
         })
@@ -215,6 +252,7 @@ impl Searcher<'_> {
         output_idx: usize,
         sig: Signal,
         load_idx: usize,
+        sign: f64,
         config: &MdfConfig,
     ) -> anyhow::Result<MdfReport> {
         let layout = self.bench.layout();
@@ -228,7 +266,7 @@ impl Searcher<'_> {
         let detector = &self.detectors[design];
         fdd::minimal_detectable_fault(config, |size_pct, seed_idx| -> anyhow::Result<Outcome> {
             let base = self.seeds.base(design, load_idx, seed_idx)?;
-            Ok(detector.verdict_superposed(base, &unit, size_pct, &run)?)
+            Ok(detector.verdict_superposed(base, &unit, sign * size_pct, &run)?)
         })
     }
 
@@ -238,6 +276,7 @@ impl Searcher<'_> {
         design: Design,
         sig: Signal,
         load_idx: usize,
+        sign: f64,
         config: &MdfConfig,
     ) -> anyhow::Result<MdfReport> {
         let run = self.run_window();
@@ -248,7 +287,7 @@ impl Searcher<'_> {
             if last.as_ref().is_none_or(|(b, _)| *b != bits) {
                 let faulty = match self
                     .bench
-                    .actuator_trajectory(sig, load_idx, size_pct)?
+                    .actuator_trajectory(sig, load_idx, sign * size_pct)?
                     .as_simulated()
                 {
                     Some(tr) => Some(self.bench.ident().design(design).run_clean(tr)?),
@@ -275,12 +314,13 @@ impl Searcher<'_> {
         design: Design,
         sig: Signal,
         load_idx: usize,
+        sign: f64,
         config: &MdfConfig,
     ) -> anyhow::Result<MdfReport> {
         let run = self.run_window();
         let detector = &self.detectors[design];
         fdd::minimal_detectable_fault(config, |size_pct, seed_idx| -> anyhow::Result<Outcome> {
-            let fault = self.bench.table2_fault(sig, size_pct)?;
+            let fault = self.bench.table2_fault(sig, sign * size_pct)?;
             match self.bench.fault_record(load_idx, &[fault], seed_idx)? {
                 PlantRun::Simulated(record) => Ok(detector.verdict(
                     &self.bench.ident().design(design).run_record(&record)?,
@@ -291,43 +331,111 @@ impl Searcher<'_> {
         })
     }
 
-    /// The search configuration with its cap lowered to the largest scan size at which an actuator
-    /// bias on `sig` keeps the plant in its physical domain at load `load_idx`, and that cap.
-    fn physical_cap(&self, sig: Signal, load_idx: usize) -> anyhow::Result<(MdfConfig, SearchCap)> {
+    /// The effective cap of every actuator search, by signal, load and sign (in parallel; the
+    /// plant runs are memoised and shared with the searches).
+    fn actuator_caps(&self, signals: &[Signal]) -> anyhow::Result<Caps> {
+        let n_loads = self.scn.test.loads_pct.len();
+        let jobs: Vec<(Signal, usize, i8)> = signals
+            .iter()
+            .filter(|s| signal::is_input(**s))
+            .flat_map(|&sig| (0..n_loads).flat_map(move |l| [(sig, l, 1), (sig, l, -1)]))
+            .collect();
+        let caps = jobs
+            .par_iter()
+            .map(|&(sig, l, sign)| {
+                self.effective_cap(sig, l, sign).with_context(|| {
+                    format!(
+                        "the physical limit of a {} bias on {} at {} % load",
+                        if sign > 0 { "positive" } else { "negative" },
+                        sig.name(),
+                        self.scn.test.loads_pct[l]
+                    )
+                })
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        Ok(jobs
+            .iter()
+            .map(|&(sig, l, sign)| (sig.index(), l, sign))
+            .zip(caps)
+            .collect())
+    }
+
+    /// The saturation size of an actuator bias of sign `sign` on `sig` at load `load_idx`: the
+    /// distance from the mean actuator position to its mechanical stop, in % of the signal mean
+    /// (the IGV in open loop; `None` where no stop applies).
+    fn saturation(&self, sig: Signal, load_idx: usize, sign: i8) -> Option<(f64, f64)> {
+        if sig != Signal::Alpha {
+            return None;
+        }
+        let position = *self.bench.igv_positions_deg().get(load_idx)?;
+        let spec = self.bench.plant_spec();
+        let headroom = if sign > 0 {
+            spec.igv_max_deg - position
+        } else {
+            position - spec.igv_min_deg
+        }
+        .max(0.0);
+        Some((headroom, 100.0 * headroom / self.bench.mean(sig).abs()))
+    }
+
+    /// The largest size the search of a bias of sign `sign` on `sig` at `load_idx` may try:
+    /// `[mdf].max_pct`, lowered to the saturation size of the actuator, and to the last size at
+    /// which the plant stays in its physical domain (found by bisection between the largest scan
+    /// size the plant survives and the smallest it does not).
+    fn effective_cap(&self, sig: Signal, load_idx: usize, sign: i8) -> anyhow::Result<SearchCap> {
+        let mut cap = SearchCap {
+            size_pct: self.config.max_size_pct,
+            cause: CapCause::SearchLimit,
+        };
+        if let Some((headroom, pct)) = self.saturation(sig, load_idx, sign)
+            && pct < cap.size_pct
+        {
+            cap = SearchCap {
+                size_pct: pct,
+                cause: CapCause::Saturation { headroom },
+            };
+        }
+        let signed = |size: f64| f64::from(sign) * size;
+        let Some(mut what) = self.physical_run(sig, load_idx, signed(cap.size_pct))? else {
+            return Ok(cap);
+        };
+        let mut failed_pct = cap.size_pct;
+        let limit = failed_pct;
         let sizes = fdd::evaluate::scan_sizes(&self.config)?;
-        let mut failed: Option<(f64, String)> = None;
-        for &size in sizes.iter().rev() {
-            match self.physical_run(sig, load_idx, size)? {
-                None => {
-                    let cap = SearchCap {
-                        size_pct: size,
-                        cause: match failed.take() {
-                            None => CapCause::SearchLimit,
-                            Some((failed_pct, what)) => CapCause::Unphysical { what, failed_pct },
-                        },
-                    };
-                    return Ok((
-                        MdfConfig {
-                            max_size_pct: size,
-                            ..self.config
-                        },
-                        cap,
-                    ));
+        for &size in sizes.iter().rev().filter(|&&s| s < limit) {
+            match self.physical_run(sig, load_idx, signed(size))? {
+                Some(failure) => {
+                    what = failure;
+                    failed_pct = size;
                 }
-                Some(what) => failed = Some((size, what)),
+                None => {
+                    // Bisect the boundary between `size` (survived) and `failed_pct` (failed).
+                    let mut survived = size;
+                    for _ in 0..self.config.max_bisections {
+                        if failed_pct - survived <= self.config.rel_tol * failed_pct {
+                            break;
+                        }
+                        let mid = (survived * failed_pct).sqrt();
+                        match self.physical_run(sig, load_idx, signed(mid))? {
+                            Some(failure) => {
+                                what = failure;
+                                failed_pct = mid;
+                            }
+                            None => survived = mid,
+                        }
+                    }
+                    return Ok(SearchCap {
+                        size_pct: survived,
+                        cause: CapCause::Unphysical { what, failed_pct },
+                    });
+                }
             }
         }
-        // Even the smallest size fails: search that range anyway, every run recorded as failed.
-        let cause = failed.map_or(CapCause::SearchLimit, |(failed_pct, what)| {
-            CapCause::Unphysical { what, failed_pct }
-        });
-        Ok((
-            self.config,
-            SearchCap {
-                size_pct: self.config.max_size_pct,
-                cause,
-            },
-        ))
+        // Even the smallest scan size fails: nothing below it survives.
+        Ok(SearchCap {
+            size_pct: self.config.min_size_pct,
+            cause: CapCause::Unphysical { what, failed_pct },
+        })
     }
 
     /// `None` if an actuator bias of `size_pct` keeps the plant in its domain, otherwise what fails.
@@ -344,7 +452,7 @@ impl Searcher<'_> {
                 .as_ref()
             {
                 PlantRun::Simulated(_) => None,
-                PlantRun::Unphysical { what, .. } => Some(what.to_string()),
+                PlantRun::Unphysical { what, .. } => Some(records::failure_name(what)),
             }
         } else {
             let fault = self.bench.table2_fault(sig, size_pct)?;
@@ -354,23 +462,23 @@ impl Searcher<'_> {
                 .closed_loop_record(load_idx, Realisation::Test, &[fault], seed)?
             {
                 PlantRun::Simulated(_) => None,
-                PlantRun::Unphysical { what, .. } => Some(what.to_string()),
+                PlantRun::Unphysical { what, .. } => Some(records::failure_name(&what)),
             }
         };
         Ok(run)
     }
 }
 
-/// The results form of an `fdd` search report.
-fn answer(report: &MdfReport) -> MdfAnswer {
+/// The results form of an `fdd` search report, sizes carrying the fault's sign.
+fn answer(report: &MdfReport, sign: f64) -> MdfAnswer {
     match report.answer {
         fdd::evaluate::MdfAnswer::Detected {
             size_pct,
             undetected_below_pct,
             median_delay_samples,
         } => MdfAnswer::Detected {
-            size_pct,
-            undetected_below_pct,
+            size_pct: sign * size_pct,
+            undetected_below_pct: undetected_below_pct.map(|v| sign * v),
             median_delay_secs: Some(median_delay_samples * SAMPLE_SECS),
         },
         fdd::evaluate::MdfAnswer::NotDetected { .. } => MdfAnswer::NotDetected,

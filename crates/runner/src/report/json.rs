@@ -71,13 +71,15 @@ pub struct TableJson<T> {
 
 /// One scale of the regime study.
 #[derive(Debug, Serialize)]
-pub struct RegimeJson {
+pub struct RegimeJson<'a> {
     /// Noise scale relative to `[noise]`.
     pub noise_scale: f64,
     /// Table 1 at this scale.
     pub table1: TableJson<f64>,
     /// Table 2 at this scale (`null` where not detected up to the cap).
     pub table2: Option<TableJson<Option<f64>>>,
+    /// Table 2 per load and sign with the effective caps and their causes.
+    pub table2_detail: Option<PerDesign<Named<&'a MdfCell>>>,
     /// Table 1 classical / decoupled, per output (`null` where not finite).
     pub table1_ratio_classical_over_decoupled: Vec<Option<f64>>,
     /// Table 1 classical / dead_beat.
@@ -270,7 +272,7 @@ pub struct Summary<'a> {
     /// Table 2 per load with the caps, `table2_detail[design][signal]`.
     pub table2_detail: Option<PerDesign<Named<&'a MdfCell>>>,
     /// The regime study.
-    pub regimes: Vec<RegimeJson>,
+    pub regimes: Vec<RegimeJson<'a>>,
     /// The protocol.
     pub protocol: ProtocolJson,
     /// Identification diagnostics.
@@ -307,13 +309,22 @@ fn table2_json(cell: &CellResult) -> Option<TableJson<Option<f64>>> {
     })
 }
 
-fn regime_json(scn: &Scenario, cell: &CellResult) -> RegimeJson {
+fn table2_detail(cell: &CellResult) -> Option<PerDesign<Named<&MdfCell>>> {
+    cell.table2.as_ref().map(|table| {
+        table
+            .cells
+            .map(|_, cells| Named::by_signal(&table.signals, cells.iter()))
+    })
+}
+
+fn regime_json<'a>(scn: &Scenario, cell: &'a CellResult) -> RegimeJson<'a> {
     let exact = |values: &[Ratio]| values.iter().map(|r| r.exact()).collect::<Vec<_>>();
     let ratios_t = regime_ratios(scn, cell);
     RegimeJson {
         noise_scale: cell.noise_scale,
         table1: table1_json(cell),
         table2: table2_json(cell),
+        table2_detail: table2_detail(cell),
         table1_ratio_classical_over_decoupled: exact(&ratios_t.t1[0]),
         table1_ratio_classical_over_dead_beat: exact(&ratios_t.t1[1]),
         table2_ratio_classical_over_decoupled: exact(&ratios_t.t2[0]),
@@ -444,11 +455,7 @@ pub fn summary(
         },
         table1: table1_json(main),
         table2: table2_json(main),
-        table2_detail: main.table2.as_ref().map(|table| {
-            table
-                .cells
-                .map(|_, cells| Named::by_signal(&table.signals, cells.iter()))
-        }),
+        table2_detail: table2_detail(main),
         regimes: results
             .regimes()
             .map(|cell| regime_json(scn, cell))

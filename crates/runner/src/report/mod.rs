@@ -5,6 +5,7 @@
 pub mod faults;
 pub mod format;
 pub mod json;
+pub mod notes;
 pub mod paper;
 pub mod protocol;
 pub mod ratio;
@@ -75,9 +76,10 @@ pub fn render(
     let (md, csv) = table1::files(scn, main)?;
     out.push(Artifact::bytes("table1.md", md.into_bytes()));
     out.push(Artifact::bytes("table1.csv", csv));
-    if let Some((md, csv)) = table2::files(scn, main)? {
-        out.push(Artifact::bytes("table2.md", md.into_bytes()));
-        out.push(Artifact::bytes("table2.csv", csv));
+    if let Some(files) = table2::files(scn, main)? {
+        out.push(Artifact::bytes("table2.md", files.markdown.into_bytes()));
+        out.push(Artifact::bytes("table2.csv", files.cells_csv));
+        out.push(Artifact::bytes("table2_detail.csv", files.detail_csv));
     }
     let regime_cells: Vec<_> = results.regimes().collect();
     if !regime_cells.is_empty() {

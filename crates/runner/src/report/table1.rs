@@ -31,28 +31,14 @@ pub fn files(scn: &Scenario, main: &CellResult) -> anyhow::Result<(String, Vec<u
     let ours_db = ratios(&mse.classical, &mse.dead_beat);
     let paper = ratios(&paper::TABLE1_CLASSICAL, &paper::TABLE1_ROBUST);
     let ratio_rows = ratio_rows(&ours_dec, &ours_db, &paper);
-    let mut notes = Vec::new();
-    for (k, sig) in signal::OUTPUTS.iter().enumerate() {
-        if ours_dec[k].against_robust() {
-            notes.push(format!(
-                "- {}: the decoupled residual is not below the classical one (ratio {}), against the paper's direction. \
-                 K = E* removes the state-coupled disturbance only in the region whose E is E*; in the other regions \
-                 the mismatch E_j - E* remains, filtered by the slow zeros of D*.",
-                signal::label(*sig),
-                ours_dec[k]
-            ));
-        }
-        if ours_db[k].against_robust() {
-            notes.push(format!(
-                "- {}: the dead-beat residual is above the classical one (ratio {}). The paper's ordering does not hold \
-                 for the literal dead-beat design at this noise level: its residual is the equation error Q(z)y - P(z)u, \
-                 a near double difference that amplifies white measurement noise, while the classical observer low-passes \
-                 it (method.md decision 9; see regimes.md).",
-                signal::label(*sig),
-                ours_db[k]
-            ));
-        }
-    }
+    let notes = super::notes::table1(
+        scn,
+        main,
+        &[
+            (Design::Decoupled, ours_dec.clone()),
+            (Design::DeadBeat, ours_db.clone()),
+        ],
+    );
     let mut md = String::from("# Table 1: fault-free residual mean squares\n\n");
     let _ = writeln!(md, "{}\n", protocol_text(scn, main));
     let _ = writeln!(
@@ -86,9 +72,9 @@ pub fn files(scn: &Scenario, main: &CellResult) -> anyhow::Result<(String, Vec<u
         }
     }
     md.push_str(&md_table(&output_headers("design, region"), &region_rows));
-    md.push_str("\nNotes where ours goes against the paper's direction:\n\n");
+    md.push_str("\nWhere ours goes against the paper's direction:\n\n");
     if notes.is_empty() {
-        md.push_str("- none: every output follows the paper's ordering.\n");
+        md.push_str("- nowhere: every output follows the paper's ordering.\n");
     } else {
         md.push_str(&notes.join("\n"));
         md.push('\n');

@@ -1,30 +1,96 @@
-//! `table2.md` and `table2.csv`: the minimal detectable fault of every signal and design, ours
-//! beside the paper's, with the ratios, the false alarms of every rule and the per-load searches.
+//! `table2.md`, `table2.csv` and `table2_detail.csv`: the minimal detectable fault of every signal
+//! and design, ours beside the paper's, with the ratios, the false alarms of every rule, every
+//! search per load and sign with its effective cap, and notes per cause.
 
 use std::fmt::Write as _;
 
 use super::format::{all_headers, csv_bytes, csv_num, fmt_num, md_table};
+use super::notes;
 use super::paper;
 use super::protocol::protocol_text;
-use super::ratio::{Ratio, cap_pct, mdf_ratios, ratio_rows, ratios};
+use super::ratio::{cap_pct, mdf_ratios, ratio_rows, ratios};
 use crate::design::Design;
-use crate::results::{CellResult, MdfAnswer, MdfCell, PerRule};
+use crate::results::{CapCause, CellResult, MdfAnswer, MdfCell, PerRule, SignedSearch, Table2};
 use crate::scenario::Scenario;
 use crate::signal::{self, Signal};
 
-/// `table2.md` and `table2.csv` of the main cell, when the scenario has `[mdf]`.
-pub fn files(scn: &Scenario, main: &CellResult) -> anyhow::Result<Option<(String, Vec<u8>)>> {
-    let (Some(mdf_cfg), Some(table)) = (&scn.mdf, &main.table2) else {
-        return Ok(None);
-    };
+/// The files of Table 2.
+#[derive(Debug, Clone)]
+pub struct Files {
+    /// `table2.md`.
+    pub markdown: String,
+    /// `table2.csv`: one row per design and signal (the Table-2 cell).
+    pub cells_csv: Vec<u8>,
+    /// `table2_detail.csv`: one row per design, signal, load and sign.
+    pub detail_csv: Vec<u8>,
+}
+
+/// A signed size: `+2.99` for an actuator search, plain for a sensor one.
+fn signed(size: f64, actuator: bool) -> String {
+    if actuator && size >= 0.0 {
+        format!("+{}", fmt_num(size))
+    } else {
+        fmt_num(size)
+    }
+}
+
+/// The short name of a cap's cause.
+#[must_use]
+pub fn cause_name(cause: &CapCause) -> String {
+    match cause {
+        CapCause::SearchLimit => "search limit".to_owned(),
+        CapCause::Saturation { .. } => "saturation".to_owned(),
+        CapCause::Unphysical { what, .. } => what.clone(),
+    }
+}
+
+/// The cause of the cap an undetected cell is bounded by (at the load with the smallest cap).
+fn bounding_cause(cell: &MdfCell) -> Option<&CapCause> {
+    cell.per_load
+        .iter()
+        .map(|load| load.best())
+        .filter(|best| matches!(best.answer, MdfAnswer::NotDetected))
+        .min_by(|a, b| a.cap.size_pct.total_cmp(&b.cap.size_pct))
+        .map(|best| &best.cap.cause)
+}
+
+fn fmt_mdf(cell: &MdfCell, actuator: bool) -> String {
+    match (cell.mdf_pct, cell.median_delay_secs) {
+        (Some(size), Some(delay)) => format!("{} % ({delay:.1} s)", signed(size, actuator)),
+        (Some(size), None) => format!("{} %", signed(size, actuator)),
+        (None, _) => format!(
+            "> {} % (not detected; {})",
+            fmt_num(cap_pct(cell)),
+            bounding_cause(cell).map_or_else(|| "cap".to_owned(), cause_name)
+        ),
+    }
+}
+
+/// One search of the detail table: the signed MDF, or the cap it was not detected up to.
+fn fmt_search(search: &SignedSearch, actuator: bool) -> String {
+    match search.answer {
+        MdfAnswer::Detected { size_pct, .. } => signed(size_pct, actuator),
+        MdfAnswer::NotDetected => {
+            let sign = if search.sign > 0 { "+" } else { "-" };
+            let sign = if actuator { sign } else { "" };
+            format!(
+                "{sign}> {} ({})",
+                fmt_num(search.cap.size_pct),
+                cause_name(&search.cap.cause)
+            )
+        }
+    }
+}
+
+fn main_rows(table: &Table2) -> Vec<Vec<String>> {
     let mut rows = Vec::new();
     for design in Design::ALL {
         let mut row = vec![format!("ours: {}", design.name())];
-        row.extend(
-            Signal::ALL
-                .iter()
-                .map(|&sig| table.cell(design, sig).map_or("—".to_owned(), fmt_mdf)),
-        );
+        row.extend(Signal::ALL.iter().map(|&sig| {
+            table
+                .cell(design, sig)
+                .map_or("—".to_owned(), |c| fmt_mdf(c, signal::is_input(sig)))
+        }));
         rows.push(row);
     }
     for (label, values) in [
@@ -38,103 +104,11 @@ pub fn files(scn: &Scenario, main: &CellResult) -> anyhow::Result<Option<(String
         row.extend(values.iter().map(|v| format!("{} %", fmt_num(*v))));
         rows.push(row);
     }
-    let ours_dec = mdf_ratios(table, Design::Decoupled);
-    let ours_db = mdf_ratios(table, Design::DeadBeat);
-    let paper = ratios(&paper::TABLE2_CLASSICAL, &paper::TABLE2_ROBUST);
-    let ratio_rows = ratio_rows(&ours_dec, &ours_db, &paper);
-    let mut notes = Vec::new();
-    for (idx, sig) in Signal::ALL.iter().enumerate() {
-        for (design, values, reason) in [
-            (
-                Design::Decoupled,
-                &ours_dec,
-                "the decoupled residual matches the innovations of one region only; where E* fits the test regions poorly, or where the fault direction is itself the decoupled one (K = E* lets a sensor step pass through its D*-filter with a large direct term that the thresholds also see), the classical observer's band is no wider",
-            ),
-            (
-                Design::DeadBeat,
-                &ours_db,
-                "the finite-memory residual forgets a step fault after n = 2 samples (it sees the difference, not the level) and its thresholds are set by amplified white noise (decision 9)",
-            ),
-        ] {
-            if values[idx].against_robust() {
-                notes.push(format!(
-                    "- {}: the {} MDF is not below the classical one (ratio {}): {reason}.",
-                    signal::label(*sig),
-                    design.name(),
-                    values[idx]
-                ));
-            } else if values[idx] == Ratio::Undefined && table.cell(design, *sig).is_some() {
-                notes.push(format!(
-                    "- {}: neither classical nor {} detects this fault up to the search cap, so the two cannot be \
-                     ordered.",
-                    signal::label(*sig),
-                    design.name()
-                ));
-            }
-        }
-    }
-    // Plant limits: searches capped below [mdf].max_pct, and the IGV's headroom at each test load.
-    for (c, &sig) in mdf_cfg.signals.iter().enumerate() {
-        for (l, load) in scn.test.loads_pct.iter().enumerate() {
-            let cap = table.cells.classical[c]
-                .per_load
-                .get(l)
-                .map_or(mdf_cfg.max_pct, |load| load.best().cap.size_pct);
-            if cap < mdf_cfg.max_pct {
-                notes.push(format!(
-                    "- {} at {load} % load: an actuator bias above {} % of the mean drives the plant out of its \
-                     physical domain (surge or flame-out), so the search stops at that size.",
-                    signal::label(sig),
-                    fmt_num(cap)
-                ));
-            }
-        }
-    }
-    if let Some((alpha_idx, headroom)) = igv_headroom(scn, main) {
-        for (l, load) in scn.test.loads_pct.iter().enumerate() {
-            let (head_deg, head_pct) = headroom[l];
-            let limited = Design::ALL.iter().any(|&d| {
-                match table.cells[d][alpha_idx].per_load[l].best().answer {
-                    MdfAnswer::Detected { size_pct, .. } => size_pct > head_pct,
-                    MdfAnswer::NotDetected => true,
-                }
-            });
-            if limited {
-                notes.push(format!(
-                    "- α at {load} % load: the IGV sits {head_deg:.2}° below its mechanical stop, so a positive \
-                     actuator bias saturates at {} % of the mean; larger biases act as that step.",
-                    fmt_num(head_pct)
-                ));
-            }
-        }
-    }
-    let mut md = String::from("# Table 2: minimal detectable faults\n\n");
-    let _ = writeln!(md, "{}\n", protocol_text(scn, main));
-    let _ = writeln!(
-        md,
-        "Smallest abrupt fault, in % of the signal's mean, detected in at least {:.0} % of the S = {} seeds at every \
-         test load (the worst load is reported), a seed alarming before the onset counting as a miss; detection: some \
-         residual component leaves its band within {} s of the onset. Search: {} logarithmic scan points from {} % to \
-         {} %, then bisection to {} relative (decision 8). Sensor faults are output biases (superposition path); the \
-         α and M_f faults are actuator biases through the non-linear plant. In brackets: the median detection delay at \
-         that size.\n",
-        100.0 * mdf_cfg.detection_fraction,
-        scn.test.seeds,
-        scn.test.horizon_secs,
-        mdf_cfg.scan_points,
-        mdf_cfg.min_pct,
-        mdf_cfg.max_pct,
-        mdf_cfg.bisection_rel_tol
-    );
-    md.push_str(&md_table(&all_headers("minimal detectable fault"), &rows));
-    md.push_str(
-        "\nRatios classical / robust (above 1: the robust design detects smaller faults, the paper's direction; \
-         `< x`: the robust design detects nothing up to its search cap, so the ratio is below x = classical MDF / cap; \
-         `> x`: the classical one detects nothing up to its cap; `—`: neither does):\n\n",
-    );
-    md.push_str(&md_table(&all_headers("ratio"), &ratio_rows));
-    md.push_str("\nFalse alarms measured on fault-free seeds (fraction of test windows with an alarm; target P_fa for the Monte Carlo rule):\n\n");
-    let mut fa_rows = Vec::new();
+    rows
+}
+
+fn false_alarm_table(main: &CellResult) -> String {
+    let mut rows = Vec::new();
     for design in Design::ALL {
         let mut row = vec![design.name().to_owned()];
         for (_, fa) in main.false_alarms[design].iter() {
@@ -143,16 +117,187 @@ pub fn files(scn: &Scenario, main: &CellResult) -> anyhow::Result<Option<(String
                 fa.fraction, fa.alarmed_runs, fa.runs
             ));
         }
-        fa_rows.push(row);
+        rows.push(row);
     }
-    let fa_header: Vec<String> = std::iter::once("design".to_owned())
+    let header: Vec<String> = std::iter::once("design".to_owned())
         .chain(
             PerRule::<()>::RULES
                 .iter()
                 .map(|r| format!("{} rule", r.name())),
         )
         .collect();
-    md.push_str(&md_table(&fa_header, &fa_rows));
+    md_table(&header, &rows)
+}
+
+fn detail_rows(table: &Table2) -> Vec<Vec<String>> {
+    let mut rows = Vec::new();
+    for design in Design::ALL {
+        for (l, load) in table.loads_pct.iter().enumerate() {
+            let mut row = vec![format!("{} at {load} %", design.name())];
+            for &sig in &Signal::ALL {
+                let actuator = signal::is_input(sig);
+                row.push(table.cell(design, sig).map_or("—".to_owned(), |cell| {
+                    cell.per_load.get(l).map_or("—".to_owned(), |load| {
+                        std::iter::once(&load.positive)
+                            .chain(load.negative.as_ref())
+                            .map(|s| fmt_search(s, actuator))
+                            .collect::<Vec<_>>()
+                            .join(" / ")
+                    })
+                }));
+            }
+            rows.push(row);
+        }
+    }
+    rows
+}
+
+fn cells_csv(table: &Table2) -> anyhow::Result<Vec<u8>> {
+    let header: Vec<String> = [
+        "design",
+        "signal",
+        "mdf_pct",
+        "detected",
+        "median_delay_secs",
+        "bound_cap_pct",
+        "bound_cause",
+        "paper_classical_pct",
+        "paper_dead_beat_pct",
+    ]
+    .iter()
+    .map(|s| (*s).to_owned())
+    .collect();
+    let mut rows = Vec::new();
+    for (design, cells) in table.cells.iter() {
+        for (cell, &sig) in cells.iter().zip(&table.signals) {
+            let (cap, cause) = if cell.mdf_pct.is_some() {
+                (String::new(), String::new())
+            } else {
+                (
+                    cap_pct(cell).to_string(),
+                    bounding_cause(cell).map_or_else(String::new, cause_name),
+                )
+            };
+            rows.push(vec![
+                design.name().to_owned(),
+                sig.name().to_owned(),
+                csv_num(cell.mdf_pct),
+                cell.mdf_pct.is_some().to_string(),
+                csv_num(cell.median_delay_secs),
+                cap,
+                cause,
+                paper::TABLE2_CLASSICAL[sig.index()].to_string(),
+                paper::TABLE2_ROBUST[sig.index()].to_string(),
+            ]);
+        }
+    }
+    csv_bytes(&header, &rows)
+}
+
+fn detail_csv(table: &Table2) -> anyhow::Result<Vec<u8>> {
+    let header: Vec<String> = [
+        "design",
+        "signal",
+        "load_pct",
+        "sign",
+        "mdf_pct",
+        "detected",
+        "undetected_below_pct",
+        "median_delay_secs",
+        "cap_pct",
+        "cap_cause",
+        "cap_failed_pct",
+        "runs",
+    ]
+    .iter()
+    .map(|s| (*s).to_owned())
+    .collect();
+    let mut rows = Vec::new();
+    for (design, cells) in table.cells.iter() {
+        for (cell, &sig) in cells.iter().zip(&table.signals) {
+            for load in &cell.per_load {
+                for search in std::iter::once(&load.positive).chain(load.negative.as_ref()) {
+                    let (size, below, delay) = match search.answer {
+                        MdfAnswer::Detected {
+                            size_pct,
+                            undetected_below_pct,
+                            median_delay_secs,
+                        } => (Some(size_pct), undetected_below_pct, median_delay_secs),
+                        MdfAnswer::NotDetected => (None, None, None),
+                    };
+                    let failed = match &search.cap.cause {
+                        CapCause::Unphysical { failed_pct, .. } => Some(*failed_pct),
+                        _ => None,
+                    };
+                    rows.push(vec![
+                        design.name().to_owned(),
+                        sig.name().to_owned(),
+                        load.load_pct.to_string(),
+                        search.sign.to_string(),
+                        csv_num(size),
+                        size.is_some().to_string(),
+                        csv_num(below),
+                        csv_num(delay),
+                        search.cap.size_pct.to_string(),
+                        cause_name(&search.cap.cause),
+                        csv_num(failed),
+                        search.runs.to_string(),
+                    ]);
+                }
+            }
+        }
+    }
+    csv_bytes(&header, &rows)
+}
+
+/// The Table-2 files of the main cell, when the scenario has `[mdf]`.
+pub fn files(scn: &Scenario, main: &CellResult) -> anyhow::Result<Option<Files>> {
+    let (Some(mdf_cfg), Some(table)) = (&scn.mdf, &main.table2) else {
+        return Ok(None);
+    };
+    let ours_dec = mdf_ratios(table, Design::Decoupled);
+    let ours_db = mdf_ratios(table, Design::DeadBeat);
+    let paper = ratios(&paper::TABLE2_CLASSICAL, &paper::TABLE2_ROBUST);
+    let ours = [
+        (Design::Decoupled, ours_dec.clone()),
+        (Design::DeadBeat, ours_db.clone()),
+    ];
+    let mut md = String::from("# Table 2: minimal detectable faults\n\n");
+    let _ = writeln!(md, "{}\n", protocol_text(scn, main));
+    let _ = writeln!(
+        md,
+        "Smallest abrupt fault, in % of the signal's mean, detected in at least {:.0} % of the S = {} seeds at every \
+         test load (the worst load is reported), a seed alarming before the onset counting as a miss; detection: some \
+         residual component leaves its band within {} s of the onset. Search: {} logarithmic scan points from {} % up to \
+         the effective cap, then bisection to {} relative (decision 8). The effective cap of a search is `[mdf].max_pct` \
+         = {} %, lowered to the size at which the actuator saturates and to the boundary of the plant's physical domain \
+         (surge, flame-out: found by bisection between the last size the plant survives and the first it does not). \
+         Sensor faults are output biases (superposition path), searched with positive sizes; the α and M_f faults are \
+         actuator biases through the non-linear plant, searched in both signs, and the cell gives the sign of smaller \
+         magnitude. In brackets: the median detection delay at that size.\n",
+        100.0 * mdf_cfg.detection_fraction,
+        scn.test.seeds,
+        scn.test.horizon_secs,
+        mdf_cfg.scan_points,
+        mdf_cfg.min_pct,
+        mdf_cfg.bisection_rel_tol,
+        mdf_cfg.max_pct,
+    );
+    md.push_str(&md_table(
+        &all_headers("minimal detectable fault"),
+        &main_rows(table),
+    ));
+    md.push_str(
+        "\nRatios classical / robust of the magnitudes (above 1: the robust design detects smaller faults, the paper's \
+         direction; `< x`: the robust design detects nothing up to its effective cap, so the ratio is below x = classical \
+         MDF / cap; `> x`: the classical one detects nothing up to its cap; `—`: neither does):\n\n",
+    );
+    md.push_str(&md_table(
+        &all_headers("ratio"),
+        &ratio_rows(&ours_dec, &ours_db, &paper),
+    ));
+    md.push_str("\nFalse alarms measured on fault-free seeds (fraction of test windows with an alarm; target P_fa for the Monte Carlo rule):\n\n");
+    md.push_str(&false_alarm_table(main));
     let _ = writeln!(
         md,
         "\nThe paper's rule ((1 + κ) max over one fault-free record) is shown for comparison: on test windows as long as \
@@ -163,92 +308,30 @@ pub fn files(scn: &Scenario, main: &CellResult) -> anyhow::Result<Option<(String
          the margin (κ = 0) the calibration meets its target within the binomial band (the fdd test \
          `monte_carlo_false_alarm_fraction_is_within_the_binomial_band_of_its_target`).\n"
     );
-    md.push_str("Per test load (MDF in %, `>` = not detected up to the cap):\n\n");
-    let mut load_rows = Vec::new();
-    for design in Design::ALL {
-        for (l, load) in scn.test.loads_pct.iter().enumerate() {
-            let mut row = vec![format!("{} at {load} %", design.name())];
-            for &sig in &Signal::ALL {
-                row.push(table.cell(design, sig).map_or("—".to_owned(), |cell| {
-                    cell.per_load.get(l).map_or("—".to_owned(), |load| {
-                        let best = load.best();
-                        match best.answer {
-                            MdfAnswer::Detected { size_pct, .. } => fmt_num(size_pct),
-                            MdfAnswer::NotDetected => format!("> {}", best.cap.size_pct),
-                        }
-                    })
-                }));
-            }
-            load_rows.push(row);
-        }
-    }
-    md.push_str(&md_table(&all_headers("design, load"), &load_rows));
-    md.push_str("\nNotes where ours goes against the paper's direction:\n\n");
-    if notes.is_empty() {
-        md.push_str("- none: every signal follows the paper's ordering.\n");
+    md.push_str(
+        "Every search per test load (MDF in %; actuator faults `positive / negative`; `> x (cause)`: not detected up to \
+         the effective cap x; table2_detail.csv has every number):\n\n",
+    );
+    md.push_str(&md_table(&all_headers("design, load"), &detail_rows(table)));
+    let caps = notes::table2_caps(table);
+    md.push_str("\nWhere a search stopped at its cap without detection:\n\n");
+    if caps.is_empty() {
+        md.push_str("- nowhere: every search detected its fault below its cap.\n");
     } else {
-        md.push_str(&notes.join("\n"));
+        md.push_str(&caps.join("\n"));
         md.push('\n');
     }
-    let mut header = vec![
-        "design".to_owned(),
-        "signal".to_owned(),
-        "mdf_pct".to_owned(),
-        "detected".to_owned(),
-        "median_delay_secs".to_owned(),
-    ];
-    header.extend(scn.test.loads_pct.iter().map(|l| format!("mdf_pct_at_{l}")));
-    header.push("paper_classical_pct".to_owned());
-    header.push("paper_dead_beat_pct".to_owned());
-    let mut csv_rows = Vec::new();
-    for design in Design::ALL {
-        for (c, &sig) in mdf_cfg.signals.iter().enumerate() {
-            let mdf = &table.cells[design][c];
-            let mut row = vec![
-                design.name().to_owned(),
-                sig.name().to_owned(),
-                csv_num(mdf.mdf_pct),
-                mdf.mdf_pct.is_some().to_string(),
-                csv_num(mdf.median_delay_secs),
-            ];
-            row.extend(
-                mdf.per_load
-                    .iter()
-                    .map(|load| csv_num(load.best().answer.size_pct())),
-            );
-            row.push(paper::TABLE2_CLASSICAL[sig.index()].to_string());
-            row.push(paper::TABLE2_ROBUST[sig.index()].to_string());
-            csv_rows.push(row);
-        }
+    let order = notes::table2_order(scn, main, table, &ours);
+    md.push_str("\nWhere ours goes against the paper's direction:\n\n");
+    if order.is_empty() {
+        md.push_str("- nowhere: every signal follows the paper's ordering.\n");
+    } else {
+        md.push_str(&order.join("\n"));
+        md.push('\n');
     }
-    Ok(Some((md, csv_bytes(&header, &csv_rows)?)))
-}
-
-/// Per test load, the IGV headroom to its mechanical stop in degrees and in % of the mean α, with
-/// α's column in the Table-2 signals.
-fn igv_headroom(scn: &Scenario, main: &CellResult) -> Option<(usize, Vec<(f64, f64)>)> {
-    let alpha_idx = scn
-        .mdf
-        .as_ref()?
-        .signals
-        .iter()
-        .position(|s| *s == Signal::Alpha)?;
-    let headroom = main
-        .igv
-        .positions_deg
-        .iter()
-        .map(|&igv| {
-            let head = (main.igv.stop_deg - igv).max(0.0);
-            (head, 100.0 * head / main.igv.alpha_mean_deg.abs())
-        })
-        .collect();
-    Some((alpha_idx, headroom))
-}
-
-fn fmt_mdf(mdf: &MdfCell) -> String {
-    match (mdf.mdf_pct, mdf.median_delay_secs) {
-        (Some(size), Some(delay)) => format!("{} % ({delay:.1} s)", fmt_num(size)),
-        (Some(size), None) => format!("{} %", fmt_num(size)),
-        (None, _) => format!("> {} % (not detected)", fmt_num(cap_pct(mdf))),
-    }
+    Ok(Some(Files {
+        markdown: md,
+        cells_csv: cells_csv(table)?,
+        detail_csv: detail_csv(table)?,
+    }))
 }

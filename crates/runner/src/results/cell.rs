@@ -260,6 +260,8 @@ pub struct IgvFacts {
     pub positions_deg: Vec<f64>,
     /// The IGV's mechanical maximum, deg.
     pub stop_deg: f64,
+    /// The IGV's mechanical minimum, deg.
+    pub min_stop_deg: f64,
     /// Mean α over the identification record (the reference of % sizes), deg.
     pub alpha_mean_deg: f64,
 }
