@@ -8,7 +8,7 @@ use anyhow::Context;
 use turbine::{PlantSpec, Record, ResolvedFault, SignalMeans};
 
 use crate::output::write_atomic;
-use crate::plant::{PlantSetup, check_param};
+use crate::plant::PlantSetup;
 use crate::scenario::{self, FaultRun, Scenario};
 use crate::seeds::{Stream, derive};
 use crate::{faults, pipeline};
@@ -41,7 +41,7 @@ pub fn one_line(err: &anyhow::Error) -> String {
 
 /// Loads and validates a scenario file.
 pub fn load(path: &Path) -> anyhow::Result<Scenario> {
-    Ok(scenario::load(path, &check_param)?)
+    Ok(scenario::load(path)?)
 }
 
 /// `gtfdd check`: validates a scenario and describes what it would run.

@@ -7,7 +7,7 @@ use turbine::{
     SignalMeans,
 };
 
-use crate::scenario::{FaultKind, FaultRun, FaultSize};
+use crate::scenario::{FaultRun, FaultSizes, SignalFaultKind};
 use crate::signal::Signal;
 
 /// A fault size: % of the mean or SI units.
@@ -40,8 +40,8 @@ impl Size {
 #[must_use]
 pub fn sizes(run: &FaultRun) -> Vec<Size> {
     match &run.size {
-        FaultSize::Pct(list) => list.iter().map(|&pct| Size::Pct(pct)).collect(),
-        FaultSize::Absolute(abs) => vec![Size::Absolute(*abs)],
+        FaultSizes::Pct(list) => list.iter().map(|&pct| Size::Pct(pct)).collect(),
+        FaultSizes::Absolute(abs) => vec![Size::Absolute(*abs)],
     }
 }
 
@@ -62,7 +62,7 @@ pub fn resolve(
 /// A plant fault from its parts (an actuator kind needs an input signal, a sensor kind an output).
 #[must_use]
 pub fn plant_fault(
-    kind: FaultKind,
+    kind: SignalFaultKind,
     signal: Signal,
     onset_secs: f64,
     end_secs: Option<f64>,
@@ -74,10 +74,10 @@ pub fn plant_fault(
         (false, sig) => FaultTarget::Sensor(sig),
     };
     let kind = match kind {
-        FaultKind::SensorBias | FaultKind::ActuatorBias => PlantKind::Bias,
-        FaultKind::SensorDrift => PlantKind::Drift,
-        FaultKind::SensorGain => PlantKind::Gain,
-        FaultKind::SensorStuck | FaultKind::ActuatorStuck => PlantKind::StuckAt,
+        SignalFaultKind::SensorBias | SignalFaultKind::ActuatorBias => PlantKind::Bias,
+        SignalFaultKind::SensorDrift => PlantKind::Drift,
+        SignalFaultKind::SensorGain => PlantKind::Gain,
+        SignalFaultKind::SensorStuck | SignalFaultKind::ActuatorStuck => PlantKind::StuckAt,
     };
     let size = match size {
         Size::Pct(pct) => PlantSize::PercentOfMean(pct),

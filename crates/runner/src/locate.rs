@@ -1,6 +1,8 @@
 //! Source positions for scenario errors: turns a key path (`records.test.seeds`, `faults[2].kind`)
-//! or a byte span into the line and column a user can jump to.
+//! or a byte span into the line and column a user can jump to, and shows keys short and on one
+//! line.
 
+use std::borrow::Cow;
 use std::ops::Range;
 
 use toml::Spanned;
@@ -8,7 +10,7 @@ use toml::de::{DeTable, DeValue};
 
 /// One step of a key path: a table key or an array index.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub enum Seg {
+pub(crate) enum Seg {
     /// A key of a table.
     Key(String),
     /// An element of an array (0-based).
@@ -17,18 +19,18 @@ pub enum Seg {
 
 /// A dotted key path such as `faults[1].size_pct`.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
-pub struct KeyPath(pub Vec<Seg>);
+pub(crate) struct KeyPath(pub(crate) Vec<Seg>);
 
 impl KeyPath {
     /// The root (the whole file).
     #[must_use]
-    pub fn root() -> Self {
+    pub(crate) fn root() -> Self {
         Self(Vec::new())
     }
 
     /// This path extended by a key.
     #[must_use]
-    pub fn key(&self, key: &str) -> Self {
+    pub(crate) fn key(&self, key: &str) -> Self {
         let mut segs = self.0.clone();
         segs.push(Seg::Key(key.to_owned()));
         Self(segs)
@@ -36,7 +38,7 @@ impl KeyPath {
 
     /// This path extended by an array index.
     #[must_use]
-    pub fn index(&self, idx: usize) -> Self {
+    pub(crate) fn index(&self, idx: usize) -> Self {
         let mut segs = self.0.clone();
         segs.push(Seg::Index(idx));
         Self(segs)
@@ -54,9 +56,12 @@ impl std::fmt::Display for KeyPath {
             }
             match seg {
                 // A key that is not bare (empty, dotted, spaces, control characters) is shown
-                // quoted and escaped, so that the path stays unambiguous and on one line.
-                Seg::Key(key) if is_bare(key) => write!(f, "{key}")?,
-                Seg::Key(key) => write!(f, "{key:?}")?,
+                // quoted and escaped, so that the path stays unambiguous and on one line; a long
+                // key is shortened (and quoted, as it is no longer the key itself).
+                Seg::Key(key) if is_bare(key) && key.chars().count() <= MAX_SHOWN_CHARS => {
+                    write!(f, "{key}")?;
+                }
+                Seg::Key(key) => write!(f, "{:?}", shorten(key))?,
                 Seg::Index(idx) => write!(f, "[{idx}]")?,
             }
         }
@@ -67,12 +72,30 @@ impl std::fmt::Display for KeyPath {
 impl KeyPath {
     /// The last segment, when it is a key.
     #[must_use]
-    pub fn last_key(&self) -> Option<&str> {
+    pub(crate) fn last_key(&self) -> Option<&str> {
         match self.0.last() {
             Some(Seg::Key(key)) => Some(key),
             _ => None,
         }
     }
+}
+
+/// Longest user text (a key, a name, a value) shown whole in a message, characters.
+pub(crate) const MAX_SHOWN_CHARS: usize = 48;
+
+/// Characters kept of a text longer than [`MAX_SHOWN_CHARS`].
+const SHORTENED_CHARS: usize = 32;
+
+/// `text` itself if it has at most [`MAX_SHOWN_CHARS`] characters, else its first characters and
+/// `…`, so that a 500,000-character key gives a short message.
+#[must_use]
+pub(crate) fn shorten(text: &str) -> Cow<'_, str> {
+    if text.chars().count() <= MAX_SHOWN_CHARS {
+        return Cow::Borrowed(text);
+    }
+    let mut short: String = text.chars().take(SHORTENED_CHARS).collect();
+    short.push('…');
+    Cow::Owned(short)
 }
 
 /// Whether `key` is a TOML bare key (`A-Za-z0-9_-`, not empty).
@@ -85,7 +108,7 @@ fn is_bare(key: &str) -> bool {
 
 /// 1-based line and column of a byte offset (columns count characters).
 #[must_use]
-pub fn line_col(source: &str, offset: usize) -> (usize, usize) {
+pub(crate) fn line_col(source: &str, offset: usize) -> (usize, usize) {
     let offset = offset.min(source.len());
     let mut line = 1;
     let mut line_start = 0;
@@ -105,7 +128,7 @@ pub fn line_col(source: &str, offset: usize) -> (usize, usize) {
 }
 
 /// A parsed document that answers "where is this key".
-pub struct Locator<'s> {
+pub(crate) struct Locator<'s> {
     source: &'s str,
     root: Spanned<DeTable<'s>>,
 }
@@ -114,7 +137,7 @@ impl<'s> Locator<'s> {
     /// Parses `source`; a document with syntax errors is parsed with the parser's best-effort
     /// recovery, so that the key around a syntax error can still be named.
     #[must_use]
-    pub fn new(source: &'s str) -> Self {
+    pub(crate) fn new(source: &'s str) -> Self {
         let (root, _errors) = DeTable::parse_recoverable(source);
         Self { source, root }
     }
@@ -122,7 +145,7 @@ impl<'s> Locator<'s> {
     /// Byte span of the deepest part of `path` present in the document: the value of the key if
     /// it exists, else its nearest existing parent; `None` for the root.
     #[must_use]
-    pub fn span(&self, path: &KeyPath) -> Option<Range<usize>> {
+    pub(crate) fn span(&self, path: &KeyPath) -> Option<Range<usize>> {
         let root = &self.root;
         let mut best: Option<Range<usize>> = None;
         let mut table: Option<&DeTable<'s>> = Some(root.get_ref());
@@ -153,7 +176,7 @@ impl<'s> Locator<'s> {
 
     /// The value at exactly `path`, if the document has one (`None` for the root).
     #[must_use]
-    pub fn value(&self, path: &KeyPath) -> Option<&Spanned<DeValue<'s>>> {
+    pub(crate) fn value(&self, path: &KeyPath) -> Option<&Spanned<DeValue<'s>>> {
         let (first, rest) = path.0.split_first()?;
         let Seg::Key(first) = first else { return None };
         let mut value = self
@@ -181,7 +204,7 @@ impl<'s> Locator<'s> {
     /// only an inline table contains what lies inside it (a recovered document after a broken
     /// header can give the next table a span from that header on).
     #[must_use]
-    pub fn path_at(&self, span: &Range<usize>) -> KeyPath {
+    pub(crate) fn path_at(&self, span: &Range<usize>) -> KeyPath {
         let mut best = (0, KeyPath::root());
         visit_table(
             self.root.get_ref(),
@@ -202,7 +225,7 @@ impl<'s> Locator<'s> {
     /// The path of the deepest table (or array-of-tables element) whose value spans exactly
     /// `span`, the root for the root's (empty) span: the table a "missing field" error is about.
     #[must_use]
-    pub fn table_spanning(&self, span: &Range<usize>) -> Option<KeyPath> {
+    pub(crate) fn table_spanning(&self, span: &Range<usize>) -> Option<KeyPath> {
         let mut found = (self.root.span() == *span).then(KeyPath::root);
         visit_table(
             self.root.get_ref(),
@@ -219,7 +242,7 @@ impl<'s> Locator<'s> {
     /// The path of the last `[table]` or `[[array]]` header that ends before `offset` (the root if
     /// none): the table that a key written at `offset` belongs to, unless it is inline.
     #[must_use]
-    pub fn header_before(&self, offset: usize) -> KeyPath {
+    pub(crate) fn header_before(&self, offset: usize) -> KeyPath {
         let mut best: (usize, KeyPath) = (0, KeyPath::root());
         visit_table(
             self.root.get_ref(),
@@ -342,6 +365,16 @@ mod tests {
         assert_eq!(path.to_string(), "a.\"\".\"b.c\".\"d\\ne\"[0]");
         assert_eq!(path.last_key(), None);
         assert_eq!(KeyPath::root().key("x").last_key(), Some("x"));
+    }
+
+    #[test]
+    fn long_keys_are_shortened() {
+        let long = "k".repeat(500_000);
+        let shown = KeyPath::root().key("plant").key(&long).to_string();
+        assert_eq!(shown, format!("plant.\"{}…\"", "k".repeat(SHORTENED_CHARS)));
+        let bare = "b".repeat(MAX_SHOWN_CHARS);
+        assert_eq!(KeyPath::root().key(&bare).to_string(), bare);
+        assert_eq!(shorten("short"), "short");
     }
 
     #[test]

@@ -10,8 +10,8 @@ use turbine::{
 };
 
 use crate::scenario::{
-    Control, DisturbanceConfig, ExcitationKind, LoadProgramme, NoiseConfig, PlantMode, SAMPLE_SECS,
-    Scenario,
+    Control, DisturbanceConfig, ExcitationShape, LoadStaircase, NoiseConfig, PlantMode,
+    SAMPLE_SECS, Scenario,
 };
 
 /// Checks one parameter override against the plant's parameter table (used by validation).
@@ -66,9 +66,9 @@ impl PlantSetup {
         };
         let programme = &scenario.programme;
         let shape = |register_bits| match programme.excitation {
-            ExcitationKind::Multilevel => Some(PlantExcitation::Multilevel { levels: 5 }),
-            ExcitationKind::Prbs => Some(PlantExcitation::Prbs { register_bits }),
-            ExcitationKind::None => None,
+            ExcitationShape::Multilevel => Some(PlantExcitation::Multilevel { levels: 5 }),
+            ExcitationShape::Prbs => Some(PlantExcitation::Prbs { register_bits }),
+            ExcitationShape::None => None,
         };
         let igv_excitation = shape(10).map(|kind| Excitation {
             kind,
@@ -94,7 +94,7 @@ impl PlantSetup {
     /// The programme of a load-programme record.
     pub fn programme(
         &self,
-        record: &LoadProgramme,
+        record: &LoadStaircase,
         excitation_seed: u64,
     ) -> anyhow::Result<Programme> {
         let loads: Vec<f64> = record.loads_pct.iter().map(|pct| pct / 100.0).collect();

@@ -22,7 +22,7 @@ use crate::pipeline::runs::Logged;
 use crate::pipeline::{ScaleResult, Timings};
 use crate::plant::PlantSetup;
 use crate::recording;
-use crate::scenario::{MdfConfig, SAMPLE_SECS, Scenario};
+use crate::scenario::{MdfSearch, SAMPLE_SECS, Scenario};
 use crate::signal::{self, Signal};
 
 /// The paper's Table 1 (mean squares of the fault-free residuals), outputs p_ic .. P_e.
@@ -138,7 +138,7 @@ fn ratios(num: &[f64], den: &[f64]) -> Vec<Ratio> {
 
 /// The Table-2 ratios classical / `robust` for all 8 signals (`Undefined` where a signal was not
 /// searched).
-fn mdf_ratios(cfg: &MdfConfig, table: &[Vec<Mdf>], robust: Design) -> Vec<Ratio> {
+fn mdf_ratios(cfg: &MdfSearch, table: &[Vec<Mdf>], robust: Design) -> Vec<Ratio> {
     Signal::ALL
         .iter()
         .map(|&sig| {

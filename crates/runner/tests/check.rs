@@ -10,6 +10,7 @@ use std::path::Path;
 use std::time::Duration;
 
 use common::{Invalid, fields, gtfdd, listing, parse, scenario_files, split_position};
+use runner::scenario::FaultSizes;
 
 /// Lines 1-3 of every test document; the body of a case starts at line 4.
 const HEAD: &str = "schema_version = 1\nname = \"broken\"\nseed = 7\n";
@@ -62,10 +63,37 @@ fn case(
     }
 }
 
-#[allow(clippy::too_many_lines)]
 fn cases() -> Vec<Case> {
+    [
+        unknown_keys(),
+        wrong_types(),
+        out_of_range(),
+        missing_keys(),
+        versions_and_names(),
+        unknown_values(),
+        signals(),
+        fault_timing(),
+        fault_sizes(),
+        names_that_must_match(),
+        model_structure(),
+        plant_parameters(),
+        across_sections(),
+        toml_itself(),
+        limits_before_work(),
+        wrong_headers(),
+        dates_for_values(),
+        rules_of_the_run(),
+        duplicates(),
+        work_limits(),
+    ]
+    .into_iter()
+    .flatten()
+    .collect()
+}
+
+/// Unknown keys.
+fn unknown_keys() -> Vec<Case> {
     vec![
-        // Unknown keys.
         case(
             "unknown top-level key",
             doc("colour = \"red\"\n"),
@@ -94,7 +122,12 @@ fn cases() -> Vec<Case> {
             (9, 1),
             "unknown field `colour`, expected one of `name`",
         ),
-        // Wrong types.
+    ]
+}
+
+/// Wrong types.
+fn wrong_types() -> Vec<Case> {
+    vec![
         case(
             "string for an integer",
             doc("[records.test]\nseeds = \"20\"\n"),
@@ -156,7 +189,7 @@ fn cases() -> Vec<Case> {
             doc("[observers]\nclassical_poles = { first = 0.5 }\n"),
             "observers.classical_poles",
             (5, 19),
-            "invalid type: map, expected a sequence",
+            "`observers.classical_poles` must be an array, not a table",
         ),
         case(
             "array of tables for a table",
@@ -165,7 +198,12 @@ fn cases() -> Vec<Case> {
             (4, 3),
             "invalid type: array, expected a table",
         ),
-        // Out-of-range values.
+    ]
+}
+
+/// Out-of-range values.
+fn out_of_range() -> Vec<Case> {
+    vec![
         case(
             "negative dwell",
             doc("[records.validation]\nloads_pct = [100.0]\ndwell_secs = -5.0\n"),
@@ -182,7 +220,10 @@ fn cases() -> Vec<Case> {
         ),
         case(
             "pole outside the unit circle",
-            doc("[observers]\nclassical_poles = [0.5, 1.2]\n"),
+            doc(&format!(
+                "[observers]\nclassical_poles = [0.5, 1.2{}]\n",
+                ", 0.5".repeat(10)
+            )),
             "observers.classical_poles[1]",
             (5, 25),
             "pole 1.2 is not inside the unit circle",
@@ -223,11 +264,11 @@ fn cases() -> Vec<Case> {
             "must be a finite number, got inf",
         ),
         case(
-            "negative bias size",
-            doc(&format!("{FAULT}size_pct = -1.0\n")),
+            "zero bias size",
+            doc(&format!("{FAULT}size_pct = 0.0\n")),
             "faults[0].size_pct",
             (8, 1),
-            "fault size must be positive, got -1",
+            "a `sensor_bias` fault needs a non-zero size (of either sign), got 0",
         ),
         case(
             "integrator step not dividing the sample",
@@ -236,7 +277,12 @@ fn cases() -> Vec<Case> {
             (5, 1),
             "must divide the 0.1 s sample into a whole number of steps, got 0.03",
         ),
-        // Missing required keys.
+    ]
+}
+
+/// Missing required keys.
+fn missing_keys() -> Vec<Case> {
+    vec![
         case(
             "missing schema_version",
             format!("name = \"broken\"\nseed = 7\n{RECORDS}"),
@@ -279,7 +325,12 @@ fn cases() -> Vec<Case> {
             (4, 1),
             "missing field `kind`",
         ),
-        // Versions and names.
+    ]
+}
+
+/// Versions and names.
+fn versions_and_names() -> Vec<Case> {
+    vec![
         case(
             "wrong schema_version",
             format!("schema_version = 2\nname = \"broken\"\nseed = 7\n{RECORDS}"),
@@ -303,7 +354,12 @@ fn cases() -> Vec<Case> {
             (5, 1),
             "`f/1` must be 1-64 characters",
         ),
-        // Unknown enumeration values.
+    ]
+}
+
+/// Unknown enumeration values.
+fn unknown_values() -> Vec<Case> {
+    vec![
         case(
             "unknown control",
             doc("[programme]\ncontrol = \"manual\"\n"),
@@ -362,7 +418,12 @@ fn cases() -> Vec<Case> {
             (6, 1),
             "unknown fault kind `sensor_melt`, expected one of `sensor_bias`",
         ),
-        // Signals.
+    ]
+}
+
+/// Signals.
+fn signals() -> Vec<Case> {
+    vec![
         case(
             "unknown fault signal",
             doc(
@@ -411,8 +472,13 @@ fn cases() -> Vec<Case> {
             (7, 1),
             "a `sensor_drift` fault needs a sensor (p_ic, p_oc, p_ot, t_oc, t_ot, p_e), got `m_f`",
         ),
-        // Fault timing: onsets count from the end of the observer transient, within the inspected
-        // span of the default test record (60 s before the onset + 60 s horizon = 120 s).
+    ]
+}
+
+/// Fault timing: onsets count from the end of the observer transient, within the inspected span
+/// of the default test record (60 s before the onset + 60 s horizon = 120 s), in whole samples.
+fn fault_timing() -> Vec<Case> {
+    vec![
         case(
             "onset after the end of the test record",
             doc(&format!("{FAULT}size_pct = 1.0\nonset_secs = 500.0\n")),
@@ -436,7 +502,28 @@ fn cases() -> Vec<Case> {
             (10, 1),
             "end 75 s is not after the onset 80 s",
         ),
-        // Fault sizes.
+        case(
+            "onset rounded to the end of the inspected span",
+            doc(&format!("{FAULT}size_pct = 1.0\nonset_secs = 119.96\n")),
+            "faults[0].onset_secs",
+            (9, 1),
+            "onset 119.96 s is not before the end of the 120 s inspected span",
+        ),
+        case(
+            "end within the onset's sample",
+            doc(&format!(
+                "{FAULT}size_pct = 1.0\nonset_secs = 80.0\nend_secs = 80.04\n"
+            )),
+            "faults[0].end_secs",
+            (10, 1),
+            "end 80.04 s is not after the onset 80 s (a fault lasts at least one 0.1 s sample)",
+        ),
+    ]
+}
+
+/// Fault sizes.
+fn fault_sizes() -> Vec<Case> {
+    vec![
         case(
             "size and size_pct",
             doc(&format!("{FAULT}size_pct = 1.0\nsize = 3.0\n")),
@@ -465,7 +552,12 @@ fn cases() -> Vec<Case> {
             (8, 1),
             "needs at least one size",
         ),
-        // Names that must match.
+    ]
+}
+
+/// Names that must match.
+fn names_that_must_match() -> Vec<Case> {
+    vec![
         case(
             "duplicate fault names",
             doc(&format!(
@@ -484,7 +576,12 @@ fn cases() -> Vec<Case> {
             (10, 1),
             "no [[faults]] entry is named `f2` (known: `f1`)",
         ),
-        // Model structure.
+    ]
+}
+
+/// Model structure.
+fn model_structure() -> Vec<Case> {
+    vec![
         case(
             "M = 0 regions",
             doc("[clustering]\nregions = 0\n"),
@@ -513,7 +610,12 @@ fn cases() -> Vec<Case> {
             (6, 1),
             "must exceed the model order 3, got 3",
         ),
-        // Plant parameters.
+    ]
+}
+
+/// Plant parameters.
+fn plant_parameters() -> Vec<Case> {
+    vec![
         case(
             "unknown plant parameter",
             doc("[plant.params]\nfoo_bar = 1.0\n"),
@@ -528,7 +630,12 @@ fn cases() -> Vec<Case> {
             (5, 1),
             "invalid parameter `v_b_m3` = -1",
         ),
-        // Checks across sections.
+    ]
+}
+
+/// Checks across sections.
+fn across_sections() -> Vec<Case> {
+    vec![
         case(
             "Table 2 with fewer than 20 seeds",
             doc("[mdf]\n[records.test]\nseeds = 19\n"),
@@ -557,7 +664,12 @@ fn cases() -> Vec<Case> {
             (9, 1),
             "load 60 % is not one of the test loads [100.0, 75.0, 50.0]",
         ),
-        // TOML itself.
+    ]
+}
+
+/// TOML itself.
+fn toml_itself() -> Vec<Case> {
+    vec![
         case(
             "duplicate key",
             doc("[records.test]\nseeds = 20\nseeds = 30\n"),
@@ -612,7 +724,7 @@ fn cases() -> Vec<Case> {
             doc("[noise]\nscale = 1979-05-27\n"),
             "noise.scale",
             (5, 9),
-            "expected f64",
+            "a date/time (`1979-05-27`) was given where a number was expected",
         ),
         case(
             "empty file",
@@ -621,13 +733,18 @@ fn cases() -> Vec<Case> {
             (1, 1),
             "missing field `schema_version`",
         ),
-        // Limits before work.
+    ]
+}
+
+/// Limits before work.
+fn limits_before_work() -> Vec<Case> {
+    vec![
         case(
             "record of 1e12 samples",
             doc("[records.validation]\nloads_pct = [100.0]\ndwell_secs = 1e11\n"),
             "records.validation.dwell_secs",
             (6, 1),
-            "the record would have 1.000e12 samples, more than the limit of 1e7",
+            "the record would have 1,000,000,000,000 samples (dwells 1 x 100000000000 s, ramps 0 x 60 s), more than the limit of 10,000,000",
         ),
         case(
             "1e9 seeds",
@@ -642,6 +759,285 @@ fn cases() -> Vec<Case> {
             "mdf.scan_points",
             (5, 1),
             "1000000000 scan points exceeds the limit of 1000",
+        ),
+    ]
+}
+
+/// A `[header]` (or `[[header]]`, or an inline table) where the schema has an array or a value:
+/// the header is named, with what to write instead (issue 11).
+fn wrong_headers() -> Vec<Case> {
+    vec![
+        case(
+            "[faults] written for [[faults]]",
+            doc("[regimes]\nnoise_scales = [1.0]\n[faults]\nname = \"f1\"\n"),
+            "faults",
+            (6, 1),
+            "`faults` must be an array of tables: write `[[faults]]`",
+        ),
+        case(
+            "a [header] where a number is expected",
+            doc("[records.test.seeds]\n"),
+            "records.test.seeds",
+            (4, 1),
+            "`records.test.seeds` must be a whole number, not a table: write `seeds = ...` in `[records.test]`",
+        ),
+        case(
+            "a [header] where an array is expected",
+            doc("[observers.classical_poles]\nfirst = 0.5\n"),
+            "observers.classical_poles",
+            (4, 1),
+            "`observers.classical_poles` must be an array, not a table: write `classical_poles = ...` in `[observers]`",
+        ),
+        case(
+            "a [header] where a string is expected",
+            doc("[plant.mode]\n"),
+            "plant.mode",
+            (4, 1),
+            "`plant.mode` must be a string, not a table: write `mode = ...` in `[plant]`",
+        ),
+        case(
+            "a [header] where a top-level number is expected",
+            format!("schema_version = 1\nname = \"broken\"\n{RECORDS}[seed]\n"),
+            "seed",
+            (6, 1),
+            "`seed` must be a whole number, not a table: write `seed = ...` at the top level",
+        ),
+        case(
+            "a [[header]] where a number is expected",
+            doc("[[records.test.seeds]]\n"),
+            "records.test.seeds",
+            (4, 1),
+            "`records.test.seeds` must be a whole number, not an array of tables",
+        ),
+        case(
+            "a sub-table header that makes [faults] a table",
+            doc("[[faults.x]]\n"),
+            "faults",
+            (4, 3),
+            "`faults` must be an array of tables: write `[[faults]]`, not a table",
+        ),
+        case(
+            "a [header] for a plant parameter",
+            doc("[plant.params.v_b_m3.x]\n"),
+            "plant.params.v_b_m3",
+            (4, 15),
+            "`plant.params.v_b_m3` must be a number, not a table: write `v_b_m3 = ...` in `[plant.params]`",
+        ),
+        case(
+            "a [[header]] where a table is expected",
+            doc("[[plant.params]]\n"),
+            "plant.params",
+            (4, 1),
+            "`plant.params` must be a table: write `[plant.params]`, not an array of tables",
+        ),
+        case(
+            "an inline table where a number is expected",
+            doc("[records.test]\nseeds = { a = 1 }\n"),
+            "records.test.seeds",
+            (5, 9),
+            "`records.test.seeds` must be a whole number, not a table",
+        ),
+    ]
+}
+
+/// TOML dates and times where numbers are expected (issue 11).
+fn dates_for_values() -> Vec<Case> {
+    vec![
+        case(
+            "date for a whole number",
+            format!("schema_version = 1\nname = \"broken\"\nseed = 2002-01-01\n{RECORDS}"),
+            "seed",
+            (3, 8),
+            "a date/time (`2002-01-01`) was given where a whole number was expected",
+        ),
+        case(
+            "time for a duration",
+            doc("[records.validation]\nloads_pct = [100.0]\ndwell_secs = 00:05:00\n"),
+            "records.validation.dwell_secs",
+            (6, 14),
+            "a date/time (`00:05:00`) was given where a number was expected",
+        ),
+        case(
+            "date in an array of numbers",
+            doc("[records.test]\nloads_pct = [100.0, 2002-01-01]\n"),
+            "records.test.loads_pct[1]",
+            (5, 21),
+            "a date/time (`2002-01-01`) was given where a number was expected",
+        ),
+    ]
+}
+
+/// Rules the run applies later, checked at load time (issue 11).
+fn rules_of_the_run() -> Vec<Case> {
+    let twelve = ["0.5"; 12].join(", ");
+    vec![
+        case(
+            "classical poles for another order",
+            doc("[observers]\nclassical_poles = [0.5, 0.6, 0.7, 0.5, 0.6, 0.7]\n"),
+            "observers.classical_poles",
+            (5, 1),
+            "needs order x outputs = 2 x 6 = 12 poles (one per state of the model, 2 per output), got 6",
+        ),
+        case(
+            "classical poles of order 2 at order 3",
+            doc(&format!(
+                "[identification]\norder = 3\n[observers]\nclassical_poles = [{twelve}]\n"
+            )),
+            "observers.classical_poles",
+            (7, 1),
+            "needs order x outputs = 3 x 6 = 18 poles (one per state of the model, 3 per output), got 12",
+        ),
+        case(
+            "integrator step finer than the plant allows",
+            doc("[plant]\nstep_secs = 0.0001\n"),
+            "plant.step_secs",
+            (5, 1),
+            "0.0001 s gives 1000 integrator sub-steps per 0.1 s sample, which the plant refuses: invalid configuration `sub_steps` = 1000: must lie in [1, 100]",
+        ),
+        case(
+            "test record made too long by its pre-onset span",
+            doc("[records.test]\npre_onset_secs = 1e6\n"),
+            "records.test.pre_onset_secs",
+            (5, 1),
+            "the record would have 10,000,700 samples (transient 100 + pre-onset 10,000,000 + horizon 600), more than the limit of 10,000,000",
+        ),
+        case(
+            "test record made too long by its transient",
+            doc("[records.test]\ntransient_secs = 1e6\n"),
+            "records.test.transient_secs",
+            (5, 1),
+            "the record would have 10,001,200 samples (transient 10,000,000 + pre-onset 600 + horizon 600)",
+        ),
+        case(
+            "horizon shorter than one sample",
+            doc("[records.test]\nhorizon_secs = 0.01\n"),
+            "records.test.horizon_secs",
+            (5, 1),
+            "must be between 0.1 (one sample) and 1000000 s, got 0.01",
+        ),
+        case(
+            "too few calibration seeds under the paper rule",
+            doc("[thresholds]\nrule = \"paper\"\n[records.calibration]\nseeds = 100\n"),
+            "records.calibration.seeds",
+            (7, 1),
+            "(P_fa = 0.01, m = 6), which every run calibrates, needs at least 300 calibration seeds, got 100",
+        ),
+        case(
+            "bisection tolerance of 1",
+            doc("[mdf]\nbisection_rel_tol = 1.0\n"),
+            "mdf.bisection_rel_tol",
+            (5, 1),
+            "must be greater than 0 and less than 1, got 1",
+        ),
+        case(
+            "more ARX lags than the identification record supports",
+            format!(
+                "{HEAD}[identification]\narx_lags = 50\n[records.identification]\nloads_pct = [100.0]\ndwell_secs = 20.0\n"
+            ),
+            "identification.arx_lags",
+            (5, 1),
+            "the ARX initialiser fits 150 coefficients per output from the 150 samples of records.identification after its 50 lags, which is too few: use fewer than 50 lags",
+        ),
+        case(
+            "parameter override breaking a relation",
+            doc("[plant.params]\npr_surge = 12.0\n"),
+            "plant.params.pr_surge",
+            (5, 1),
+            "must exceed base_pr",
+        ),
+        case(
+            "parameter override breaking the relation of another parameter",
+            doc("[plant.params]\nbase_pr = 15.0\n"),
+            "plant.params.base_pr",
+            (5, 1),
+            "invalid parameter `pr_surge` = 14.4: must exceed base_pr",
+        ),
+        case(
+            "zero drift in a sweep",
+            doc(
+                "[[faults]]\nname = \"f1\"\nkind = \"sensor_drift\"\nsignal = \"t_ot\"\nsizes_pct = [-1.0, 0.0]\n",
+            ),
+            "faults[0].sizes_pct[1]",
+            (8, 20),
+            "a `sensor_drift` fault needs a non-zero size (of either sign), got 0",
+        ),
+        case(
+            "zero actuator bias in SI units",
+            doc(
+                "[[faults]]\nname = \"f1\"\nkind = \"actuator_bias\"\nsignal = \"alpha\"\nsize = 0.0\n",
+            ),
+            "faults[0].size",
+            (8, 1),
+            "a `actuator_bias` fault needs a non-zero size (of either sign), got 0",
+        ),
+    ]
+}
+
+/// Lists whose entries must differ (issue 11).
+fn duplicates() -> Vec<Case> {
+    vec![
+        case(
+            "duplicate test loads",
+            doc("[records.test]\nloads_pct = [100.0, 75.0, 100.0]\n"),
+            "records.test.loads_pct[2]",
+            (5, 27),
+            "load 100 % is listed twice",
+        ),
+        case(
+            "duplicate noise scales",
+            doc("[regimes]\nnoise_scales = [1.0, 0.5, 1.0]\n"),
+            "regimes.noise_scales[2]",
+            (5, 27),
+            "noise scale 1 is listed twice",
+        ),
+        case(
+            "duplicate Table 2 signals",
+            doc("[mdf]\nsignals = [\"p_ot\", \"p_ot\"]\n"),
+            "mdf.signals[1]",
+            (5, 20),
+            "`p_ot` is listed twice",
+        ),
+    ]
+}
+
+/// The work estimate against its limits (scenarios/README.md, `limits.rs` for the formulas), the
+/// expected counts worked out by hand from the documented formulas.
+fn work_limits() -> Vec<Case> {
+    vec![
+        // Closed loop with the default scan (K = 26, B = 6 halvings of ln(1e5)/25 down to
+        // -ln(0.99)), 8 signals (2 actuators), L = 3, S = 40, W = 100 + 600 + 30,000 = 30,700:
+        // Table 2 = 3*2*3*26*W + 3*8*3*32*40*W = 2,843,679,600; calibration and false alarms
+        // 300*3*W = 27,630,000 each; records 2*10,200; signal means 10,200. The window is the
+        // factor furthest above its default (1300 samples), its horizon the longest span.
+        case(
+            "closed-loop Table 2 beyond the plant-sample limit",
+            doc(
+                "[programme]\ncontrol = \"closed_loop\"\n[mdf]\n[records.test]\nseeds = 40\nhorizon_secs = 3000.0\n",
+            ),
+            "records.test.horizon_secs",
+            (9, 1),
+            "the run would simulate about 2,898,970,200 plant samples (the Table 2 search: 2,843,679,600), more than the limit of 2,000,000,000",
+        ),
+        // Open loop, C = 100,000, W = 100 + 600 + 100,000 = 100,700: calibration 2*3*C*3*W =
+        // 181,260,000,000; false alarms 3*300*3*W = 271,890,000; trajectories 3*3*W = 906,300;
+        // Table 1 3*10,200 = 30,600.
+        case(
+            "open-loop calibration beyond the residual-sample limit",
+            doc("[records.calibration]\nseeds = 100000\n[records.test]\nhorizon_secs = 10000.0\n"),
+            "records.calibration.seeds",
+            (5, 1),
+            "the run would compute about 181,532,826,900 residual samples (the calibration runs: 181,260,000,000), more than the limit of 20,000,000,000",
+        ),
+        // The regime study repeats the protocol at each scale other than 1: 4 protocols, each with
+        // false alarms 3*100,000*3*W, W = 100 + 600 + 10,000 = 10,700.
+        case(
+            "false-alarm runs over several noise scales",
+            doc(
+                "[records.test]\nfalse_alarm_seeds = 100000\nhorizon_secs = 1000.0\n[regimes]\nnoise_scales = [0.5, 1.0, 2.0, 3.0]\n",
+            ),
+            "records.test.false_alarm_seeds",
+            (5, 1),
+            "(the false-alarm runs: 38,520,000,000 over 4 noise scales (regimes.noise_scales)), more than the limit of 20,000,000,000",
         ),
     ]
 }
@@ -715,18 +1111,132 @@ fn the_fixes_of_the_cases_are_accepted() {
     assert_eq!(scn.faults.len(), 1);
     assert!((scn.faults[0].onset_secs - 80.0).abs() < 1e-12);
     // Just inside the ranges the cases leave.
-    for body in [
-        "[noise]\nscale = 1000.0\n",
-        "[thresholds]\nfalse_alarm_probability = 0.49\n[records.calibration]\nseeds = 300\n",
-        "[observers]\nclassical_poles = [0.5, -0.999]\n",
-        "[identification]\norder = 3\narx_lags = 4\n",
-        "[mdf]\n[records.test]\nseeds = 20\n",
-        "[plant.params]\nv_b_m3 = 12.0\n",
-        "[plant]\nstep_secs = 0.025\n",
-    ] {
+    let twelve = ["0.5"; 12].join(", ");
+    let eighteen = ["0.5"; 18].join(", ");
+    let accepted = [
+        "[noise]\nscale = 1000.0\n".to_owned(),
+        "[thresholds]\nfalse_alarm_probability = 0.49\n[records.calibration]\nseeds = 300\n".to_owned(),
+        format!("[observers]\nclassical_poles = [-0.999, {twelve}]\n").replacen(", 0.5]", "]", 1),
+        format!("[identification]\norder = 3\narx_lags = 4\n[observers]\nclassical_poles = [{eighteen}]\n"),
+        "[mdf]\n[records.test]\nseeds = 20\n".to_owned(),
+        "[mdf]\nbisection_rel_tol = 0.99\n".to_owned(),
+        "[plant.params]\nv_b_m3 = 12.0\n".to_owned(),
+        "[plant.params]\nbase_pr = 14.0\npr_surge = 15.0\n".to_owned(),
+        "[plant]\nstep_secs = 0.025\n".to_owned(),
+        "[plant]\nstep_secs = 0.001\n".to_owned(),
+        "[records.test]\npre_onset_secs = 0.1\nhorizon_secs = 0.1\n".to_owned(),
+        // A test window just under the record limit, with the fewest seeds the rules allow.
+        "[thresholds]\nfalse_alarm_probability = 0.49\n[records.calibration]\nseeds = 7\n[records.test]\npre_onset_secs = 999000.0\nseeds = 1\nfalse_alarm_seeds = 1\n".to_owned(),
+        "[records.validation]\nloads_pct = [100.0, 50.0, 100.0]\ndwell_secs = 300.0\n".to_owned(),
+        "[thresholds]\nrule = \"paper\"\n[records.calibration]\nseeds = 300\n".to_owned(),
+        "[regimes]\nnoise_scales = [0.5, 1.0, 2.0]\n".to_owned(),
+        format!("{FAULT}size_pct = 1.0\nonset_secs = 119.94\n"),
+        format!("{FAULT}size_pct = 1.0\nonset_secs = 80.0\nend_secs = 80.06\n"),
+    ];
+    for body in &accepted {
         if let Err(err) = parse("ok.toml", &doc(body)) {
             panic!("{body:?} must be valid: {err}");
         }
+    }
+}
+
+#[test]
+fn biases_and_drifts_take_either_sign_and_gains_and_stuck_ats_take_zero() {
+    let fault = |kind: &str, signal: &str, size: &str| {
+        format!("[[faults]]\nname = \"f1\"\nkind = \"{kind}\"\nsignal = \"{signal}\"\n{size}\n")
+    };
+    let cases = [
+        (
+            fault("sensor_bias", "p_ot", "size_pct = -1.0"),
+            FaultSizes::Pct(vec![-1.0]),
+        ),
+        (
+            fault("sensor_drift", "t_ot", "size_pct = -0.02"),
+            FaultSizes::Pct(vec![-0.02]),
+        ),
+        // The IGV -3 deg step of turbine-model.md, as an actuator bias in SI units.
+        (
+            fault("actuator_bias", "alpha", "size = -3.0"),
+            FaultSizes::Absolute(-3.0),
+        ),
+        (
+            fault("actuator_bias", "m_f", "sizes_pct = [-2.0, -1.0, 1.0]"),
+            FaultSizes::Pct(vec![-2.0, -1.0, 1.0]),
+        ),
+        (
+            fault("sensor_gain", "p_oc", "size_pct = 0.0"),
+            FaultSizes::Pct(vec![0.0]),
+        ),
+        (
+            fault("sensor_stuck", "p_oc", "size_pct = -5.0"),
+            FaultSizes::Pct(vec![-5.0]),
+        ),
+        (
+            fault("actuator_stuck", "alpha", "size = 0.0"),
+            FaultSizes::Absolute(0.0),
+        ),
+    ];
+    for (body, size) in cases {
+        match parse("ok.toml", &doc(&body)) {
+            Ok(scn) => assert_eq!(scn.faults[0].size, size, "{body}"),
+            Err(err) => panic!("{body:?} must be valid: {err}"),
+        }
+    }
+}
+
+#[test]
+fn long_user_text_gives_a_short_message() {
+    let long = "k".repeat(500_000);
+    let shortened = format!("\"{}…\"", "k".repeat(32));
+    let texts = [
+        (format!("{long} = 1\n"), shortened.clone()),
+        (
+            format!("[plant.params]\n{long} = 1.0\n"),
+            format!("plant.params.{shortened}"),
+        ),
+        (
+            format!("[noise.sigma]\n{long} = 1.0\n"),
+            format!("noise.sigma.{shortened}"),
+        ),
+        (
+            format!("[programme]\ncontrol = \"{long}\"\n"),
+            "programme.control".to_owned(),
+        ),
+        (
+            format!("{FAULT}size_pct = 1.0\n[outputs]\nfigure_fault = \"{long}\"\n"),
+            "outputs.figure_fault".to_owned(),
+        ),
+        (
+            format!(
+                "[[faults]]\nname = \"{long}\"\nkind = \"sensor_bias\"\nsignal = \"p_ot\"\nsize_pct = 1.0\n"
+            ),
+            "faults[0].name".to_owned(),
+        ),
+        (
+            format!(
+                "[[faults]]\nname = \"f\"\nkind = \"{long}\"\nsignal = \"p_ot\"\nsize_pct = 1.0\n"
+            ),
+            "faults[0].kind".to_owned(),
+        ),
+        (
+            format!("[records.test]\n{long} = 1\n{long} = 2\n"),
+            format!("records.test.{shortened}"),
+        ),
+    ];
+    for (body, key) in texts {
+        let err = parse("long.toml", &doc(&body)).expect_err("rejected");
+        let got = fields(&err).expect("an Invalid error");
+        assert_eq!(got.key, key, "{}", &got.shown[..got.shown.len().min(300)]);
+        assert!(
+            got.shown.len() < 400,
+            "{} characters: {}",
+            got.shown.len(),
+            &got.shown[..400]
+        );
+        if got.message.contains("(500,000 characters)") || key.starts_with("faults[0].name") {
+            continue;
+        }
+        assert!(!got.message.contains(&"k".repeat(33)), "{}", got.shown);
     }
 }
 
@@ -735,7 +1245,7 @@ fn invalid_utf8_names_the_line_column_and_key() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("latin1.toml");
     std::fs::write(&path, latin1_doc()).unwrap();
-    let err = runner::scenario::load(&path, &runner::plant::check_param).unwrap_err();
+    let err = runner::scenario::load(&path).unwrap_err();
     let got = fields(&err).expect("an Invalid error");
     assert_eq!(got.path, path.display().to_string());
     assert_eq!((got.line, got.column), (4, 19));
@@ -751,7 +1261,8 @@ fn a_file_over_the_size_limit_is_rejected_before_parsing() {
     assert_eq!((got.line, got.column), (1, 1));
     assert_eq!(got.key, "(top level)");
     assert!(
-        got.message.contains("more than the limit of 1048576 bytes"),
+        got.message
+            .contains("more than the limit of 1,048,576 bytes"),
         "{}",
         got.shown
     );

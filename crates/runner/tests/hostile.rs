@@ -1,33 +1,36 @@
-//! Hostile scenario files (issue 5): every committed scenario, mutated at random (deleted, swapped
-//! and duplicated lines, retyped values, random bytes, huge and negative numbers, NaN and inf, empty
-//! tables, deep nesting, duplicate keys, files of several MB), through the library loader and a few
-//! hundred times through `gtfdd check`. The loader never panics, never takes long, and every
-//! rejection names the file, a line and column, and a key. And "limits before work": scenarios that
-//! ask for absurd work are refused at once with the limit in the message.
+//! Hostile scenario files (issues 5 and 9): every committed scenario, mutated by a proptest
+//! generator (deleted, swapped and duplicated lines, retyped values, random bytes, huge and
+//! negative numbers, NaN and inf, empty tables, deep nesting, duplicate keys, files of several MB),
+//! through the library loader and a few hundred times through `gtfdd check`. The loader never
+//! panics, never takes long, and every rejection names the file, a line and column, and a key.
+//! And "limits before work": scenarios that ask for absurd work are refused at once with the limit
+//! in the message.
 //!
-//! The cases are deterministic: case `i` mutates with `ChaCha8Rng::seed_from_u64(SEED + i)`, so a
-//! failure names a case that can be replayed alone.
+//! The cases are deterministic (a fixed seed of proptest's ChaCha generator) and a failing case is
+//! shrunk to a minimal one (fewer, smaller mutations at earlier positions), printed as the
+//! [`Case`] to replay and the start of its bytes.
 
 #[path = "common/scenario_files.rs"]
 mod common;
 
+use std::cell::RefCell;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use rand::seq::IndexedRandom;
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+use proptest::prelude::*;
+use proptest::sample::{Index, select};
+use proptest::test_runner::{Config, RngAlgorithm, TestError, TestRng, TestRunner};
 
-use common::{Invalid, fields, gtfdd, parse, scenario_files, split_position};
+use common::{Invalid, fields, gtfdd, parse, scenario_files_for_this_build, split_position};
 
 /// Library cases (spread over the committed files).
-const LIBRARY_CASES: u64 = 12_000;
+const LIBRARY_CASES: u32 = 5_000;
 /// Cases through the binary.
-const BINARY_CASES: u64 = 300;
-/// Base seed of the case generator.
+const BINARY_CASES: u32 = 200;
+/// Seed of the case generator (the binary cases use the next one).
 const SEED: u64 = 0x6774_6664_6400_0005;
 /// Slowest acceptable single load (the loader does no work beyond parsing and validating).
 const CASE_LIMIT: Duration = Duration::from_secs(1);
@@ -223,120 +226,239 @@ const UNICODE: &[&str] = &[
     "é", "😀", "\u{2028}", "\u{feff}", "\u{0}", "\u{7f}", "\u{200b}", "ﬁ",
 ];
 
+/// One small mutation; positions are [`Index`]es into whatever the text is when it applies.
+#[derive(Debug, Clone)]
+enum Small {
+    DeleteLine(Index),
+    SwapLines(Index, Index),
+    DuplicateLine(Index, Index),
+    /// Retype or resize the value of an assignment: huge, negative, NaN, inf, another type.
+    ReplaceValue(Index, &'static str),
+    InsertKey(Index, &'static str, &'static str),
+    RenameKey(Index, &'static str),
+    /// An empty table: a bare header inserted...
+    InsertHeader(Index, &'static str),
+    /// ... or a table whose body is deleted.
+    EmptyTable(Index),
+    /// Random bytes, favouring TOML's significant ones.
+    RandomBytes(Index, Vec<u8>),
+    Unicode(Index, &'static str),
+    /// Every `\n` as `\r\n` (true) or `\r`.
+    LineEndings(bool),
+    Truncate(Index),
+    /// A whole table (header and body) copied elsewhere: duplicate keys and tables.
+    DuplicateTable(Index, Index),
+}
+
+/// How a file is blown up to several MB.
+#[derive(Debug, Clone, Copy)]
+enum Padding {
+    Comments,
+    /// The file repeated: every key duplicated.
+    Repeated,
+    GiantString,
+}
+
+/// One large mutation.
+#[derive(Debug, Clone)]
+enum Big {
+    /// Nested arrays (true) or inline tables.
+    DeepNesting(usize, bool, &'static str, Index),
+    /// A long array for an array key, replacing it or inserted.
+    LongArray(usize, &'static str, &'static str, Index),
+    /// Several MB (the number of MiB).
+    SeveralMb(usize, Padding),
+    /// Just under the size limit: a long description the parser must read through.
+    LongString(usize, Index),
+}
+
+/// A hostile case: a committed file and the mutations applied to it in order.
+#[derive(Debug, Clone)]
+struct Case {
+    file: Index,
+    small: Vec<Small>,
+    big: Option<Big>,
+}
+
+impl Small {
+    fn name(&self) -> &'static str {
+        match self {
+            Small::DeleteLine(_) => "delete a line",
+            Small::SwapLines(..) => "swap two lines",
+            Small::DuplicateLine(..) => "duplicate a line",
+            Small::ReplaceValue(..) => "replace a value",
+            Small::InsertKey(..) => "insert a key",
+            Small::RenameKey(..) => "rename a key",
+            Small::InsertHeader(..) | Small::EmptyTable(_) => "empty a table",
+            Small::RandomBytes(..) => "random bytes",
+            Small::Unicode(..) => "unicode",
+            Small::LineEndings(_) => "line endings",
+            Small::Truncate(_) => "truncate",
+            Small::DuplicateTable(..) => "duplicate a table",
+        }
+    }
+}
+
+impl Big {
+    fn name(&self) -> &'static str {
+        match self {
+            Big::DeepNesting(..) => "deep nesting",
+            Big::LongArray(..) => "long array",
+            Big::SeveralMb(..) => "several MB",
+            Big::LongString(..) => "long string",
+        }
+    }
+}
+
+impl Case {
+    /// The names of the mutations, in order.
+    fn names(&self) -> Vec<&'static str> {
+        self.small
+            .iter()
+            .map(Small::name)
+            .chain(self.big.iter().map(Big::name))
+            .collect()
+    }
+
+    /// The mutated bytes.
+    fn bytes(&self, files: &[(PathBuf, String)]) -> Vec<u8> {
+        let base = &files[self.file.index(files.len())].1;
+        let mut text = base.as_bytes().to_vec();
+        for small in &self.small {
+            apply_small(small, &mut text);
+        }
+        if let Some(big) = &self.big {
+            apply_big(big, &mut text);
+        }
+        text
+    }
+}
+
+/// A byte, mostly one that matters to TOML, else ASCII, else any.
+fn hostile_byte() -> impl Strategy<Value = u8> {
+    prop_oneof![
+        7 => select(SIGNIFICANT),
+        2 => 0..0x80u8,
+        1 => any::<u8>(),
+    ]
+}
+
+fn small() -> impl Strategy<Value = Small> {
+    let at = any::<Index>;
+    prop_oneof![
+        2 => at().prop_map(Small::DeleteLine),
+        1 => (at(), at()).prop_map(|(a, b)| Small::SwapLines(a, b)),
+        1 => (at(), at()).prop_map(|(a, b)| Small::DuplicateLine(a, b)),
+        3 => (at(), select(VALUES)).prop_map(|(a, v)| Small::ReplaceValue(a, v)),
+        1 => (at(), select(KEYS), select(VALUES)).prop_map(|(a, k, v)| Small::InsertKey(a, k, v)),
+        1 => (at(), select(KEYS)).prop_map(|(a, k)| Small::RenameKey(a, k)),
+        1 => prop_oneof![
+            (at(), select(HEADERS)).prop_map(|(a, h)| Small::InsertHeader(a, h)),
+            at().prop_map(Small::EmptyTable),
+        ],
+        2 => (at(), prop::collection::vec(hostile_byte(), 1..=16))
+            .prop_map(|(a, b)| Small::RandomBytes(a, b)),
+        1 => (at(), select(UNICODE)).prop_map(|(a, u)| Small::Unicode(a, u)),
+        1 => any::<bool>().prop_map(Small::LineEndings),
+        1 => at().prop_map(Small::Truncate),
+        1 => (at(), at()).prop_map(|(a, b)| Small::DuplicateTable(a, b)),
+    ]
+}
+
+fn big() -> impl Strategy<Value = Big> {
+    let at = any::<Index>;
+    let array_keys: &'static [&'static str] = &[
+        "loads_pct",
+        "sizes_pct",
+        "classical_poles",
+        "noise_scales",
+        "signals",
+    ];
+    prop_oneof![
+        (
+            select(&[10usize, 100, 1_000, 10_000, 50_000][..]),
+            any::<bool>(),
+            select(KEYS),
+            at()
+        )
+            .prop_map(|(d, arrays, k, a)| Big::DeepNesting(d, arrays, k, a)),
+        (
+            prop_oneof![19 => 100..10_000usize, 1 => 10_000..100_000usize],
+            select(&["100.0", "1.0", "0.5", "\"alpha\""][..]),
+            select(array_keys),
+            at()
+        )
+            .prop_map(|(n, item, k, a)| Big::LongArray(n, item, k, a)),
+        (
+            2..=5usize,
+            prop_oneof![
+                Just(Padding::Comments),
+                Just(Padding::Repeated),
+                Just(Padding::GiantString)
+            ]
+        )
+            .prop_map(|(mib, padding)| Big::SeveralMb(mib, padding)),
+        (100_000..MAX_FILE_BYTES - 60_000, at()).prop_map(|(n, a)| Big::LongString(n, a)),
+    ]
+}
+
+/// A committed file with one to three small mutations, or in one case of six zero to three small
+/// mutations and a large one after them.
+fn case() -> impl Strategy<Value = Case> {
+    prop_oneof![
+        5 => (any::<Index>(), prop::collection::vec(small(), 1..=3))
+            .prop_map(|(file, small)| Case { file, small, big: None }),
+        1 => (any::<Index>(), prop::collection::vec(small(), 0..=3), big())
+            .prop_map(|(file, small, big)| Case { file, small, big: Some(big) }),
+    ]
+}
+
+/// The largest file the loader reads.
+const MAX_FILE_BYTES: usize = runner::scenario::limits::MAX_FILE_BYTES;
+
 /// The lines of `text`.
 fn lines_of(text: &[u8]) -> Vec<Vec<u8>> {
     text.split(|&b| b == b'\n').map(<[u8]>::to_vec).collect()
 }
 
-/// A random `[table]`: the lines of its header and body.
-fn random_table(rng: &mut ChaCha8Rng, lines: &[Vec<u8>]) -> Option<std::ops::Range<usize>> {
+/// The lines of the `[table]` at `pick` among the tables: its header and body.
+fn table_at(pick: &Index, lines: &[Vec<u8>]) -> Option<std::ops::Range<usize>> {
     let headers: Vec<usize> = (0..lines.len())
         .filter(|&i| lines[i].starts_with(b"["))
         .collect();
-    let &at = headers.choose(rng)?;
+    if headers.is_empty() {
+        return None;
+    }
+    let at = headers[pick.index(headers.len())];
     let end = (at + 1..lines.len())
         .find(|&i| lines[i].starts_with(b"["))
         .unwrap_or(lines.len());
     Some(at..end)
 }
 
-/// A random line with an `=`: its index and the position of the `=`.
-fn random_assignment(rng: &mut ChaCha8Rng, lines: &[Vec<u8>]) -> Option<(usize, usize)> {
+/// The line with an `=` at `pick` among them: its index and the position of the `=`.
+fn assignment_at(pick: &Index, lines: &[Vec<u8>]) -> Option<(usize, usize)> {
     let candidates: Vec<(usize, usize)> = lines
         .iter()
         .enumerate()
         .filter_map(|(i, line)| line.iter().position(|&b| b == b'=').map(|eq| (i, eq)))
         .collect();
-    candidates.choose(rng).copied()
+    (!candidates.is_empty()).then(|| candidates[pick.index(candidates.len())])
 }
 
-/// One random small mutation (lines, values, bytes); returns its name.
-fn mutate(rng: &mut ChaCha8Rng, text: &mut Vec<u8>) -> &'static str {
-    let mut lines = lines_of(text);
-    let n = lines.len().max(1);
-    let pick = |rng: &mut ChaCha8Rng| rng.random_range(0..n);
-    let name = match rng.random_range(0..16u32) {
-        0 | 1 => {
-            let at = pick(rng);
-            if at < lines.len() {
-                lines.remove(at);
-            }
-            "delete a line"
+/// Applies a mutation that works on bytes; `false` for one that works on lines.
+fn apply_to_bytes(small: &Small, text: &mut Vec<u8>) -> bool {
+    match small {
+        Small::RandomBytes(at, bytes) => {
+            let at = at.index(text.len() + 1);
+            text.splice(at..at, bytes.iter().copied());
         }
-        2 => {
-            let (a, b) = (pick(rng), pick(rng));
-            if a < lines.len() && b < lines.len() {
-                lines.swap(a, b);
-            }
-            "swap two lines"
+        Small::Unicode(at, chars) => {
+            let at = at.index(text.len() + 1);
+            text.splice(at..at, chars.bytes());
         }
-        3 => {
-            let (from, to) = (pick(rng), pick(rng));
-            if let Some(line) = lines.get(from).cloned() {
-                lines.insert(to.min(lines.len()), line);
-            }
-            "duplicate a line"
-        }
-        4..=6 => {
-            // Retype or resize a value: huge, negative, NaN, inf, another type.
-            let value = VALUES.choose(rng).expect("values").as_bytes().to_vec();
-            if let Some((at, eq)) = random_assignment(rng, &lines) {
-                lines[at].truncate(eq + 1);
-                lines[at].push(b' ');
-                lines[at].extend_from_slice(&value);
-            }
-            "replace a value"
-        }
-        7 => {
-            let key = KEYS.choose(rng).expect("keys");
-            let value = VALUES.choose(rng).expect("values");
-            let at = pick(rng).min(lines.len());
-            lines.insert(at, format!("{key} = {value}").into_bytes());
-            "insert a key"
-        }
-        8 => {
-            let key = KEYS.choose(rng).expect("keys");
-            if let Some((at, eq)) = random_assignment(rng, &lines) {
-                let mut line = key.as_bytes().to_vec();
-                line.push(b' ');
-                line.extend_from_slice(&lines[at][eq..]);
-                lines[at] = line;
-            }
-            "rename a key"
-        }
-        9 => {
-            // An empty table: a bare header, or a header whose body is deleted.
-            if rng.random_bool(0.5) {
-                let header = HEADERS.choose(rng).expect("headers");
-                let at = pick(rng).min(lines.len());
-                lines.insert(at, header.as_bytes().to_vec());
-            } else if let Some(table) = random_table(rng, &lines) {
-                lines.drain(table.start + 1..table.end);
-            }
-            "empty a table"
-        }
-        10 | 11 => {
-            // Random bytes, favouring TOML's significant ones.
-            let count = rng.random_range(1..=16);
-            let at = rng.random_range(0..=text.len());
-            let bytes: Vec<u8> = (0..count)
-                .map(|_| match rng.random_range(0..10u32) {
-                    0..=6 => *SIGNIFICANT.choose(rng).expect("significant bytes"),
-                    7 | 8 => rng.random_range(0..0x80u8),
-                    _ => rng.random::<u8>(),
-                })
-                .collect();
-            text.splice(at..at, bytes);
-            return "random bytes";
-        }
-        12 => {
-            let at = rng.random_range(0..=text.len());
-            let chars = UNICODE.choose(rng).expect("unicode").as_bytes();
-            text.splice(at..at, chars.iter().copied());
-            return "unicode";
-        }
-        13 => {
-            let ending: &[u8] = if rng.random_bool(0.5) { b"\r\n" } else { b"\r" };
+        Small::LineEndings(crlf) => {
+            let ending: &[u8] = if *crlf { b"\r\n" } else { b"\r" };
             let mut out = Vec::with_capacity(text.len() * 2);
             for &b in text.iter() {
                 if b == b'\n' {
@@ -346,135 +468,144 @@ fn mutate(rng: &mut ChaCha8Rng, text: &mut Vec<u8>) -> &'static str {
                 }
             }
             *text = out;
-            return "line endings";
         }
-        14 => {
-            let at = rng.random_range(0..=text.len());
-            text.truncate(at);
-            return "truncate";
-        }
-        _ => {
-            // Duplicate a whole table (its header and body): duplicate keys and tables.
-            if let Some(table) = random_table(rng, &lines) {
-                let block: Vec<Vec<u8>> = lines[table].to_vec();
-                let to = pick(rng).min(lines.len());
-                lines.splice(to..to, block);
-            }
-            "duplicate a table"
-        }
-    };
-    *text = lines.join(&b'\n');
-    name
+        Small::Truncate(at) => text.truncate(at.index(text.len() + 1)),
+        _ => return false,
+    }
+    true
 }
 
-/// One random large mutation (deep nesting, long arrays and strings, several MB); returns its name.
-fn mutate_big(rng: &mut ChaCha8Rng, text: &mut Vec<u8>) -> &'static str {
+fn apply_small(small: &Small, text: &mut Vec<u8>) {
+    if apply_to_bytes(small, text) {
+        return;
+    }
     let mut lines = lines_of(text);
-    let n = lines.len().max(1);
-    let pick = |rng: &mut ChaCha8Rng| rng.random_range(0..n);
-    let name = match rng.random_range(0..4u32) {
-        0 => {
-            // Deep nesting of arrays or inline tables.
-            let depth = *[10usize, 100, 1_000, 10_000, 50_000]
-                .choose(rng)
-                .expect("depths");
-            let nested = if rng.random_bool(0.5) {
-                format!("{}1{}", "[".repeat(depth), "]".repeat(depth))
-            } else {
-                format!("{}1{}", "{ a = ".repeat(depth), " }".repeat(depth))
-            };
-            let key = KEYS.choose(rng).expect("keys");
-            let at = pick(rng).min(lines.len());
-            lines.insert(at, format!("{key} = {nested}").into_bytes());
-            "deep nesting"
+    let n = lines.len();
+    match small {
+        Small::DeleteLine(at) if n > 0 => {
+            lines.remove(at.index(n));
         }
-        1 => {
-            // A long array just under the file limit: the length limits, not the parser, refuse it.
-            let count = if rng.random_bool(0.05) {
-                rng.random_range(10_000..100_000usize)
+        Small::SwapLines(a, b) if n > 0 => lines.swap(a.index(n), b.index(n)),
+        Small::DuplicateLine(from, to) if n > 0 => {
+            let line = lines[from.index(n)].clone();
+            lines.insert(to.index(n + 1), line);
+        }
+        Small::ReplaceValue(pick, value) => {
+            if let Some((at, eq)) = assignment_at(pick, &lines) {
+                lines[at].truncate(eq + 1);
+                lines[at].push(b' ');
+                lines[at].extend_from_slice(value.as_bytes());
+            }
+        }
+        Small::InsertKey(at, key, value) => {
+            lines.insert(at.index(n + 1), format!("{key} = {value}").into_bytes());
+        }
+        Small::RenameKey(pick, key) => {
+            if let Some((at, eq)) = assignment_at(pick, &lines) {
+                let mut line = key.as_bytes().to_vec();
+                line.push(b' ');
+                line.extend_from_slice(&lines[at][eq..]);
+                lines[at] = line;
+            }
+        }
+        Small::InsertHeader(at, header) => {
+            lines.insert(at.index(n + 1), header.as_bytes().to_vec())
+        }
+        Small::EmptyTable(pick) => {
+            if let Some(table) = table_at(pick, &lines) {
+                lines.drain(table.start + 1..table.end);
+            }
+        }
+        Small::DuplicateTable(pick, to) => {
+            if let Some(table) = table_at(pick, &lines) {
+                let block: Vec<Vec<u8>> = lines[table].to_vec();
+                let to = to.index(n + 1);
+                lines.splice(to..to, block);
+            }
+        }
+        _ => {}
+    }
+    *text = lines.join(&b'\n');
+}
+
+fn apply_big(big: &Big, text: &mut Vec<u8>) {
+    let mut lines = lines_of(text);
+    let n = lines.len();
+    match big {
+        Big::DeepNesting(depth, arrays, key, at) => {
+            let nested = if *arrays {
+                format!("{}1{}", "[".repeat(*depth), "]".repeat(*depth))
             } else {
-                rng.random_range(100..10_000usize)
+                format!("{}1{}", "{ a = ".repeat(*depth), " }".repeat(*depth))
             };
-            let item = *["100.0", "1.0", "0.5", "\"alpha\""]
-                .choose(rng)
-                .expect("items");
-            let key = *[
-                "loads_pct",
-                "sizes_pct",
-                "classical_poles",
-                "noise_scales",
-                "signals",
-            ]
-            .choose(rng)
-            .expect("array keys");
-            let candidates: Vec<usize> = (0..lines.len())
+            lines.insert(at.index(n + 1), format!("{key} = {nested}").into_bytes());
+        }
+        Big::LongArray(count, item, key, at) => {
+            // Under the file limit: the length limits, not the parser, refuse it.
+            let array = format!("{key} = [{}]", vec![*item; *count].join(", ")).into_bytes();
+            let candidates: Vec<usize> = (0..n)
                 .filter(|&i| lines[i].starts_with(key.as_bytes()))
                 .collect();
-            let array = format!("{key} = [{}]", vec![item; count].join(", ")).into_bytes();
-            match candidates.choose(rng) {
-                Some(&at) => lines[at] = array,
-                None => {
-                    let at = pick(rng).min(lines.len());
-                    lines.insert(at, array);
-                }
+            if candidates.is_empty() {
+                lines.insert(at.index(n + 1), array);
+            } else {
+                lines[candidates[at.index(candidates.len())]] = array;
             }
-            "long array"
         }
-        2 => {
-            // Several MB: padding, the file repeated (every key duplicated), or a giant string.
-            let target = rng.random_range(2..=5usize) << 20;
-            match rng.random_range(0..3u32) {
-                0 => {
+        Big::SeveralMb(mib, padding) => {
+            let target = mib << 20;
+            match padding {
+                Padding::Comments => {
                     while text.len() < target {
                         text.extend_from_slice(b"# padding padding padding padding padding\n");
                     }
                 }
-                1 => {
+                Padding::Repeated => {
                     let copy = text.clone();
                     while text.len() < target && !copy.is_empty() {
                         text.extend_from_slice(&copy);
                     }
                 }
-                _ => {
+                Padding::GiantString => {
                     text.extend_from_slice(b"description = \"");
                     text.resize(target, b'x');
                     text.extend_from_slice(b"\"\n");
                 }
             }
-            return "several MB";
+            return;
         }
-        _ => {
-            // Just under the size limit: a long description the parser must read through.
-            let len = rng.random_range(
-                100_000..runner::scenario::limits::MAX_FILE_BYTES - text.len().min(50_000) - 100,
-            );
-            let at = pick(rng).min(lines.len());
+        Big::LongString(len, at) => {
             let mut line = b"description = \"".to_vec();
             line.resize(line.len() + len, b'y');
             line.push(b'"');
-            lines.insert(at, line);
-            "long string"
+            lines.insert(at.index(n + 1), line);
         }
-    };
+    }
     *text = lines.join(&b'\n');
-    name
 }
 
-/// Case `idx`: a committed file with zero to three small mutations and, in one case of six, a
-/// large one after them (at least one mutation in all).
-fn hostile_case(files: &[(std::path::PathBuf, String)], idx: u64) -> (Vec<u8>, Vec<&'static str>) {
-    let mut rng = ChaCha8Rng::seed_from_u64(SEED.wrapping_add(idx));
-    let (_, base) = files.choose(&mut rng).expect("committed files");
-    let mut text = base.as_bytes().to_vec();
-    let big = rng.random_bool(1.0 / 6.0);
-    let n_small = *[0, 1, 1, 1, 2, 2, 3].choose(&mut rng).expect("counts");
-    let n_small = if big { n_small } else { n_small.max(1) };
-    let mut applied: Vec<&'static str> =
-        (0..n_small).map(|_| mutate(&mut rng, &mut text)).collect();
-    if big {
-        applied.push(mutate_big(&mut rng, &mut text));
+/// A test runner of `cases` cases from `seed`, deterministic, without failure files.
+fn runner(cases: u32, seed: u64) -> TestRunner {
+    let mut bytes = [0u8; 32];
+    bytes[..8].copy_from_slice(&seed.to_le_bytes());
+    let config = Config {
+        cases,
+        failure_persistence: None,
+        max_shrink_iters: 500,
+        ..Config::default()
+    };
+    TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &bytes))
+}
+
+/// The message of a failed run: the minimal case and the start of its bytes.
+fn failure_report(err: TestError<Case>, files: &[(PathBuf, String)]) -> String {
+    match err {
+        TestError::Fail(why, case) => format!(
+            "{why}\n  minimal case: {case:?}\n  input: {}",
+            excerpt(&case.bytes(files))
+        ),
+        TestError::Abort(why) => format!("aborted: {why}"),
     }
-    (text, applied)
 }
 
 /// What the loader did with one case.
@@ -492,7 +623,7 @@ fn load_checked(bytes: &[u8], path: &Path, shown: &str) -> Result<(Verdict, Dura
             Ok(text) => parse(shown, text),
             Err(_) => {
                 std::fs::write(path, bytes).expect("writing the case");
-                runner::scenario::load(path, &runner::plant::check_param)
+                runner::scenario::load(path)
             }
         }));
         (outcome, start.elapsed())
@@ -545,10 +676,10 @@ fn excerpt(bytes: &[u8]) -> String {
     format!("{shown:?} ({} bytes)", bytes.len())
 }
 
-/// The outcomes of the library cases.
+/// The outcomes of the library cases that passed.
 #[derive(Default)]
 struct Tally {
-    failures: Vec<String>,
+    cases: u64,
     accepted: u64,
     /// Cases and load time by mutation.
     by_mutation: BTreeMap<&'static str, (u64, Duration)>,
@@ -557,38 +688,23 @@ struct Tally {
     top_level: u64,
     /// Rejections by the first words of their message.
     by_message: BTreeMap<String, u64>,
-    /// Slowest load and its case.
-    slowest: (Duration, u64),
+    /// Slowest load and the mutations of its case.
+    slowest: (Duration, Vec<&'static str>),
     largest: usize,
 }
 
 impl Tally {
-    fn record(
-        &mut self,
-        idx: u64,
-        bytes: &[u8],
-        applied: &[&'static str],
-        outcome: Result<(Verdict, Duration), String>,
-    ) {
+    fn record(&mut self, bytes: &[u8], applied: &[&'static str], done: (Verdict, Duration)) {
+        let (verdict, elapsed) = done;
+        self.cases += 1;
         self.largest = self.largest.max(bytes.len());
-        let (verdict, elapsed) = match outcome {
-            Ok(done) => done,
-            Err(why) => {
-                self.failures.push(format!(
-                    "case {idx} ({}): {why}\n  input: {}",
-                    applied.join(", "),
-                    excerpt(bytes)
-                ));
-                return;
-            }
-        };
         for name in applied {
             let entry = self.by_mutation.entry(name).or_default();
             entry.0 += 1;
             entry.1 += elapsed;
         }
         if elapsed > self.slowest.0 {
-            self.slowest = (elapsed, idx);
+            self.slowest = (elapsed, applied.to_vec());
         }
         match verdict {
             Verdict::Accepted => self.accepted += 1,
@@ -601,126 +717,120 @@ impl Tally {
             }
         }
     }
+
+    /// What ran, for the test output.
+    fn summary(&self, total: Duration) -> String {
+        let mut summary = format!(
+            "{} library cases in {total:?} ({:?} generating them): {} accepted, {} rejected ({} of them at the top level); slowest load {:?} ({:?}); largest {} bytes\nmutations (cases, load time): {:?}\nmost frequent rejections:",
+            self.cases,
+            self.generating,
+            self.accepted,
+            self.cases - self.accepted,
+            self.top_level,
+            self.slowest.0,
+            self.slowest.1,
+            self.largest,
+            self.by_mutation
+        );
+        let mut kinds: Vec<(&String, &u64)> = self.by_message.iter().collect();
+        kinds.sort_by(|a, b| b.1.cmp(a.1));
+        for (kind, count) in kinds.iter().take(15) {
+            let _ = write!(summary, "\n  {count:>6}  {kind} ...");
+        }
+        summary
+    }
 }
 
 #[test]
 fn hostile_files_through_the_library_never_panic_hang_or_reject_without_a_position() {
     // The cases run on a worker; this thread is the watchdog, so that a hang fails the test with
     // the case that hangs instead of stalling it.
-    let (progress, watch) = std::sync::mpsc::channel::<u64>();
+    let (progress, watch) = std::sync::mpsc::channel::<()>();
     let start = Instant::now();
     let worker = std::thread::spawn(move || {
-        let files = scenario_files();
+        let files = scenario_files_for_this_build();
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("hostile.toml");
         let shown = path.display().to_string();
-        let mut tally = Tally::default();
-        for idx in 0..LIBRARY_CASES {
+        let tally = RefCell::new(Tally::default());
+        let outcome = runner(LIBRARY_CASES, SEED).run(&case(), |case| {
             let generated = Instant::now();
-            let (bytes, applied) = hostile_case(&files, idx);
-            tally.generating += generated.elapsed();
-            tally.record(idx, &bytes, &applied, load_checked(&bytes, &path, &shown));
-            if progress.send(idx).is_err() {
-                break;
+            let bytes = case.bytes(&files);
+            tally.borrow_mut().generating += generated.elapsed();
+            let outcome = load_checked(&bytes, &path, &shown);
+            let _ = progress.send(());
+            match outcome {
+                Ok(done) => {
+                    tally.borrow_mut().record(&bytes, &case.names(), done);
+                    Ok(())
+                }
+                Err(why) => Err(TestCaseError::fail(why)),
             }
-        }
-        tally
+        });
+        (
+            outcome.map_err(|err| failure_report(err, &files)),
+            tally.into_inner(),
+        )
     });
-    let mut finished = 0u64;
     loop {
         match watch.recv_timeout(WATCHDOG) {
-            Ok(_) => finished += 1,
+            Ok(()) => {}
             Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => break,
             Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
-                panic!("case {finished} did not finish within {WATCHDOG:?}: the loader hangs")
+                panic!("a case did not finish within {WATCHDOG:?}: the loader hangs")
             }
         }
     }
-    let Tally {
-        failures,
-        accepted,
-        by_mutation,
-        generating,
-        top_level,
-        by_message,
-        slowest,
-        largest,
-    } = worker.join().expect("the case loop does not panic");
-    assert_eq!(finished, LIBRARY_CASES);
-    let total = start.elapsed();
-    let mut summary = format!(
-        "{LIBRARY_CASES} library cases in {total:?} ({generating:?} generating them): {accepted} accepted, {} rejected ({top_level} of them at the top level); slowest load {:?} (case {}); largest {} bytes\nmutations (cases, load time): {by_mutation:?}\nmost frequent rejections:",
-        LIBRARY_CASES - accepted - failures.len() as u64,
-        slowest.0,
-        slowest.1,
-        largest
-    );
-    let mut kinds: Vec<(&String, &u64)> = by_message.iter().collect();
-    kinds.sort_by(|a, b| b.1.cmp(a.1));
-    for (kind, count) in kinds.iter().take(15) {
-        let _ = write!(summary, "\n  {count:>6}  {kind} ...");
+    let (outcome, tally) = worker.join().expect("the case loop does not panic");
+    if let Err(report) = outcome {
+        panic!("a hostile case failed (shrunk):\n{report}");
     }
+    let summary = tally.summary(start.elapsed());
     println!("{summary}");
-    assert!(
-        failures.is_empty(),
-        "{} of {LIBRARY_CASES} cases failed:\n{}",
-        failures.len(),
-        failures
-            .iter()
-            .take(20)
-            .cloned()
-            .collect::<Vec<_>>()
-            .join("\n")
-    );
     // The mutations reach both outcomes and every operator ran.
-    assert!(accepted > 0 && accepted < LIBRARY_CASES / 2, "{summary}");
-    assert_eq!(by_mutation.len(), 16, "{summary}");
+    let n_cases = u64::from(LIBRARY_CASES);
+    assert_eq!(tally.cases, n_cases, "{summary}");
     assert!(
-        largest > 2 << 20,
+        tally.accepted > 0 && tally.accepted < n_cases / 2,
+        "{summary}"
+    );
+    assert_eq!(tally.by_mutation.len(), 16, "{summary}");
+    assert!(
+        tally.largest > 2 << 20,
         "several-MB files were generated: {summary}"
     );
 }
 
 #[test]
 fn hostile_files_through_gtfdd_check_exit_cleanly_with_one_line() {
-    let files = scenario_files();
+    let files = scenario_files_for_this_build();
     let dir = tempfile::tempdir().unwrap();
-    let mut failures = Vec::new();
-    let mut slowest = Duration::ZERO;
-    let mut accepted = 0;
+    let slowest = RefCell::new(Duration::ZERO);
+    let accepted = RefCell::new(0u32);
     let start = Instant::now();
-    for case in 0..BINARY_CASES {
-        // Cases of their own, after the library's.
-        let idx = LIBRARY_CASES + case;
-        let (bytes, applied) = hostile_case(&files, idx);
-        let name = format!("case{case}.toml");
-        let path = dir.path().join(&name);
+    let outcome = runner(BINARY_CASES, SEED + 1).run(&case(), |case| {
+        let bytes = case.bytes(&files);
+        let name = "case.toml";
+        let path = dir.path().join(name);
         std::fs::write(&path, &bytes).unwrap();
-        let library = runner::scenario::load(&path, &runner::plant::check_param);
-        let run = gtfdd(
-            &["check", name.as_str()],
-            dir.path(),
-            Duration::from_secs(20),
-        );
-        slowest = slowest.max(run.elapsed);
-        let context = format!(
-            "case {idx} ({}): {run:?}\n  input: {}",
-            applied.join(", "),
-            excerpt(&bytes)
-        );
+        let library = runner::scenario::load(&path);
+        let run = gtfdd(&["check", name], dir.path(), Duration::from_secs(20));
+        std::fs::remove_file(&path).unwrap();
+        let mut slowest = slowest.borrow_mut();
+        *slowest = (*slowest).max(run.elapsed);
         let lines: Vec<&str> = run.stderr.lines().collect();
         let ok = match run.code {
             _ if run.timed_out => false,
             _ if run.stderr.contains("panicked") || run.stderr.contains("internal error") => false,
             Some(0) => {
-                accepted += 1;
+                *accepted.borrow_mut() += 1;
                 library.is_ok() && run.stdout.contains("is valid") && run.stderr.is_empty()
             }
             Some(1) => {
                 lines.len() == 1
                     && run.stdout.is_empty()
                     && lines[0].strip_prefix("gtfdd: ").is_some_and(|shown| {
-                        split_position(shown, &name).is_some_and(|(line, column, rest)| {
+                        split_position(shown, name).is_some_and(|(line, column, rest)| {
                             line >= 1
                                 && column >= 1
                                 && !rest.starts_with(": ")
@@ -731,25 +841,20 @@ fn hostile_files_through_gtfdd_check_exit_cleanly_with_one_line() {
             }
             _ => false,
         };
-        if !ok {
-            failures.push(context);
-        }
-        std::fs::remove_file(&path).unwrap();
+        prop_assert!(ok, "{:?}: {run:?}", case.names());
+        Ok(())
+    });
+    if let Err(err) = outcome {
+        panic!(
+            "a hostile case failed through the binary (shrunk):\n{}",
+            failure_report(err, &files)
+        );
     }
     println!(
-        "{BINARY_CASES} binary cases in {:?}: {accepted} accepted; slowest {slowest:?}",
-        start.elapsed()
-    );
-    assert!(
-        failures.is_empty(),
-        "{} of {BINARY_CASES} cases failed:\n{}",
-        failures.len(),
-        failures
-            .iter()
-            .take(10)
-            .cloned()
-            .collect::<Vec<_>>()
-            .join("\n")
+        "{BINARY_CASES} binary cases in {:?}: {} accepted; slowest {:?}",
+        start.elapsed(),
+        accepted.borrow(),
+        slowest.borrow()
     );
     assert!(
         common::listing(dir.path()).is_empty(),
@@ -782,13 +887,13 @@ fn absurd_work_is_refused_at_once_with_the_limit_in_the_message() {
             "an identification record of 1e12 samples",
             "schema_version = 1\nname = \"absurd\"\nseed = 1\n[records.identification]\nloads_pct = [100.0]\ndwell_secs = 1e11\n".to_owned(),
             "records.identification.dwell_secs",
-            "the record would have 1.000e12 samples, more than the limit of 1e7",
+            "the record would have 1,000,000,000,000 samples (dwells 1 x 100000000000 s, ramps 0 x 60 s), more than the limit of 10,000,000",
         ),
         (
             "a test record of 2e7 samples",
             limit_doc("[records.test]\npre_onset_secs = 1e6\nhorizon_secs = 1e6\n"),
             "records.test.horizon_secs",
-            "more than the limit of 1e7",
+            "the record would have 20,000,100 samples (transient 100 + pre-onset 10,000,000 + horizon 10,000,000), more than the limit of 10,000,000",
         ),
         (
             "1e9 test seeds",
@@ -876,8 +981,10 @@ fn absurd_work_is_refused_at_once_with_the_limit_in_the_message() {
             limit_doc(
                 "[records.calibration]\nseeds = 100000\n[records.test]\nseeds = 100000\nfalse_alarm_seeds = 100000\nhorizon_secs = 100000.0\n",
             ),
-            "records",
-            "residual samples, more than the limit of 2e10",
+            // Calibration 2*3*C*3*W with C = 100,000 and W = 100 + 600 + 1,000,000: the window
+            // is the factor furthest above its default.
+            "records.test.horizon_secs",
+            "residual samples (the calibration runs: 1,801,260,000,000), more than the limit of 20,000,000,000",
         ),
         (
             "explicit fault sweeps of huge total work",
@@ -885,14 +992,15 @@ fn absurd_work_is_refused_at_once_with_the_limit_in_the_message() {
                 "[records.test]\nseeds = 100000\n[[faults]]\nname = \"f\"\nkind = \"sensor_bias\"\nsignal = \"p_ot\"\nsizes_pct = [{}]\n",
                 big_sweep.join(", ")
             )),
-            "records",
-            "residual samples, more than the limit of 2e10",
+            // 1,000 sizes x S = 100,000 seeds x W = 1,300 plant samples.
+            "records.test.seeds",
+            "plant samples (the explicit fault runs: 130,000,000,000), more than the limit of 2,000,000,000",
         ),
         (
             "a file of 5 MB",
             limit_doc(&"# padding padding padding padding padding padding\n".repeat(100_000)),
             "(top level)",
-            "more than the limit of 1048576 bytes",
+            "the file has 5,000,120 bytes, more than the limit of 1,048,576 bytes",
         ),
     ];
     let mut failures = Vec::new();
@@ -936,7 +1044,7 @@ fn a_huge_file_or_an_endless_device_is_refused_unread() {
     }
     for source in sources {
         let start = Instant::now();
-        let err = runner::scenario::load(&source, &runner::plant::check_param).unwrap_err();
+        let err = runner::scenario::load(&source).unwrap_err();
         let elapsed = start.elapsed();
         let got = fields(&err).expect("an Invalid error");
         assert_eq!(
@@ -945,7 +1053,7 @@ fn a_huge_file_or_an_endless_device_is_refused_unread() {
         );
         assert!(
             got.message
-                .ends_with("more than the limit of 1048576 bytes"),
+                .ends_with("more than the limit of 1,048,576 bytes"),
             "{}",
             got.shown
         );

@@ -23,8 +23,8 @@ use runner::faults::{Size, plant_fault};
 use runner::pipeline::detection::Layout;
 use runner::pipeline::model::{Identified, identify};
 use runner::pipeline::residuals::{Design, NoiseMatrices};
-use runner::plant::{PlantSetup, check_param};
-use runner::scenario::{FaultKind, SAMPLE_SECS, Scenario, parse};
+use runner::plant::PlantSetup;
+use runner::scenario::{SAMPLE_SECS, Scenario, SignalFaultKind, parse};
 use runner::seeds::{Stream, derive};
 use runner::signal::{self, Signal};
 use serde_json::Value;
@@ -46,7 +46,7 @@ struct Fixture {
 
 impl Fixture {
     fn new(source: &str) -> Self {
-        let scn = parse("tiny.toml", source, &check_param).unwrap();
+        let scn = parse("tiny.toml", source).unwrap();
         let setup = PlantSetup::new(&scn).unwrap();
         let means = runner::app::reference_means(&scn, &setup).unwrap();
         let (ident, _, _) = identify(&scn, &setup, 1.0).unwrap();
@@ -92,7 +92,7 @@ impl Fixture {
         )
     }
 
-    fn fault(&self, kind: FaultKind, sig: Signal, size_pct: f64) -> turbine::ResolvedFault {
+    fn fault(&self, kind: SignalFaultKind, sig: Signal, size_pct: f64) -> turbine::ResolvedFault {
         plant_fault(kind, sig, self.onset_secs(), None, Size::Pct(size_pct))
             .resolve(&self.means)
             .unwrap()
@@ -215,7 +215,7 @@ fn superposition_fast_path_equals_the_explicit_path() {
                     .sensor_step_response(k, fx.means.get(sig).abs(), onset_idx, n)
                     .unwrap();
                 for &size in &sensor_sizes {
-                    let fault = fx.fault(FaultKind::SensorBias, sig, size);
+                    let fault = fx.fault(SignalFaultKind::SensorBias, sig, size);
                     let record = turbine::measure(&trajectory, &[fault], &fx.sigmas, seed).unwrap();
                     let explicit = res.run_record(&record).unwrap();
                     let fast = &base + &unit * size;
@@ -254,7 +254,7 @@ fn superposition_fast_path_equals_the_explicit_path() {
     for sig in [Signal::Alpha, Signal::MFuel] {
         for size in [0.05, 2.0] {
             let faulty = fx
-                .trajectory(&[fx.fault(FaultKind::ActuatorBias, sig, size)])
+                .trajectory(&[fx.fault(SignalFaultKind::ActuatorBias, sig, size)])
                 .unwrap();
             for design in Design::ALL {
                 let res = fx.ident.design(design);
@@ -346,7 +346,7 @@ fn extreme_actuator_fault_is_a_recorded_failure_and_caps_the_search() {
     let out = dir.path().join("out");
     let output = run_scenario(&scenario, &out, &[]);
     assert_success(&output);
-    let scn = parse("surge.toml", &source, &check_param).unwrap();
+    let scn = parse("surge.toml", &source).unwrap();
     let seeds = scn.test.seeds;
 
     // faults.csv: every design, every seed failed.
@@ -413,11 +413,11 @@ fn extreme_actuator_fault_is_a_recorded_failure_and_caps_the_search() {
         .unwrap_or_else(|| panic!("cap {cap} is not a scan size of {sizes:?}"));
     let cap = sizes[cap_idx];
     let fx = Fixture::new(&source);
-    fx.trajectory(&[fx.fault(FaultKind::ActuatorBias, Signal::MFuel, cap)])
+    fx.trajectory(&[fx.fault(SignalFaultKind::ActuatorBias, Signal::MFuel, cap)])
         .unwrap_or_else(|err| panic!("the plant does not survive the cap {cap} %: {err}"));
     let next = sizes[cap_idx + 1];
     let err = fx
-        .trajectory(&[fx.fault(FaultKind::ActuatorBias, Signal::MFuel, next)])
+        .trajectory(&[fx.fault(SignalFaultKind::ActuatorBias, Signal::MFuel, next)])
         .expect_err("the scan size above the cap is physical");
     assert!(
         matches!(err, TurbineError::Unphysical { .. }),

@@ -24,15 +24,15 @@ use super::model::Identified;
 use super::residuals::{Design, NoiseMatrices};
 use crate::faults::{Size, plant_fault};
 use crate::plant::PlantSetup;
-use crate::scenario::{FaultKind, SAMPLE_SECS, Scenario, ThresholdRule as ScenarioRule};
+use crate::scenario::{SAMPLE_SECS, Scenario, SignalFaultKind, ThresholdChoice};
 use crate::seeds::{Stream, derive};
 use crate::signal::{self, Signal};
 
 /// The threshold rules whose false-alarm fractions are reported.
-pub const RULES: [ScenarioRule; 3] = [
-    ScenarioRule::MonteCarlo,
-    ScenarioRule::Paper,
-    ScenarioRule::Sigma,
+pub const RULES: [ThresholdChoice; 3] = [
+    ThresholdChoice::MonteCarlo,
+    ThresholdChoice::Paper,
+    ThresholdChoice::Sigma,
 ];
 
 /// Measured false alarms of one design under one rule.
@@ -110,7 +110,7 @@ impl Layout {
             } else {
                 (5.0 / -rho.ln()).ceil().max(50.0)
             };
-            if design_t0 > crate::scenario::limits::MAX_RECORD_SAMPLES {
+            if design_t0 > crate::scenario::limits::MAX_RECORD_SAMPLES as f64 {
                 anyhow::bail!(
                     "the {} design has an observer mode at {rho} that would need a transient of {design_t0:.3e} samples",
                     design.name()
@@ -160,7 +160,7 @@ pub struct Detection {
 impl Detection {
     /// The thresholds of `design` under the scenario's rule.
     #[must_use]
-    pub fn thresholds(&self, design: Design, rule: ScenarioRule) -> &Thresholds {
+    pub fn thresholds(&self, design: Design, rule: ThresholdChoice) -> &Thresholds {
         let rule_idx = RULES.iter().position(|r| *r == rule).unwrap_or(0);
         &self.designs[design as usize].thresholds[rule_idx]
     }
@@ -442,11 +442,13 @@ impl<'a> Bench<'a> {
                 .iter()
                 .map(|rule| {
                     let fdd_rule = match rule {
-                        ScenarioRule::MonteCarlo => monte_carlo,
-                        ScenarioRule::Paper => ThresholdRule::SingleRecordMax { kappa: thr.kappa },
-                        ScenarioRule::Sigma => ThresholdRule::KSigma { k: thr.sigma_k },
+                        ThresholdChoice::MonteCarlo => monte_carlo,
+                        ThresholdChoice::Paper => {
+                            ThresholdRule::SingleRecordMax { kappa: thr.kappa }
+                        }
+                        ThresholdChoice::Sigma => ThresholdRule::KSigma { k: thr.sigma_k },
                     };
-                    let source = if *rule == ScenarioRule::Paper {
+                    let source = if *rule == ThresholdChoice::Paper {
                         &single
                     } else {
                         &all
@@ -742,9 +744,9 @@ impl<'a> Bench<'a> {
     /// on the actuator for an input, on the sensor for an output.
     fn table2_fault(&self, sig: Signal, size_pct: f64) -> anyhow::Result<ResolvedFault> {
         let kind = if signal::is_input(sig) {
-            FaultKind::ActuatorBias
+            SignalFaultKind::ActuatorBias
         } else {
-            FaultKind::SensorBias
+            SignalFaultKind::SensorBias
         };
         let onset_secs = Layout::secs(self.layout.onset_idx);
         plant_fault(kind, sig, onset_secs, None, Size::Pct(size_pct))

@@ -20,7 +20,7 @@ use turbine::{INPUT_NAMES, INPUT_UNITS, OUTPUT_NAMES, OUTPUT_UNITS, Record};
 
 use super::residuals::{Design, Residualiser, columns_to_matrices};
 use crate::plant::PlantSetup;
-use crate::scenario::{ClusterMethod, NormKind as ScenarioNorm, Scenario, WeightKind};
+use crate::scenario::{ClusterMethod, EStarNorm, Scenario, WeightKind};
 use crate::seeds::{Stream, derive};
 
 /// Clustering of the identification record.
@@ -315,9 +315,9 @@ pub fn identify(
     let sys = realise(&fit.model).context("realising the model")?;
     let faults = FaultDirections::all(&sys, InputFaultKind::Actuator);
     let criterion = match scn.observers.e_star_norm {
-        ScenarioNorm::H2 => NormKind::H2,
-        ScenarioNorm::Hinf => NormKind::HInf,
-        ScenarioNorm::Dc => NormKind::Dc,
+        EStarNorm::H2 => NormKind::H2,
+        EStarNorm::Hinf => NormKind::HInf,
+        EStarNorm::Dc => NormKind::Dc,
     };
     let select = SelectConfig {
         criterion,

@@ -14,7 +14,7 @@ use super::residuals::Design;
 use crate::faults::{self, Size};
 use crate::figures::{ResidualFigure, ResidualPanel};
 use crate::recording::{Event, LoggedRun, Trace};
-use crate::scenario::{FaultKind, SAMPLE_SECS, Scenario};
+use crate::scenario::{SAMPLE_SECS, Scenario, SignalFaultKind};
 use crate::signal::{self, Signal};
 
 /// Outcomes of one design over the seeds of one fault run.
@@ -40,7 +40,7 @@ pub struct FaultRunResult {
     /// `[[faults]]` name.
     pub name: String,
     /// Kind.
-    pub kind: FaultKind,
+    pub kind: SignalFaultKind,
     /// Signal.
     pub signal: Signal,
     /// Test load, %.

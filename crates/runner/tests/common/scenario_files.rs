@@ -31,7 +31,7 @@ pub(crate) struct Invalid {
 
 /// Validates scenario text through the library, with the plant's parameter check.
 pub(crate) fn parse(path: &str, text: &str) -> Result<Scenario, ScenarioError> {
-    runner::scenario::parse(path, text, &runner::plant::check_param)
+    runner::scenario::parse(path, text)
 }
 
 /// The fields of an `Invalid` error, `None` for another variant.
@@ -74,6 +74,21 @@ pub(crate) fn scenario_files() -> Vec<(PathBuf, String)> {
         .map(|path| {
             let text = std::fs::read_to_string(&path).expect("a readable scenario");
             (path, text)
+        })
+        .collect()
+}
+
+/// The committed scenario files as this build can run them: without the `rrd` feature, with
+/// `rrd = false` (their logged faults ask for recordings such a build cannot write).
+pub(crate) fn scenario_files_for_this_build() -> Vec<(PathBuf, String)> {
+    scenario_files()
+        .into_iter()
+        .map(|(path, text)| {
+            if runner::recording::ENABLED {
+                (path, text)
+            } else {
+                (path, text.replace("rrd = true", "rrd = false"))
+            }
         })
         .collect()
 }

@@ -1,0 +1,451 @@
+//! Upper bounds on the work a scenario may request, checked before anything is allocated, and the
+//! work estimate [`Work::of`]: the plant samples a run simulates and the residual samples it
+//! computes, per stage of the protocol, each total held against its own limit
+//! ([`MAX_PLANT_SAMPLES`], [`MAX_RESIDUAL_SAMPLES`]).
+//!
+//! # The estimate
+//!
+//! A *plant sample* is one 0.1 s sample of a plant simulation (`turbine::simulate` or
+//! `simulate_trajectory`, integrated in sub-steps); a *residual sample* is one sample run through
+//! one residual generator. With `D = 3` designs, `L` test loads, `W` samples per test window,
+//! `C` calibration seeds, `R` excitation realisations, `F` false-alarm seeds, `S` test seeds,
+//! `N_id` and `N_val` the samples of the identification and validation records, `Z` the sizes of
+//! all `[[faults]]` entries, and for `[mdf]` `K` scan points, `B` bisection steps, `Σ` signals of
+//! which `A` are actuators, one protocol (one noise scale) costs:
+//!
+//! | stage | plant samples, open loop | plant samples, closed loop | residual samples |
+//! |---|---|---|---|
+//! | records | `N_id + N_val` | `N_id + N_val` | `D N_val` (Table 1) |
+//! | trajectories | `L (1 + R) W` | 0 | `D L W` open loop, 0 closed |
+//! | calibration | 0 | `C L W` | `2 D C L W` open loop (noise and trajectory), `D C L W` closed |
+//! | false alarms | 0 | `F L W` | `D F L W` |
+//! | Table 2 | `A L (2K + D B) W` | `D A L K W + D Σ L (K + B) S W` | open: `D L S W + D (Σ - A) L W + D A L (K + B) W`; closed: `D Σ L (K + B) S W` |
+//!
+//! Open loop, the measurement noise lies outside the plant: one trajectory per test load, per
+//! excitation realisation and per actuator-fault size serves every noise seed (superposition).
+//! Closed loop, every seed of every size is its own plant simulation. The run repeats the
+//! protocol once per noise scale: `G = 1 +` the `[regimes]` scales other than 1. Once per run, the
+//! signal means simulate `N_id` plant samples, and the explicit fault runs (main scale only)
+//! simulate `Z S W` plant samples and compute `D Z S W` residual samples.
+//!
+//! Table 2 counts its bound: the downward scan stops at the first undetected size and a size
+//! stops its seeds once it cannot be detected, so a search evaluates at most `K + B` sizes; `B`
+//! is the number of halvings of the log-spaced scan interval `ln(max/min) / (K - 1)` until the
+//! bracket is within `bisection_rel_tol` (at most fdd's `max_bisections`). Open loop, the cap of an
+//! actuator search may be lowered to the largest size the plant survives, which can take `K` more
+//! trajectories. `W` is the window of the file, `max(transient, 50) + pre-onset + horizon`
+//! samples: the run lengthens the transient of a slow observer (method.md §5), which the file
+//! cannot know, so a run may use longer windows than estimated here.
+
+use super::types::{Control, FaultRun, MdfSearch, Scenario, TestConfig};
+use crate::signal;
+
+/// Largest scenario file, bytes.
+pub const MAX_FILE_BYTES: usize = 1 << 20;
+/// Longest single record, samples (about 11.6 days at 0.1 s).
+pub const MAX_RECORD_SAMPLES: usize = 10_000_000;
+/// Most noise seeds in any one set.
+pub const MAX_SEEDS: u64 = 100_000;
+/// Most excitation realisations per calibration load.
+pub const MAX_REALISATIONS: u64 = 1_000;
+/// Most load points in any staircase or test list.
+pub const MAX_LOADS: usize = 100;
+/// Most MDF scan points.
+pub const MAX_SCAN_POINTS: u64 = 1_000;
+/// Most explicit fault runs, and most sizes in one sweep.
+pub const MAX_FAULTS: usize = 1_000;
+/// Most regime-study scales.
+pub const MAX_REGIMES: usize = 20;
+/// Most clustering restarts and iterations, and identification iterations.
+pub const MAX_ITERATIONS: u64 = 100_000;
+/// Largest model order.
+pub const MAX_ORDER: u64 = 10;
+/// Most lags of the high-order ARX initialiser.
+pub const MAX_ARX_LAGS: u64 = 200;
+/// Most operating regions.
+pub const MAX_REGIONS: u64 = 20;
+/// Most plant samples a whole run may simulate (every stage, seed and noise scale): at about
+/// 2.5 µs per sample on the plant's fast integrator setting (the noise-free identification
+/// record of `paper.toml`, 29,400 samples, simulates in 0.07 s), about 1.4 hours of one core; a
+/// finer `plant.step_secs` costs proportionally more per sample.
+pub const MAX_PLANT_SAMPLES: u128 = 2_000_000_000;
+/// Most residual samples a whole run may compute (every stage, seed, design and noise scale).
+pub const MAX_RESIDUAL_SAMPLES: u128 = 20_000_000_000;
+/// The floor of the observer transient of method.md §5, `max(50, ⌈5 / -ln ρ⌉)` samples: the
+/// shortest transient a run uses, whatever the file says.
+pub const TRANSIENT_FLOOR_SAMPLES: usize = 50;
+
+/// Residual generator designs of every run (classical, decoupled, dead-beat).
+const N_DESIGNS: u128 = 3;
+
+/// A stage of the protocol, as counted by [`Work::of`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    /// The noise-free identification record of the signal means (once per run).
+    SignalMeans,
+    /// The identification and validation records, and Table 1.
+    Records,
+    /// The fault-free test and calibration trajectories (open loop).
+    Trajectories,
+    /// The threshold calibration runs.
+    Calibration,
+    /// The false-alarm runs.
+    FalseAlarms,
+    /// The minimal detectable fault search (bound).
+    Table2,
+    /// The explicit `[[faults]]` runs (main noise scale only).
+    FaultRuns,
+}
+
+impl Stage {
+    /// What the stage is, for messages.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::SignalMeans => "the signal means",
+            Stage::Records => "the identification and validation records",
+            Stage::Trajectories => "the test and calibration trajectories",
+            Stage::Calibration => "the calibration runs",
+            Stage::FalseAlarms => "the false-alarm runs",
+            Stage::Table2 => "the Table 2 search",
+            Stage::FaultRuns => "the explicit fault runs",
+        }
+    }
+
+    /// Whether the stage runs once per noise scale (rather than once per run).
+    #[must_use]
+    pub fn per_noise_scale(self) -> bool {
+        !matches!(self, Stage::SignalMeans | Stage::FaultRuns)
+    }
+}
+
+/// Samples of one stage, or of a whole run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Samples {
+    /// Plant samples simulated.
+    pub plant: u128,
+    /// Residual samples computed (one design each).
+    pub residual: u128,
+}
+
+/// The work of a run, stage by stage (see the module docs for the formulas).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Work {
+    /// Protocols run: 1 + the `[regimes]` scales other than 1.
+    pub n_noise_scales: u128,
+    /// Samples of each stage over the whole run (the per-scale stages times `n_noise_scales`).
+    pub stages: Vec<(Stage, Samples)>,
+}
+
+impl Work {
+    /// The work of `scenario`, a pure function of the validated scenario.
+    #[must_use]
+    pub fn of(scenario: &Scenario) -> Self {
+        let n_noise_scales = scenario.regimes.as_ref().map_or(1, |scales| {
+            1 + scales
+                .iter()
+                .filter(|&&scale| (scale - 1.0).abs() >= 1e-12)
+                .count() as u128
+        });
+        let counts = Counts::of(scenario);
+        let closed = scenario.programme.control == Control::ClosedLoop;
+        let per_scale = [
+            (Stage::Records, counts.records()),
+            (Stage::Trajectories, counts.trajectories(closed)),
+            (Stage::Calibration, counts.calibration(closed)),
+            (Stage::FalseAlarms, counts.false_alarms(closed)),
+            (
+                Stage::Table2,
+                scenario
+                    .mdf
+                    .as_ref()
+                    .map_or_else(Samples::default, |mdf| counts.table2(mdf, closed)),
+            ),
+        ];
+        let mut stages = vec![(
+            Stage::SignalMeans,
+            Samples {
+                plant: counts.n_id,
+                residual: 0,
+            },
+        )];
+        stages.extend(per_scale.into_iter().map(|(stage, samples)| {
+            (
+                stage,
+                Samples {
+                    plant: samples.plant.saturating_mul(n_noise_scales),
+                    residual: samples.residual.saturating_mul(n_noise_scales),
+                },
+            )
+        }));
+        stages.push((Stage::FaultRuns, counts.fault_runs(&scenario.faults)));
+        Self {
+            n_noise_scales,
+            stages,
+        }
+    }
+
+    /// Plant samples of the whole run.
+    #[must_use]
+    pub fn plant_samples(&self) -> u128 {
+        self.stages
+            .iter()
+            .fold(0, |sum: u128, (_, s)| sum.saturating_add(s.plant))
+    }
+
+    /// Residual samples of the whole run.
+    #[must_use]
+    pub fn residual_samples(&self) -> u128 {
+        self.stages
+            .iter()
+            .fold(0, |sum: u128, (_, s)| sum.saturating_add(s.residual))
+    }
+}
+
+/// Samples of one test window, `max(transient, 50) + pre-onset + horizon`, as the pipeline lays
+/// out its test and calibration records (with the file's transient, at least the floor).
+#[must_use]
+pub fn window_samples(test: &TestConfig) -> usize {
+    test.transient_samples().max(TRANSIENT_FLOOR_SAMPLES)
+        + test.pre_onset_samples()
+        + test.horizon_samples()
+}
+
+/// Bisection steps of one minimal detectable fault search, at most (see the module docs).
+#[must_use]
+pub fn bisection_steps(mdf: &MdfSearch, max_bisections: usize) -> usize {
+    let n_intervals = mdf.scan_points.saturating_sub(1).max(1) as f64;
+    let mut log_width = (mdf.max_pct / mdf.min_pct).ln() / n_intervals;
+    let mut steps = 0;
+    while steps < max_bisections && 1.0 - (-log_width).exp() > mdf.bisection_rel_tol {
+        log_width /= 2.0;
+        steps += 1;
+    }
+    steps
+}
+
+/// The quantities of the formulas, as `u128` (products saturate, never wrap).
+struct Counts {
+    n_id: u128,
+    n_val: u128,
+    loads: u128,
+    window: u128,
+    calibration_seeds: u128,
+    realisations: u128,
+    false_alarm_seeds: u128,
+    test_seeds: u128,
+}
+
+/// The saturating product of `factors`.
+fn product(factors: &[u128]) -> u128 {
+    factors
+        .iter()
+        .fold(1, |acc: u128, &f| acc.saturating_mul(f))
+}
+
+impl Counts {
+    fn of(scenario: &Scenario) -> Self {
+        let test = &scenario.test;
+        Self {
+            n_id: scenario.identification_record.n_samples() as u128,
+            n_val: scenario.validation_record.n_samples() as u128,
+            loads: test.loads_pct.len() as u128,
+            window: window_samples(test) as u128,
+            calibration_seeds: scenario.calibration.seeds as u128,
+            realisations: scenario.calibration.excitation_realisations as u128,
+            false_alarm_seeds: test.false_alarm_seeds as u128,
+            test_seeds: test.seeds as u128,
+        }
+    }
+
+    fn records(&self) -> Samples {
+        Samples {
+            plant: self.n_id.saturating_add(self.n_val),
+            residual: product(&[N_DESIGNS, self.n_val]),
+        }
+    }
+
+    fn trajectories(&self, closed: bool) -> Samples {
+        if closed {
+            return Samples::default();
+        }
+        Samples {
+            plant: product(&[self.loads, 1 + self.realisations, self.window]),
+            residual: product(&[N_DESIGNS, self.loads, self.window]),
+        }
+    }
+
+    fn calibration(&self, closed: bool) -> Samples {
+        let runs = product(&[self.calibration_seeds, self.loads, self.window]);
+        if closed {
+            Samples {
+                plant: runs,
+                residual: product(&[N_DESIGNS, runs]),
+            }
+        } else {
+            Samples {
+                plant: 0,
+                residual: product(&[2 * N_DESIGNS, runs]),
+            }
+        }
+    }
+
+    fn false_alarms(&self, closed: bool) -> Samples {
+        let runs = product(&[self.false_alarm_seeds, self.loads, self.window]);
+        Samples {
+            plant: if closed { runs } else { 0 },
+            residual: product(&[N_DESIGNS, runs]),
+        }
+    }
+
+    fn table2(&self, mdf: &MdfSearch, closed: bool) -> Samples {
+        let max_bisections = mdf.search_config(self.test_seeds as usize).max_bisections;
+        let scan = mdf.scan_points as u128;
+        let bisections = bisection_steps(mdf, max_bisections) as u128;
+        let sizes = scan + bisections;
+        let n_signals = mdf.signals.len() as u128;
+        let n_actuators = mdf.signals.iter().filter(|&&s| signal::is_input(s)).count() as u128;
+        let (d, l, w, s) = (N_DESIGNS, self.loads, self.window, self.test_seeds);
+        if closed {
+            let searches = product(&[d, n_signals, l, sizes, s, w]);
+            Samples {
+                plant: product(&[d, n_actuators, l, scan, w]).saturating_add(searches),
+                residual: searches,
+            }
+        } else {
+            let trajectories = (2 * scan).saturating_add(d * bisections);
+            Samples {
+                plant: product(&[n_actuators, l, trajectories, w]),
+                residual: product(&[d, l, s, w])
+                    .saturating_add(product(&[d, n_signals - n_actuators, l, w]))
+                    .saturating_add(product(&[d, n_actuators, l, sizes, w])),
+            }
+        }
+    }
+
+    fn fault_runs(&self, faults: &[FaultRun]) -> Samples {
+        let sizes: u128 = faults.iter().map(|fault| fault.size.len() as u128).sum();
+        let runs = product(&[sizes, self.test_seeds, self.window]);
+        Samples {
+            plant: runs,
+            residual: product(&[N_DESIGNS, runs]),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use fdd::evaluate::{EvalError, Outcome, minimal_detectable_fault};
+
+    use super::*;
+    use crate::scenario::parse;
+    use crate::signal::Signal;
+
+    /// A small scenario for the formulas: `N_id = N_val = 2 x 1000 + 100 = 2100`, `L = 1`,
+    /// `W = 100 + 200 + 200 = 500`, `C = 60`, `R = 2`, `F = S = 20`, `[mdf]` over `p_ot` and
+    /// `alpha` (`Σ = 2`, `A = 1`) with `K = 7`, one fault size, two noise scales (`G = 2`).
+    fn small(control: &str) -> Scenario {
+        let text = format!(
+            "schema_version = 1\nname = \"small\"\nseed = 1\n\
+             [programme]\ncontrol = \"{control}\"\n\
+             [records.identification]\nloads_pct = [100.0, 50.0]\ndwell_secs = 100.0\nramp_secs = 10.0\n\
+             [records.calibration]\nseeds = 60\nexcitation_realisations = 2\n\
+             [records.test]\nloads_pct = [75.0]\ntransient_secs = 10.0\npre_onset_secs = 20.0\nhorizon_secs = 20.0\n\
+             seeds = 20\nfalse_alarm_seeds = 20\n\
+             [thresholds]\nfalse_alarm_probability = 0.05\n\
+             [mdf]\nsignals = [\"p_ot\", \"alpha\"]\nscan_points = 7\n\
+             [regimes]\nnoise_scales = [0.5, 1.0]\n\
+             [[faults]]\nname = \"f\"\nkind = \"sensor_bias\"\nsignal = \"p_ot\"\nsize_pct = 1.0\n"
+        );
+        match parse("small.toml", &text) {
+            Ok(scenario) => scenario,
+            Err(err) => panic!("{err}"),
+        }
+    }
+
+    fn stage(work: &Work, stage: Stage) -> Samples {
+        work.stages
+            .iter()
+            .find(|(s, _)| *s == stage)
+            .map(|(_, samples)| *samples)
+            .unwrap_or_default()
+    }
+
+    fn samples(plant: u128, residual: u128) -> Samples {
+        Samples { plant, residual }
+    }
+
+    #[test]
+    fn the_scan_of_the_small_scenario_takes_eight_halvings() {
+        // ln(1e5) / 6 = 1.919 halved until 1 - exp(-w) <= 0.01: 1.919 / 2^8 = 0.0075.
+        let scenario = small("open_loop");
+        let mdf = scenario.mdf.as_ref().unwrap();
+        assert_eq!(bisection_steps(mdf, 40), 8);
+        assert_eq!(bisection_steps(mdf, 5), 5);
+        assert_eq!(window_samples(&scenario.test), 500);
+    }
+
+    #[test]
+    fn open_loop_work_follows_the_formulas() {
+        let work = Work::of(&small("open_loop"));
+        assert_eq!(work.n_noise_scales, 2);
+        assert_eq!(stage(&work, Stage::SignalMeans), samples(2_100, 0));
+        assert_eq!(stage(&work, Stage::Records), samples(8_400, 12_600));
+        assert_eq!(stage(&work, Stage::Trajectories), samples(3_000, 3_000));
+        assert_eq!(stage(&work, Stage::Calibration), samples(0, 360_000));
+        assert_eq!(stage(&work, Stage::FalseAlarms), samples(0, 60_000));
+        // Plant 1 x 1 x (2 x 7 + 3 x 8) x 500 x 2; residual (3 x 20 x 500 + 3 x 1 x 500 +
+        // 3 x 1 x 15 x 500) x 2.
+        assert_eq!(stage(&work, Stage::Table2), samples(38_000, 108_000));
+        assert_eq!(stage(&work, Stage::FaultRuns), samples(10_000, 30_000));
+        assert_eq!(work.plant_samples(), 61_500);
+        assert_eq!(work.residual_samples(), 573_600);
+    }
+
+    #[test]
+    fn closed_loop_work_simulates_every_seed() {
+        let work = Work::of(&small("closed_loop"));
+        assert_eq!(stage(&work, Stage::Trajectories), samples(0, 0));
+        assert_eq!(stage(&work, Stage::Calibration), samples(60_000, 180_000));
+        assert_eq!(stage(&work, Stage::FalseAlarms), samples(20_000, 60_000));
+        // Plant (3 x 1 x 1 x 7 x 500 + 3 x 2 x 1 x 15 x 20 x 500) x 2; residual the searches.
+        assert_eq!(stage(&work, Stage::Table2), samples(1_821_000, 1_800_000));
+        assert_eq!(stage(&work, Stage::FaultRuns), samples(10_000, 30_000));
+        assert_eq!(work.plant_samples(), 1_921_500);
+        assert_eq!(work.residual_samples(), 2_082_600);
+    }
+
+    #[test]
+    fn the_table2_bound_holds_for_fdds_search() {
+        // fdd's search on a detector that detects every size from `threshold` on: it evaluates at
+        // most K + B sizes, and exactly B halvings when the threshold lies inside a scan interval.
+        let base = small("open_loop").mdf.unwrap();
+        for (scan_points, rel_tol) in [(7, 0.01), (26, 0.01), (11, 0.05), (2, 0.001), (1000, 0.5)] {
+            let mdf = MdfSearch {
+                signals: vec![Signal::POt],
+                scan_points,
+                bisection_rel_tol: rel_tol,
+                ..base.clone()
+            };
+            let config = mdf.search_config(20);
+            let steps = bisection_steps(&mdf, config.max_bisections);
+            let sizes = fdd::evaluate::scan_sizes(&config).unwrap();
+            for pair in sizes.windows(2) {
+                let threshold = (pair[0] * pair[1]).sqrt() * 1.0001;
+                let report = minimal_detectable_fault(&config, |size, _| {
+                    Ok::<_, EvalError>(if size >= threshold {
+                        Outcome::Detected { delay_samples: 0 }
+                    } else {
+                        Outcome::Missed {
+                            inspected_samples: 1,
+                        }
+                    })
+                })
+                .unwrap();
+                let what = format!("K = {scan_points}, tol = {rel_tol}, threshold {threshold}");
+                assert_eq!(report.bisection.len(), steps, "{what}");
+                assert!(report.scan.len() + report.bisection.len() <= scan_points + steps);
+            }
+        }
+    }
+}

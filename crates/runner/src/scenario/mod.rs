@@ -1,0 +1,26 @@
+//! Scenario files: a TOML file becomes a [`Scenario`] of typed, range-checked values with every
+//! default resolved, or a [`ScenarioError`] naming the file, line, column and key to edit.
+//!
+//! One concern per file: `types` (the validated scenario, re-exported here), `load` (file, text
+//! and TOML), `diagnose` (TOML and serde errors located and explained), `validate` (one file per
+//! group of sections, the cross-section rules, the plant's and fdd's own validation) and
+//! [`limits`] (the work bounds and the work estimate). Every rule that depends only on the
+//! scenario is checked at load time: a scenario that `gtfdd check` accepts does not fail later on
+//! its configuration.
+
+mod diagnose;
+mod error;
+pub mod limits;
+mod load;
+mod types;
+mod validate;
+
+pub use error::ScenarioError;
+pub use load::{load, parse};
+pub use types::{
+    CalibrationConfig, ClusterMethod, ClusteringConfig, Control, DisturbanceConfig, EStarNorm,
+    ExcitationShape, FaultRun, FaultSizes, IdentificationConfig, LoadStaircase, MdfSearch,
+    NoiseConfig, ObserverConfig, OutputConfig, PlantConfig, PlantMode, ProgrammeConfig,
+    SAMPLE_SECS, Scenario, SignalFaultKind, TestConfig, ThresholdChoice, ThresholdConfig,
+    WeightKind, samples_in,
+};
