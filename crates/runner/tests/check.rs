@@ -1410,3 +1410,117 @@ fn every_committed_scenario_passes_check() {
         );
     }
 }
+
+/// The ```toml blocks of scenarios/README.md, in order.
+fn readme_blocks() -> Vec<String> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/README.md");
+    let text = std::fs::read_to_string(path).expect("scenarios/README.md");
+    text.split("```toml\n")
+        .skip(1)
+        .map(|block| block.split("```").next().unwrap_or_default().to_owned())
+        .collect()
+}
+
+/// The keys the loader accepts in the table at `header` (`""` for the top level), read from its
+/// own message for an unknown key.
+fn schema_keys(header: &str) -> Vec<String> {
+    let text = match header {
+        "" => doc("zz_unknown = 1\n"),
+        "[[faults]]" => doc(&format!("{FAULT}size_pct = 1.0\nzz_unknown = 1\n")),
+        // RECORDS ends in [records.identification].
+        "[records.identification]" => format!("{HEAD}{RECORDS}zz_unknown = 1\n"),
+        _ => doc(&format!("{header}\nzz_unknown = 1\n")),
+    };
+    let err = parse("probe.toml", &text).expect_err("an unknown key");
+    let got = fields(&err).expect("an Invalid error");
+    // Serde lists them as "expected `a`", "expected `a` or `b`" or "expected one of `a`, `b`, ...".
+    let list = got
+        .message
+        .split_once("expected ")
+        .map_or_else(|| panic!("{}", got.shown), |(_, list)| list.to_owned());
+    list.trim_start_matches("one of ")
+        .split(", ")
+        .flat_map(|part| part.split(" or "))
+        .map(|name| name.trim_matches('`').to_owned())
+        .collect()
+}
+
+#[test]
+fn the_readme_documents_every_key_with_an_example_and_its_examples_pass_check() {
+    let blocks = readme_blocks();
+    // Every key of every table has an example line (`key = ...`, possibly commented out as an
+    // alternative) under its header.
+    let mut documented: std::collections::BTreeMap<String, Vec<String>> = Default::default();
+    for block in &blocks {
+        let mut header = String::new();
+        for line in block.lines() {
+            let line = line.trim_start();
+            if line.starts_with('[') {
+                header = line
+                    .split_whitespace()
+                    .next()
+                    .unwrap_or_default()
+                    .to_owned();
+                continue;
+            }
+            let assignment = line.trim_start_matches(['#', ' ']);
+            if let Some((key, _)) = assignment.split_once(" = ") {
+                documented
+                    .entry(header.clone())
+                    .or_default()
+                    .push(key.trim().to_owned());
+            }
+        }
+    }
+    let tables = [
+        "",
+        "[plant]",
+        "[plant.disturbances]",
+        "[noise]",
+        "[programme]",
+        "[records.identification]",
+        "[records.validation]",
+        "[records.calibration]",
+        "[records.test]",
+        "[clustering]",
+        "[identification]",
+        "[observers]",
+        "[thresholds]",
+        "[mdf]",
+        "[regimes]",
+        "[[faults]]",
+        "[outputs]",
+    ];
+    let name_of = |header: &str| header.trim_matches(['[', ']']).to_owned();
+    let headers: Vec<String> = documented.keys().map(|h| name_of(h)).collect();
+    let mut missing = Vec::new();
+    for table in tables {
+        let keys = documented.get(table).cloned().unwrap_or_default();
+        for key in schema_keys(table) {
+            // A sub-table is documented by its own header (`[records.test]`, `[[faults]]`).
+            let path = if table.is_empty() {
+                key.clone()
+            } else {
+                format!("{}.{key}", name_of(table))
+            };
+            let has_header = headers
+                .iter()
+                .any(|h| h == &path || h.starts_with(&format!("{path}.")));
+            if !keys.contains(&key) && !has_header {
+                missing.push(path);
+            }
+        }
+    }
+    assert!(
+        missing.is_empty(),
+        "keys without an example in scenarios/README.md: {missing:?}"
+    );
+    // The examples, taken together, are a scenario that passes check.
+    let mut text = blocks.concat();
+    if !runner::recording::ENABLED {
+        text = text.replace("rrd = true", "rrd = false");
+    }
+    if let Err(err) = parse("README.md", &text) {
+        panic!("the README's examples must form a valid scenario: {err}");
+    }
+}
