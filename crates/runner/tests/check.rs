@@ -1,7 +1,12 @@
-//! `gtfdd check` on broken scenario files (issue 4): every kind of mistake gives an error naming
-//! the exact key path, line and column with the right message, through the library loader and
-//! through the binary (non-zero exit, one `gtfdd: ` line on stderr, nothing on stdout, nothing
-//! written); and every committed scenario file passes `check`.
+//! `gtfdd check` on broken scenario files (issues 4 and 11): every kind of mistake gives an error
+//! naming the exact key path, line and column with the right message, through the library loader
+//! and through the binary (non-zero exit, one `gtfdd: ` line on stderr, nothing on stdout, nothing
+//! written). The rules the run would apply later (classical poles per state, integrator
+//! sub-steps, parameter relations, whole-sample fault timing, the Monte Carlo calibration seeds,
+//! the work limits) are among the cases, as are headers and dates where values are expected, long
+//! keys and duplicate list entries. Every committed scenario file passes `check`, the permissive
+//! rules (fault sizes of either sign) accept what they should, and scenarios/README.md has an
+//! example, valid as a whole, for every key of the schema.
 
 #[path = "common/scenario_files.rs"]
 mod common;
@@ -1233,9 +1238,6 @@ fn long_user_text_gives_a_short_message() {
             got.shown.len(),
             &got.shown[..400]
         );
-        if got.message.contains("(500,000 characters)") || key.starts_with("faults[0].name") {
-            continue;
-        }
         assert!(!got.message.contains(&"k".repeat(33)), "{}", got.shown);
     }
 }
@@ -1302,8 +1304,14 @@ fn binary_rejects(
     }
 }
 
-/// The cases also run through the binary.
-const BINARY_KINDS: [&str; 8] = [
+/// The cases also run through the binary: `check`, `run` and `simulate` refuse them alike.
+const BINARY_KINDS: [&str; 13] = [
+    // Rules that `run` and `simulate` applied only later, without a position (issue 11).
+    "classical poles for another order",
+    "integrator step finer than the plant allows",
+    "too few calibration seeds under the paper rule",
+    "[faults] written for [[faults]]",
+    "closed-loop Table 2 beyond the plant-sample limit",
     "unknown top-level key",
     "string for an integer",
     "onset after the end of the test record",

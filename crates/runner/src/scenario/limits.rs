@@ -205,7 +205,7 @@ impl Work {
 /// Samples of one test window, `max(transient, 50) + pre-onset + horizon`, as the pipeline lays
 /// out its test and calibration records (with the file's transient, at least the floor).
 #[must_use]
-pub fn window_samples(test: &TestConfig) -> usize {
+pub(crate) fn window_samples(test: &TestConfig) -> usize {
     test.transient_samples().max(TRANSIENT_FLOOR_SAMPLES)
         + test.pre_onset_samples()
         + test.horizon_samples()
@@ -213,7 +213,7 @@ pub fn window_samples(test: &TestConfig) -> usize {
 
 /// Bisection steps of one minimal detectable fault search, at most (see the module docs).
 #[must_use]
-pub fn bisection_steps(mdf: &MdfSearch, max_bisections: usize) -> usize {
+pub(crate) fn bisection_steps(mdf: &MdfSearch, max_bisections: usize) -> usize {
     let n_intervals = mdf.scan_points.saturating_sub(1).max(1) as f64;
     let mut log_width = (mdf.max_pct / mdf.min_pct).ln() / n_intervals;
     let mut steps = 0;

@@ -22,5 +22,5 @@ pub use types::{
     ExcitationShape, FaultRun, FaultSizes, IdentificationConfig, LoadStaircase, MdfSearch,
     NoiseConfig, ObserverConfig, OutputConfig, PlantConfig, PlantMode, ProgrammeConfig,
     SAMPLE_SECS, Scenario, SignalFaultKind, TestConfig, ThresholdChoice, ThresholdConfig,
-    WeightKind, samples_in,
+    WeightKind,
 };

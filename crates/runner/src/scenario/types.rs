@@ -14,7 +14,7 @@ pub const SAMPLE_SECS: f64 = turbine::SAMPLE_TIME_SECS;
 
 /// Samples in `secs`, rounded to the nearest sample as the pipeline lays out its records.
 #[must_use]
-pub fn samples_in(secs: f64) -> usize {
+pub(crate) fn samples_in(secs: f64) -> usize {
     (secs / SAMPLE_SECS).round() as usize
 }
 
