@@ -10,20 +10,8 @@ use turbine::{
 };
 
 use crate::scenario::{
-    Control, DisturbanceConfig, ExcitationKind, LoadProgramme, NoiseConfig, PlantMode, SAMPLE_SECS,
-    Scenario,
+    Control, DisturbanceConfig, ExcitationShape, LoadStaircase, NoiseConfig, PlantMode, Scenario,
 };
-
-/// Checks one parameter override against the plant's parameter table (used by validation).
-pub fn check_param(name: &str, value: f64) -> Result<(), String> {
-    let mut spec = PlantSpec::nominal();
-    spec.set(name, value).map_err(|err| match err {
-        turbine::TurbineError::UnknownParameter { .. } => {
-            format!("unknown plant parameter `{name}` (`gtfdd params` lists them)")
-        }
-        other => other.to_string(),
-    })
-}
 
 /// The plant, its integrator and the scenario's programme settings.
 #[derive(Debug, Clone)]
@@ -51,10 +39,10 @@ impl PlantSetup {
                 .with_context(|| format!("plant.params.{name}"))?;
         }
         let plant = Plant::new(spec).context("building the plant")?;
-        let settings = match scenario.plant.step_secs {
-            Some(step) => IntegratorSettings::rk4((SAMPLE_SECS / step).round() as usize),
-            None => IntegratorSettings::fast_for(&plant),
-        };
+        let settings = scenario
+            .plant
+            .integrator()
+            .unwrap_or_else(|| IntegratorSettings::fast_for(&plant));
         settings.validate().context("plant.step_secs")?;
         let connection = match scenario.plant.mode {
             PlantMode::Grid => Connection::Grid,
@@ -66,9 +54,9 @@ impl PlantSetup {
         };
         let programme = &scenario.programme;
         let shape = |register_bits| match programme.excitation {
-            ExcitationKind::Multilevel => Some(PlantExcitation::Multilevel { levels: 5 }),
-            ExcitationKind::Prbs => Some(PlantExcitation::Prbs { register_bits }),
-            ExcitationKind::None => None,
+            ExcitationShape::Multilevel => Some(PlantExcitation::Multilevel { levels: 5 }),
+            ExcitationShape::Prbs => Some(PlantExcitation::Prbs { register_bits }),
+            ExcitationShape::None => None,
         };
         let igv_excitation = shape(10).map(|kind| Excitation {
             kind,
@@ -94,7 +82,7 @@ impl PlantSetup {
     /// The programme of a load-programme record.
     pub fn programme(
         &self,
-        record: &LoadProgramme,
+        record: &LoadStaircase,
         excitation_seed: u64,
     ) -> anyhow::Result<Programme> {
         let loads: Vec<f64> = record.loads_pct.iter().map(|pct| pct / 100.0).collect();

@@ -23,7 +23,7 @@ use super::residuals::NoiseMatrices;
 use crate::design::{Design, PerDesign};
 use crate::faults::{Size, plant_fault};
 use crate::results::Layout;
-use crate::scenario::{FaultKind, SAMPLE_SECS};
+use crate::scenario::{SAMPLE_SECS, SignalFaultKind};
 use crate::seeds::{Stream, derive};
 use crate::signal::{self, Signal};
 
@@ -284,9 +284,9 @@ impl<'a> Bench<'a> {
     /// on the actuator for an input, on the sensor for an output.
     pub fn table2_fault(&self, sig: Signal, size_pct: f64) -> anyhow::Result<ResolvedFault> {
         let kind = if signal::is_input(sig) {
-            FaultKind::ActuatorBias
+            SignalFaultKind::ActuatorBias
         } else {
-            FaultKind::SensorBias
+            SignalFaultKind::SensorBias
         };
         let onset_secs = self.layout.onset_idx as f64 * SAMPLE_SECS;
         plant_fault(kind, sig, onset_secs, None, Size::Pct(size_pct))

@@ -13,7 +13,7 @@ use super::bench::Bench;
 use super::records::Realisation;
 use crate::design::PerDesign;
 use crate::results::{FalseAlarms, PerRule};
-use crate::scenario::{Scenario, ThresholdRule};
+use crate::scenario::{Scenario, ThresholdChoice};
 use crate::seeds::Stream;
 
 /// Thresholds and false alarms of every design under every rule.
@@ -103,9 +103,9 @@ fn thresholds(
         }
         PerRule::try_from_fn(|rule| {
             let (fdd_rule, source) = match rule {
-                ThresholdRule::MonteCarlo => (monte_carlo, &all),
-                ThresholdRule::Paper => (FddRule::SingleRecordMax { kappa: thr.kappa }, &single),
-                ThresholdRule::Sigma => (FddRule::KSigma { k: thr.sigma_k }, &all),
+                ThresholdChoice::MonteCarlo => (monte_carlo, &all),
+                ThresholdChoice::Paper => (FddRule::SingleRecordMax { kappa: thr.kappa }, &single),
+                ThresholdChoice::Sigma => (FddRule::KSigma { k: thr.sigma_k }, &all),
             };
             source
                 .thresholds(&fdd_rule)

@@ -277,7 +277,7 @@ pub fn layout(scn: &Scenario, ident: &Identified) -> anyhow::Result<Layout> {
         } else {
             (5.0 / -rho.ln()).ceil().max(50.0)
         };
-        if design_t0 > crate::scenario::limits::MAX_RECORD_SAMPLES {
+        if design_t0 > crate::scenario::limits::MAX_RECORD_SAMPLES as f64 {
             anyhow::bail!(
                 "the {} design has an observer mode at {rho} that would need a transient of {design_t0:.3e} samples",
                 design.name()

@@ -22,7 +22,7 @@ use super::residuals::{Residualiser, columns_to_matrices};
 use crate::design::{Design, PerDesign};
 use crate::plant::PlantSetup;
 use crate::results::{ClusteringSummary, DirectAttempt};
-use crate::scenario::{ClusterMethod, NormKind as ScenarioNorm, Scenario, WeightKind};
+use crate::scenario::{ClusterMethod, EStarNorm, Scenario, WeightKind};
 use crate::seeds::{Stream, derive};
 
 /// The identified model and the designs built on it.
@@ -310,9 +310,9 @@ fn select_e_star(
 ) -> anyhow::Result<Selection> {
     let faults = FaultDirections::all(sys, InputFaultKind::Actuator);
     let criterion = match scn.observers.e_star_norm {
-        ScenarioNorm::H2 => NormKind::H2,
-        ScenarioNorm::Hinf => NormKind::HInf,
-        ScenarioNorm::Dc => NormKind::Dc,
+        EStarNorm::H2 => NormKind::H2,
+        EStarNorm::Hinf => NormKind::HInf,
+        EStarNorm::Dc => NormKind::Dc,
     };
     let select = SelectConfig {
         criterion,

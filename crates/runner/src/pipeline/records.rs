@@ -6,7 +6,7 @@ use anyhow::Context;
 use turbine::{NoiseSigmas, Record, ResolvedFault, Trajectory, TurbineError, Unphysical};
 
 use crate::plant::PlantSetup;
-use crate::scenario::{LoadProgramme, SAMPLE_SECS, Scenario};
+use crate::scenario::{LoadStaircase, SAMPLE_SECS, Scenario};
 use crate::seeds::{Stream, derive};
 
 /// A plant simulation that may leave the plant's physical domain (surge, flame-out, ...): the
@@ -110,7 +110,7 @@ fn programme_record(
     scn: &Scenario,
     setup: &PlantSetup,
     scale: f64,
-    programme: &LoadProgramme,
+    programme: &LoadStaircase,
     (excitation, noise): (Stream, Stream),
 ) -> anyhow::Result<Record> {
     let sigmas = setup.noise(&scn.noise, scale)?;

@@ -33,14 +33,7 @@ pub fn table2(
         return Ok(None);
     };
     let n_loads = scn.test.loads_pct.len();
-    let config = MdfConfig {
-        min_size_pct: mdf_cfg.min_pct,
-        max_size_pct: mdf_cfg.max_pct,
-        n_scan_points: mdf_cfg.scan_points,
-        rel_tol: mdf_cfg.bisection_rel_tol,
-        required_fraction: mdf_cfg.detection_fraction,
-        ..MdfConfig::standard(scn.test.seeds)
-    };
+    let config = mdf_cfg.search_config(scn.test.seeds);
     let seeds = TestSeeds::new(bench, scn)?;
     let detectors = calibrated.detectors(scn)?;
     let mut searcher = Searcher {

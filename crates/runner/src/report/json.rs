@@ -333,7 +333,7 @@ fn regime_json<'a>(scn: &Scenario, cell: &'a CellResult) -> RegimeJson<'a> {
     }
 }
 
-fn programme_json(p: &crate::scenario::LoadProgramme) -> ProgrammeJson {
+fn programme_json(p: &crate::scenario::LoadStaircase) -> ProgrammeJson {
     ProgrammeJson {
         loads_pct: p.loads_pct.clone(),
         dwell_secs: p.dwell_secs,
