@@ -27,4 +27,10 @@ pub enum FddError {
     /// Residual evaluation failure.
     #[error(transparent)]
     Eval(#[from] crate::evaluate::EvalError),
+    /// Fault isolation failure.
+    #[error(transparent)]
+    Isolate(#[from] crate::isolate::IsolateError),
+    /// Invalid input to a classification statistic.
+    #[error(transparent)]
+    Stats(#[from] crate::stats::StatsError),
 }
