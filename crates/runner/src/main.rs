@@ -28,6 +28,22 @@ enum Command {
         /// Hide the progress bars.
         #[arg(long)]
         quiet: bool,
+        /// Run only shard K of N (e.g. `--shard 2/8`) and write its part file into `--out`;
+        /// `gtfdd merge` joins the parts.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<runner::app::shard::Shard>,
+    },
+    /// Merge the part files of a sharded run into exactly the outputs of an unsharded run.
+    Merge {
+        /// Part files, or directories holding them (`*.gtfdd-part`).
+        #[arg(required = true)]
+        parts: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long, default_value = "results")]
+        out: PathBuf,
+        /// Hide the progress notes.
+        #[arg(long)]
+        quiet: bool,
     },
     /// Validate a scenario file without running it.
     Check {
@@ -90,7 +106,7 @@ fn main() -> ExitCode {
                 .map(|line| line.trim().trim_start_matches("error: "))
                 .collect();
             let cause = if err.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
-                "a command is required: run, check, simulate or params".to_owned()
+                "a command is required: run, merge, check, simulate or params".to_owned()
             } else {
                 cause.join(" ")
             };
@@ -113,7 +129,15 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
             scenario,
             out,
             quiet,
+            shard: None,
         } => runner::app::run(&scenario, &out, !quiet),
+        Command::Run {
+            scenario,
+            out,
+            quiet,
+            shard: Some(shard),
+        } => runner::app::shard::run_shard(&scenario, shard, &out, !quiet).map(|_| ()),
+        Command::Merge { parts, out, quiet } => runner::app::shard::merge(&parts, &out, !quiet),
         Command::Check { scenario } => {
             let summary = runner::app::check(&scenario)?;
             println!("{summary}");

@@ -44,6 +44,12 @@ impl Staging {
         })
     }
 
+    /// The output directory the files are committed to.
+    #[must_use]
+    pub fn out_dir(&self) -> &Path {
+        &self.out_dir
+    }
+
     /// The final location of `relative` (for messages).
     #[must_use]
     pub fn final_path(&self, relative: &str) -> PathBuf {

@@ -3,6 +3,7 @@
 //! inputs, drives the pipeline, renders and writes the outputs, and talks to the terminal.
 
 pub mod console;
+pub mod shard;
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -84,15 +85,31 @@ pub fn run(path: &Path, out_dir: &Path, progress: bool) -> anyhow::Result<()> {
     let scn = load(path)?;
     let started = Instant::now();
     let console = Console::new(progress);
-    let mut staging = Staging::new(out_dir)?;
+    // The staging directory exists while the run computes: an unwritable output directory fails
+    // before the run, and a killed run leaves it for the next run to remove.
+    let staging = Staging::new(out_dir)?;
     let results = pipeline::run(&scn, &console)?;
+    write_results(&scn, path, &results, staging, &console, started)
+}
+
+/// Renders `results` and writes every output file through `staging` (all-or-nothing), then prints
+/// the console summary. `started` is when the computation began (for the timing object).
+pub fn write_results(
+    scn: &Scenario,
+    path: &Path,
+    results: &crate::results::RunResults,
+    mut staging: Staging,
+    console: &Console,
+    started: Instant,
+) -> anyhow::Result<()> {
     let total_secs = started.elapsed().as_secs_f64();
     let report_start = Instant::now();
-    let artifacts = report::render(&scn, path, &results, total_secs)?;
+    let out_dir = staging.out_dir().to_path_buf();
+    let artifacts = report::render(scn, path, results, total_secs)?;
     stage_all(&mut staging, &artifacts)?;
     let written = staging.commit()?;
     pipeline::Progress::note(
-        &console,
+        console,
         &format!(
             "wrote {} files to {} in {:.1} s (reports {:.1} s)",
             written.len(),
@@ -101,7 +118,7 @@ pub fn run(path: &Path, out_dir: &Path, progress: bool) -> anyhow::Result<()> {
             report_start.elapsed().as_secs_f64()
         ),
     );
-    println!("{}", report::console_summary(&scn, &results));
+    println!("{}", report::console_summary(scn, results));
     Ok(())
 }
 

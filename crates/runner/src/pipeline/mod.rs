@@ -107,20 +107,11 @@ pub fn run(scn: &Scenario, progress: &dyn Progress) -> anyhow::Result<RunResults
     let ctx = Context::new(scn)?;
     let shared_secs = started.elapsed().as_secs_f64();
     let plan = plan(scn);
-    let mut cells = Vec::with_capacity(plan.len());
-    let ticker = progress.stage(
-        "regime study (noise scales)",
-        plan.len().saturating_sub(1) as u64,
-    );
-    for cell in &plan {
-        let quiet = Silent;
-        let cell_progress: &dyn Progress = if cell.main { progress } else { &quiet };
-        cells.push(run_cell(&ctx, cell, cell_progress)?);
-        if !cell.main {
-            ticker.tick();
-        }
-    }
-    drop(ticker);
+    let all: Vec<usize> = (0..plan.len()).collect();
+    let cells = run_cells(&ctx, &plan, &all, progress)?
+        .into_iter()
+        .map(|(_, cell)| cell)
+        .collect();
     assemble(
         &ctx,
         cells,
@@ -129,6 +120,34 @@ pub fn run(scn: &Scenario, progress: &dyn Progress) -> anyhow::Result<RunResults
             secs: shared_secs,
         }],
     )
+}
+
+/// Runs the cells of `plan` at the indices `selected` (in that order); progress bars are shown
+/// for the main cell, a counter for the others.
+pub fn run_cells(
+    ctx: &Context<'_>,
+    plan: &[Cell],
+    selected: &[usize],
+    progress: &dyn Progress,
+) -> anyhow::Result<Vec<(usize, CellResult)>> {
+    let n_other = selected
+        .iter()
+        .filter(|&&idx| plan.get(idx).is_some_and(|c| !c.main))
+        .count();
+    let ticker = progress.stage("regime study (noise scales)", n_other as u64);
+    let mut out = Vec::with_capacity(selected.len());
+    for &idx in selected {
+        let cell = plan
+            .get(idx)
+            .with_context(|| format!("the plan has no cell {idx}"))?;
+        let quiet = Silent;
+        let cell_progress: &dyn Progress = if cell.main { progress } else { &quiet };
+        out.push((idx, run_cell(ctx, cell, cell_progress)?));
+        if !cell.main {
+            ticker.tick();
+        }
+    }
+    Ok(out)
 }
 
 /// The results of a run from its cells (in plan order).

@@ -8,6 +8,7 @@
 
 mod cell;
 mod model_file;
+mod part;
 mod table2;
 
 pub use cell::{
@@ -20,6 +21,7 @@ pub use model_file::{
     ChannelStatistics, DesignModel, MODEL_SCHEMA_VERSION, Matrix, ModelFile, NormalisationEntry,
     Polynomial, ThresholdSet,
 };
+pub use part::{PART_EXTENSION, PART_FORMAT, PartFile};
 pub use table2::{CapCause, LoadMdf, MdfAnswer, MdfCell, SearchCap, SignedSearch, Table2};
 
 use serde::{Deserialize, Serialize};
