@@ -18,6 +18,9 @@ pub enum FddError {
     /// Identification failure.
     #[error(transparent)]
     Ident(#[from] crate::ident::IdentError),
+    /// Realisation failure (invalid state-space matrices or covariances).
+    #[error(transparent)]
+    Realise(#[from] crate::realise::RealiseError),
     /// Observer design failure (including structural infeasibility).
     #[error(transparent)]
     Design(#[from] crate::observer::DesignError),

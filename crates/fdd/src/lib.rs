@@ -7,12 +7,16 @@
 
 #![warn(missing_docs)]
 // Library code never panics on bad input: no unwrap, expect or panic outside tests.
-#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
+)]
 
 pub mod cluster;
 pub mod data;
 pub mod evaluate;
 pub mod ident;
+mod linalg;
 pub mod model;
 pub mod norms;
 pub mod observer;
@@ -36,4 +40,4 @@ pub use observer::{
     DesignError, FaultDirections, GeneratorState, ResidualGenerator, classical, dead_beat,
     decoupled, direct,
 };
-pub use realise::{StateSpace, realise};
+pub use realise::{RealiseError, StateSpace, realise};

@@ -8,7 +8,7 @@ use fdd::observer::{
     dead_beat, decoupled, decoupled_for_region, default_poles, direct, gain_from_left_eigenvectors,
     project_left_eigenvector, psi_left_null_space,
 };
-use fdd::realise::{StateSpace, Structure, realise};
+use fdd::realise::{RealiseError, StateSpace, Structure, realise};
 use nalgebra::{Complex, DMatrix, DVector};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -974,7 +974,7 @@ fn bad_input_gives_errors() {
         vec![eye.clone()],
         vec![eye.clone()],
     );
-    assert!(matches!(non_square, Err(DesignError::Shape { .. })));
+    assert!(matches!(non_square, Err(RealiseError::Shape { .. })));
     let empty = StateSpace::new(
         DMatrix::zeros(0, 0),
         DMatrix::zeros(0, 1),
@@ -983,7 +983,7 @@ fn bad_input_gives_errors() {
         vec![DMatrix::zeros(0, 3)],
         vec![eye.clone()],
     );
-    assert!(matches!(empty, Err(DesignError::Empty { .. })));
+    assert!(matches!(empty, Err(RealiseError::Empty { .. })));
     // Direct design settings.
     let e0 = sys.e(0).unwrap().clone();
     let mut config = DirectConfig::exact(DirectForm::Innovations);

@@ -160,16 +160,6 @@ fn designs(sys: &StateSpace, e_star: &DMatrix<f64>) -> Vec<(&'static str, Residu
     ]
 }
 
-/// The transient of method.md §5: `T0 = max(50, ⌈5 / (-ln ρ(A_c))⌉)`, 50 for dead-beat.
-fn transient_samples(generator: &ResidualGenerator) -> usize {
-    let rho = generator.spectral_radius();
-    if rho <= 1e-12 {
-        50
-    } else {
-        50.max((5.0 / -rho.ln()).ceil() as usize)
-    }
-}
-
 /// An `n x channels` matrix that is `size` on `channel` from `onset_idx` on and zero elsewhere.
 fn step(n: usize, channels: usize, channel: usize, onset_idx: usize, size: f64) -> DMatrix<f64> {
     DMatrix::from_fn(n, channels, |t, c| {
@@ -234,7 +224,7 @@ fn superposition_and_linearity_through_the_real_observers() {
         // Linearity from x̂(0) = 0: r(clean + noise) = r(clean) + r(noise).
         let r_sum = run(&u, &clean) + run(&zero_u, &noise);
         assert_close(&r, &r_sum, 1e-9, &format!("{name}: linearity"));
-        let t0 = transient_samples(&generator);
+        let t0 = generator.transient_samples().unwrap();
         let window = RunWindow {
             inspect_start_idx: t0,
             onset_idx: onset,
@@ -369,7 +359,7 @@ fn t13_end_to_end_table_1_false_alarms_and_minimal_detectable_faults() {
     let gens = designs(&sys, selection.e_star().unwrap());
     let t0 = gens
         .iter()
-        .map(|(_, g)| transient_samples(g))
+        .map(|(_, g)| g.transient_samples().unwrap())
         .max()
         .unwrap();
     let idx_of = |name: &str| gens.iter().position(|(n, _)| *n == name).unwrap();

@@ -3,8 +3,8 @@
 
 use nalgebra::DMatrix;
 
+use crate::linalg;
 use crate::norms::{NormError, TransferMatrix};
-use crate::observer::linalg;
 
 /// `G(1)` (`p x s`).
 ///

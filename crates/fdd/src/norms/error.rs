@@ -2,6 +2,7 @@
 
 use thiserror::Error;
 
+use crate::linalg::MatrixError;
 use crate::observer::DesignError;
 
 /// Invalid input to, or failure of, a norm computation.
@@ -28,6 +29,16 @@ pub enum NormError {
     Numerical {
         /// Which computation.
         what: &'static str,
+    },
+    /// The level-set iteration of the H-infinity norm did not certify its value.
+    #[error(
+        "the H-infinity norm was not certified after {iterations} level-set iterations (lower bound {lower_bound})"
+    )]
+    NotCertified {
+        /// The largest `σ_max(G(e^{jω}))` found.
+        lower_bound: f64,
+        /// Iterations run.
+        iterations: usize,
     },
     /// The region weights do not match the regions.
     #[error("{len} region weights given for {expected} regions")]
@@ -56,4 +67,10 @@ pub enum NormError {
         /// Number of candidates tried.
         n_candidates: usize,
     },
+}
+
+impl From<MatrixError> for NormError {
+    fn from(err: MatrixError) -> Self {
+        Self::Design(DesignError::from(err))
+    }
 }

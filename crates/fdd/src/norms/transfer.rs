@@ -5,8 +5,9 @@
 
 use nalgebra::{Complex, DMatrix};
 
+use crate::linalg;
 use crate::norms::NormError;
-use crate::observer::{DesignError, FaultDirections, ResidualGenerator, linalg};
+use crate::observer::{DesignError, FaultDirections, ResidualGenerator};
 use crate::realise::StateSpace;
 
 /// `G(z) = D + C (zI - A)^{-1} B` with `A` `n x n`, `B` `n x s`, `C` `p x n`, `D` `p x s`.

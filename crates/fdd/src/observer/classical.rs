@@ -8,8 +8,9 @@
 
 use nalgebra::DMatrix;
 
-use crate::observer::placement::place_observer_poles;
-use crate::observer::{DesignError, ResidualGenerator, linalg};
+use crate::linalg;
+use crate::observer::eigenstructure::place_observer_poles;
+use crate::observer::{DesignError, ResidualGenerator, check_poles};
 use crate::realise::StateSpace;
 
 /// The default poles of decision 4: `linspace(0.5, 0.8, n_states)`, distinct and real, assigned
@@ -36,7 +37,7 @@ pub fn classical(sys: &StateSpace, poles: &[f64]) -> Result<ResidualGenerator, D
             expected: n_x,
         });
     }
-    linalg::check_poles(poles)?;
+    check_poles(poles)?;
     let k = match sys.companion_order() {
         Some(order) => {
             // A[:, 0..m] = -[Q_1; ..; Q_n], so K_j = diag(c_j) - Q_j is that block plus diag(c_j).

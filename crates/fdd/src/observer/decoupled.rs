@@ -6,7 +6,8 @@
 
 use nalgebra::DMatrix;
 
-use crate::observer::{DesignError, ResidualGenerator, linalg};
+use crate::linalg;
+use crate::observer::{DesignError, ResidualGenerator};
 use crate::realise::StateSpace;
 
 /// The innovation-matched generator `K = e_star` (`n_x x m`), `W = I_m`.

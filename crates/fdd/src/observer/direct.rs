@@ -20,8 +20,9 @@
 
 use nalgebra::DMatrix;
 
-use crate::observer::placement::place_observer_poles;
-use crate::observer::{DesignError, ResidualGenerator, linalg};
+use crate::linalg;
+use crate::observer::eigenstructure::place_observer_poles;
+use crate::observer::{DesignError, ResidualGenerator, check_poles};
 use crate::realise::StateSpace;
 
 /// Which disturbance feedthrough the design assumes.
@@ -132,7 +133,7 @@ pub fn direct(
 ) -> Result<DirectDesign, DesignError> {
     let n_x = sys.n_states();
     let m = sys.n_outputs();
-    linalg::check_poles(&[config.remaining_pole_min, config.remaining_pole_max])?;
+    check_poles(&[config.remaining_pole_min, config.remaining_pole_max])?;
     let (rank, z) = psi_left_null_space(sys, e_d, config.form, config.tol)?;
     if z.nrows() == 0 {
         return Err(DesignError::Infeasible {

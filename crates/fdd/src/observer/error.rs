@@ -1,8 +1,8 @@
-//! The error type of realisation, residual generator design and residual generation.
+//! The error type of residual generator design and residual generation.
 
 use thiserror::Error;
 
-/// Invalid input to, or infeasibility of, a realisation or a residual generator design.
+/// Invalid input to, or infeasibility of, a residual generator design or run.
 #[derive(Debug, Error, Clone, PartialEq)]
 #[non_exhaustive]
 pub enum DesignError {
@@ -30,18 +30,6 @@ pub enum DesignError {
         /// Length expected.
         expected: usize,
     },
-    /// A system has no state, no output or no disturbance.
-    #[error(
-        "a system needs n_x, m, q >= 1 (found n_x = {n_states}, m = {n_outputs}, q = {n_disturbances})"
-    )]
-    Empty {
-        /// Number of states.
-        n_states: usize,
-        /// Number of outputs.
-        n_outputs: usize,
-        /// Number of disturbances.
-        n_disturbances: usize,
-    },
     /// A matrix or a data record has a NaN or infinite entry.
     #[error("{name} has a non-finite entry at row {row}, column {col}")]
     NonFinite {
@@ -52,9 +40,6 @@ pub enum DesignError {
         /// Column (0-based; the channel for records).
         col: usize,
     },
-    /// No region (no `E_i`) was given.
-    #[error("a system needs at least one region (one E_i)")]
-    NoRegion,
     /// A region index is out of range.
     #[error("region {index} is out of range (the system has {n_regions} regions)")]
     Region {
@@ -62,18 +47,6 @@ pub enum DesignError {
         index: usize,
         /// Number of regions.
         n_regions: usize,
-    },
-    /// A covariance matrix is not symmetric positive semidefinite.
-    #[error(
-        "{name} is not symmetric positive semidefinite (asymmetry {asymmetry:e}, smallest eigenvalue {min_eigenvalue:e})"
-    )]
-    NotPositiveSemidefinite {
-        /// Which matrix.
-        name: String,
-        /// Largest `|L - L^T|` entry.
-        asymmetry: f64,
-        /// Smallest eigenvalue of the symmetric part.
-        min_eigenvalue: f64,
     },
     /// A requested pole is not finite or not strictly inside the unit circle.
     #[error("requested pole {index} is {value}, must be finite with |pole| < 1")]
@@ -152,3 +125,5 @@ pub enum DesignError {
         n_output_samples: usize,
     },
 }
+
+crate::linalg::from_matrix_error!(DesignError);

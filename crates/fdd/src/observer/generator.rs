@@ -14,10 +14,16 @@
 
 use nalgebra::DMatrix;
 
+use crate::linalg;
 use crate::observer::DesignError;
 use crate::observer::kernel::PanelMatrix;
-use crate::observer::linalg;
 use crate::realise::StateSpace;
+
+/// The shortest observer transient of method.md §5, samples.
+pub const MIN_TRANSIENT_SAMPLES: usize = 50;
+
+/// Time constants of the slowest error mode in the transient of method.md §5.
+const TRANSIENT_TIME_CONSTANTS: f64 = 5.0;
 
 /// A residual generator `(A, B, C, K, W)` ready to run on data.
 #[derive(Debug, Clone, PartialEq)]
@@ -362,7 +368,25 @@ impl ResidualGenerator {
         Ok(())
     }
 
-    /// Errors with [`DesignError::Unstable`] unless `ρ(A_c) < 1`.
+    /// The observer transient of method.md §5, the first sample whose residual is inspected:
+    /// `T0 = max(50, ⌈5 / (-ln ρ(A_c))⌉)`, and `T0 = 50` for `ρ(A_c) = 0` (dead-beat). After `T0`
+    /// samples the slowest mode of the estimation error has decayed by at least `e^-5` (below
+    /// 0.7 %). The count saturates at `usize::MAX` for `ρ` within rounding of 1.
+    ///
+    /// # Errors
+    /// [`DesignError::Unstable`] unless `ρ(A_c) < 1` (a NaN spectral radius included).
+    pub fn transient_samples(&self) -> Result<usize, DesignError> {
+        self.require_stable()?;
+        let rho = self.spectral_radius;
+        if rho <= 0.0 {
+            return Ok(MIN_TRANSIENT_SAMPLES);
+        }
+        // `as` saturates: a huge count stays huge (callers bound the record length).
+        let samples = (TRANSIENT_TIME_CONSTANTS / -rho.ln()).ceil() as usize;
+        Ok(samples.max(MIN_TRANSIENT_SAMPLES))
+    }
+
+    /// Errors with [`DesignError::Unstable`] unless `ρ(A_c) < 1` (false for a NaN).
     pub(crate) fn require_stable(&self) -> Result<(), DesignError> {
         if self.spectral_radius < 1.0 {
             Ok(())
@@ -507,5 +531,47 @@ fn check_sample(
             row,
             col,
         }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A one-state generator with `A_c = a - k` (`C = 1`, `W = 1`).
+    fn scalar_generator(a: f64, k: f64) -> ResidualGenerator {
+        let one = DMatrix::from_element(1, 1, 1.0);
+        let sys = StateSpace::new(
+            DMatrix::from_element(1, 1, a),
+            DMatrix::zeros(1, 0),
+            one.clone(),
+            one.clone(),
+            vec![one.clone()],
+            vec![one.clone()],
+        )
+        .unwrap();
+        ResidualGenerator::new(&sys, DMatrix::from_element(1, 1, k), one).unwrap()
+    }
+
+    #[test]
+    fn transient_rule_against_hand_worked_values() {
+        // ρ = 0.95: 5 / -ln 0.95 = 5 / 0.051293 = 97.48 -> 98; ρ = 0.99: 5 / 0.0100503 = 497.50
+        // -> 498; ρ = 0.999: 5 / 0.00100050 = 4997.50 -> 4998; a negative pole counts by |λ|.
+        for (a_c, expected) in [(0.95, 98), (0.99, 498), (-0.99, 498), (0.999, 4998)] {
+            let generator = scalar_generator(a_c, 0.0);
+            assert_eq!(generator.transient_samples(), Ok(expected), "rho = {a_c}");
+        }
+        // Below ρ = e^-0.1 = 0.905 the floor of 50 samples holds; ρ = 0 (dead-beat) gives 50.
+        for a_c in [0.0, 0.5, 0.9] {
+            let generator = scalar_generator(a_c, 0.0);
+            assert_eq!(generator.transient_samples(), Ok(MIN_TRANSIENT_SAMPLES));
+        }
+        for a_c in [1.0, -1.5] {
+            let generator = scalar_generator(a_c, 0.0);
+            assert!(matches!(
+                generator.transient_samples(),
+                Err(DesignError::Unstable { .. })
+            ));
+        }
     }
 }

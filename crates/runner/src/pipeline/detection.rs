@@ -98,25 +98,23 @@ impl Layout {
     pub fn new(scn: &Scenario, ident: &Identified) -> anyhow::Result<Self> {
         let mut t0_idx = scn.test.transient_samples();
         for (design, residualiser) in &ident.designs {
-            let rho = residualiser.generator.spectral_radius();
-            if rho.is_nan() || rho >= 1.0 {
+            let generator = &residualiser.generator;
+            let design_t0 = generator.transient_samples().map_err(|_| {
+                anyhow::anyhow!(
+                    "the {} design is not stable (spectral radius {})",
+                    design.name(),
+                    generator.spectral_radius()
+                )
+            })?;
+            if design_t0 as f64 > crate::scenario::limits::MAX_RECORD_SAMPLES {
                 anyhow::bail!(
-                    "the {} design is not stable (spectral radius {rho})",
-                    design.name()
+                    "the {} design has an observer mode at {} that would need a transient of {:.3e} samples",
+                    design.name(),
+                    generator.spectral_radius(),
+                    design_t0 as f64
                 );
             }
-            let design_t0 = if rho <= 1e-12 {
-                50.0
-            } else {
-                (5.0 / -rho.ln()).ceil().max(50.0)
-            };
-            if design_t0 > crate::scenario::limits::MAX_RECORD_SAMPLES {
-                anyhow::bail!(
-                    "the {} design has an observer mode at {rho} that would need a transient of {design_t0:.3e} samples",
-                    design.name()
-                );
-            }
-            t0_idx = t0_idx.max(design_t0 as usize);
+            t0_idx = t0_idx.max(design_t0);
         }
         let pre_onset = (scn.test.pre_onset_secs / SAMPLE_SECS).round() as usize;
         let horizon_samples = (scn.test.horizon_secs / SAMPLE_SECS).round() as usize;

@@ -1,14 +1,75 @@
-//! Small dense linear-algebra helpers shared by the designs and the norms: validated shapes,
-//! eigenvalues and spectral radius through a bounded Schur iteration, sorted symmetric
-//! eigendecompositions, pseudo-inverses and the full left singular basis (nalgebra's SVD is thin,
-//! method.md §7). All return `Option` or a typed error instead of panicking or looping forever.
+//! Small dense linear-algebra helpers shared by the realisation, the designs and the norms:
+//! validated shapes, eigenvalues and spectral radius through a bounded Schur iteration, sorted
+//! symmetric eigendecompositions, pseudo-inverses, the full left singular basis (nalgebra's SVD is
+//! thin, method.md §7) and the discrete Lyapunov (Stein) solver of [`stein`]. All return `Option`
+//! or the typed [`MatrixError`] instead of panicking or looping forever; every module converts
+//! [`MatrixError`] into its own error type.
+
+mod stein;
 
 use nalgebra::{Complex, DMatrix, SVD, Schur, SymmetricEigen};
 
-use crate::observer::DesignError;
+pub(crate) use stein::observability_gramian;
+
+/// A matrix argument with the wrong shape or a non-finite entry.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum MatrixError {
+    /// The matrix has the wrong shape.
+    Shape {
+        /// Which matrix.
+        name: String,
+        /// Rows found.
+        rows: usize,
+        /// Columns found.
+        cols: usize,
+        /// Rows expected.
+        expected_rows: usize,
+        /// Columns expected.
+        expected_cols: usize,
+    },
+    /// The matrix has a NaN or infinite entry.
+    NonFinite {
+        /// Which matrix.
+        name: String,
+        /// Row of the first offending entry (0-based).
+        row: usize,
+        /// Column of the first offending entry (0-based).
+        col: usize,
+    },
+}
 
 /// Iteration cap of the Schur, SVD and symmetric eigen iterations.
 const MAX_ITERATIONS: usize = 100_000;
+
+/// `impl From<MatrixError> for $error`, for an error type with `Shape` and `NonFinite` variants
+/// of the same fields as [`MatrixError`]'s.
+macro_rules! from_matrix_error {
+    ($error:ty) => {
+        impl From<$crate::linalg::MatrixError> for $error {
+            fn from(err: $crate::linalg::MatrixError) -> Self {
+                match err {
+                    $crate::linalg::MatrixError::Shape {
+                        name,
+                        rows,
+                        cols,
+                        expected_rows,
+                        expected_cols,
+                    } => Self::Shape {
+                        name,
+                        rows,
+                        cols,
+                        expected_rows,
+                        expected_cols,
+                    },
+                    $crate::linalg::MatrixError::NonFinite { name, row, col } => {
+                        Self::NonFinite { name, row, col }
+                    }
+                }
+            }
+        }
+    };
+}
+pub(crate) use from_matrix_error;
 
 /// Checks the shape and the finiteness of a matrix.
 pub(crate) fn check_matrix(
@@ -16,9 +77,9 @@ pub(crate) fn check_matrix(
     mat: &DMatrix<f64>,
     expected_rows: usize,
     expected_cols: usize,
-) -> Result<(), DesignError> {
+) -> Result<(), MatrixError> {
     if mat.nrows() != expected_rows || mat.ncols() != expected_cols {
-        return Err(DesignError::Shape {
+        return Err(MatrixError::Shape {
             name: name.to_owned(),
             rows: mat.nrows(),
             cols: mat.ncols(),
@@ -30,13 +91,13 @@ pub(crate) fn check_matrix(
 }
 
 /// Checks that every entry is finite; the error names the first offending row and column.
-pub(crate) fn check_finite(name: &str, mat: &DMatrix<f64>) -> Result<(), DesignError> {
+pub(crate) fn check_finite(name: &str, mat: &DMatrix<f64>) -> Result<(), MatrixError> {
     if all_finite(mat.as_slice()) {
         return Ok(());
     }
     match mat.iter().position(|v| !v.is_finite()) {
         None => Ok(()),
-        Some(idx) => Err(DesignError::NonFinite {
+        Some(idx) => Err(MatrixError::NonFinite {
             name: name.to_owned(),
             row: idx % mat.nrows().max(1),
             col: idx / mat.nrows().max(1),
@@ -68,6 +129,15 @@ pub(crate) fn eigenvalues(mat: &DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
     }
     let schur = Schur::try_new(mat.clone(), f64::EPSILON, MAX_ITERATIONS)?;
     Some(schur.complex_eigenvalues().iter().copied().collect())
+}
+
+/// Real Schur decomposition `mat = U T U^T` (`U` orthogonal, `T` upper quasi-triangular with
+/// 1x1 and 2x2 diagonal blocks), with a bounded number of iterations; returns `(U, T)`.
+pub(crate) fn real_schur(mat: &DMatrix<f64>) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
+    if mat.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    Schur::try_new(mat.clone(), f64::EPSILON, MAX_ITERATIONS).map(Schur::unpack)
 }
 
 /// Spectral radius `max |λ_i|` (0 for an empty matrix).
@@ -131,40 +201,6 @@ pub(crate) fn full_left_singular(mat: &DMatrix<f64>) -> Option<(DMatrix<f64>, Ve
     Some((u.columns(0, rows).into_owned(), values))
 }
 
-/// Symmetric positive semidefinite square root; checks symmetry and the sign of the spectrum
-/// (tolerance `1e-10` relative to the largest entry).
-pub(crate) fn psd_sqrt(name: &str, mat: &DMatrix<f64>) -> Result<DMatrix<f64>, DesignError> {
-    let scale = mat.amax().max(f64::MIN_POSITIVE);
-    let asymmetry = (mat - mat.transpose()).amax();
-    let (values, vectors) = symmetric_eigen_ascending(mat).ok_or(DesignError::Numerical {
-        what: "eigendecomposition of a covariance",
-    })?;
-    let min_eigenvalue = values.first().copied().unwrap_or(0.0);
-    if asymmetry > 1e-10 * scale || min_eigenvalue < -1e-10 * scale {
-        return Err(DesignError::NotPositiveSemidefinite {
-            name: name.to_owned(),
-            asymmetry,
-            min_eigenvalue,
-        });
-    }
-    let roots = DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(
-        values.len(),
-        values.iter().map(|v| v.max(0.0).sqrt()),
-    ));
-    Ok(&vectors * roots * vectors.transpose())
-}
-
-/// Checks that every pole is finite and strictly inside the unit circle.
-pub(crate) fn check_poles(poles: &[f64]) -> Result<(), DesignError> {
-    match poles.iter().position(|p| !p.is_finite() || p.abs() >= 1.0) {
-        None => Ok(()),
-        Some(index) => Err(DesignError::UnstablePole {
-            index,
-            value: poles.get(index).copied().unwrap_or(f64::NAN),
-        }),
-    }
-}
-
 /// `n` equally spaced values from `start` to `end` inclusive (`[start]` for `n = 1`).
 pub(crate) fn linspace(start: f64, end: f64, n: usize) -> Vec<f64> {
     match n {
@@ -217,13 +253,6 @@ mod tests {
         assert!(values[1].abs() < 1e-14 && values[2].abs() < 1e-14);
         assert!((u.transpose() * &u - DMatrix::identity(3, 3)).amax() < 1e-14);
         assert!((u.column(2).transpose() * &mat).amax() < 1e-14);
-    }
-
-    #[test]
-    fn psd_sqrt_squares_back() {
-        let mat = DMatrix::from_row_slice(2, 2, &[2.0, 0.5, 0.5, 1.0]);
-        let root = psd_sqrt("L", &mat).unwrap();
-        assert!((&root * &root - &mat).amax() < 1e-14);
     }
 
     #[test]

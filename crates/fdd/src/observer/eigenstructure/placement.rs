@@ -7,9 +7,11 @@
 
 use nalgebra::{Complex, DMatrix, DVector};
 
+use crate::linalg;
 use crate::observer::DesignError;
-use crate::observer::eigvec::{attainable_subspace, gain_from_left_eigenvectors};
-use crate::observer::linalg;
+use crate::observer::eigenstructure::subspace::{
+    attainable_subspace, gain_from_left_eigenvectors, reciprocal_condition,
+};
 
 /// Largest accepted distance between a placed and a requested eigenvalue.
 const EIGENVALUE_TOLERANCE: f64 = 1e-6;
@@ -162,18 +164,6 @@ impl EigenPairs {
             });
         }
         Ok(k)
-    }
-}
-
-/// `σ_min / σ_max` of a square matrix (0 if it cannot be computed).
-pub(crate) fn reciprocal_condition(mat: &DMatrix<f64>) -> f64 {
-    match linalg::singular_values(mat) {
-        Some(values) if !values.is_empty() => {
-            let max = values.iter().copied().fold(0.0, f64::max);
-            let min = values.iter().copied().fold(f64::INFINITY, f64::min);
-            if max > 0.0 { min / max } else { 0.0 }
-        }
-        _ => 0.0,
     }
 }
 

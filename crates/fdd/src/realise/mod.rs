@@ -9,11 +9,17 @@
 //! `y = C x + F d` (for example the Chen-Patton form `F = 0` of method.md §3.2), on which the
 //! designs that do not need the block companion structure run.
 
-use nalgebra::DMatrix;
+mod error;
 
+use nalgebra::{DMatrix, DVector};
+
+pub use error::RealiseError;
+
+use crate::linalg;
 use crate::model::MimoArmax;
-use crate::observer::DesignError;
-use crate::observer::linalg;
+
+/// Tolerance of the symmetry and sign checks of `Λ_i`, relative to its largest entry.
+const PSD_TOLERANCE: f64 = 1e-10;
 
 /// Structure of a realisation, detected exactly from the entries of `A` and `C`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -48,9 +54,9 @@ pub struct StateSpace {
 /// The result has `n_x = n m` states, `F = I_m` and one `E_i` per region of the model.
 ///
 /// # Errors
-/// [`DesignError::NotPositiveSemidefinite`] if some `Λ_i` is not symmetric positive semidefinite,
-/// [`DesignError::Numerical`] if its eigendecomposition does not converge.
-pub fn realise(model: &MimoArmax) -> Result<StateSpace, DesignError> {
+/// [`RealiseError::NotPositiveSemidefinite`] if some `Λ_i` is not symmetric positive
+/// semidefinite, [`RealiseError::Numerical`] if its eigendecomposition does not converge.
+pub fn realise(model: &MimoArmax) -> Result<StateSpace, RealiseError> {
     let n = model.order();
     let m = model.n_outputs();
     let r = model.n_inputs();
@@ -73,7 +79,7 @@ pub fn realise(model: &MimoArmax) -> Result<StateSpace, DesignError> {
     let mut lambda = Vec::with_capacity(model.n_regions());
     for region_idx in 0..model.n_regions() {
         let (Some(d_i), Some(lambda_i)) = (model.d(region_idx), model.lambda(region_idx)) else {
-            return Err(DesignError::Region {
+            return Err(RealiseError::Region {
                 index: region_idx,
                 n_regions: model.n_regions(),
             });
@@ -97,8 +103,9 @@ impl StateSpace {
     /// general) is detected from the entries.
     ///
     /// # Errors
-    /// [`DesignError::Shape`], [`DesignError::NonFinite`], [`DesignError::NoRegion`],
-    /// [`DesignError::NotPositiveSemidefinite`] or [`DesignError::Numerical`].
+    /// [`RealiseError::Empty`], [`RealiseError::Shape`], [`RealiseError::NonFinite`],
+    /// [`RealiseError::NoRegion`], [`RealiseError::NotPositiveSemidefinite`] or
+    /// [`RealiseError::Numerical`].
     pub fn new(
         a: DMatrix<f64>,
         b: DMatrix<f64>,
@@ -106,12 +113,12 @@ impl StateSpace {
         f: DMatrix<f64>,
         e: Vec<DMatrix<f64>>,
         lambda: Vec<DMatrix<f64>>,
-    ) -> Result<Self, DesignError> {
+    ) -> Result<Self, RealiseError> {
         let n_x = a.nrows();
         let m = c.nrows();
         let q = f.ncols();
         if n_x == 0 || m == 0 || q == 0 {
-            return Err(DesignError::Empty {
+            return Err(RealiseError::Empty {
                 n_states: n_x,
                 n_outputs: m,
                 n_disturbances: q,
@@ -122,10 +129,10 @@ impl StateSpace {
         linalg::check_matrix("C", &c, m, n_x)?;
         linalg::check_matrix("F", &f, m, q)?;
         if e.is_empty() {
-            return Err(DesignError::NoRegion);
+            return Err(RealiseError::NoRegion);
         }
         if lambda.len() != e.len() {
-            return Err(DesignError::Shape {
+            return Err(RealiseError::Shape {
                 name: "Lambda (number of regions)".to_owned(),
                 rows: lambda.len(),
                 cols: 1,
@@ -140,7 +147,7 @@ impl StateSpace {
         for (i, l_i) in lambda.iter().enumerate() {
             let name = format!("Lambda_{}", i + 1);
             linalg::check_matrix(&name, l_i, q, q)?;
-            lambda_sqrt.push(linalg::psd_sqrt(&name, l_i)?);
+            lambda_sqrt.push(psd_sqrt(&name, l_i)?);
         }
         let structure = detect_structure(&a, &c);
         Ok(Self {
@@ -272,6 +279,31 @@ impl StateSpace {
     }
 }
 
+/// Symmetric positive semidefinite square root `Λ^{1/2} = V diag(sqrt(max(λ_i, 0))) V^T`; checks
+/// symmetry and the sign of the spectrum (tolerance [`PSD_TOLERANCE`] relative to the largest
+/// entry).
+fn psd_sqrt(name: &str, mat: &DMatrix<f64>) -> Result<DMatrix<f64>, RealiseError> {
+    let scale = mat.amax().max(f64::MIN_POSITIVE);
+    let asymmetry = (mat - mat.transpose()).amax();
+    let (values, vectors) =
+        linalg::symmetric_eigen_ascending(mat).ok_or(RealiseError::Numerical {
+            what: "eigendecomposition of a covariance",
+        })?;
+    let min_eigenvalue = values.first().copied().unwrap_or(0.0);
+    if asymmetry > PSD_TOLERANCE * scale || min_eigenvalue < -PSD_TOLERANCE * scale {
+        return Err(RealiseError::NotPositiveSemidefinite {
+            name: name.to_owned(),
+            asymmetry,
+            min_eigenvalue,
+        });
+    }
+    let roots = DMatrix::from_diagonal(&DVector::from_iterator(
+        values.len(),
+        values.iter().map(|v| v.max(0.0).sqrt()),
+    ));
+    Ok(&vectors * roots * vectors.transpose())
+}
+
 /// Detects the block companion structure exactly (entries equal to 0 or 1, no tolerance).
 fn detect_structure(a: &DMatrix<f64>, c: &DMatrix<f64>) -> Structure {
     let n_x = a.nrows();
@@ -307,6 +339,13 @@ mod tests {
     use super::*;
 
     #[test]
+    fn psd_sqrt_squares_back() {
+        let mat = DMatrix::from_row_slice(2, 2, &[2.0, 0.5, 0.5, 1.0]);
+        let root = psd_sqrt("L", &mat).unwrap();
+        assert!((&root * &root - &mat).amax() < 1e-14);
+    }
+
+    #[test]
     fn general_structure_is_detected() {
         let mut a = DMatrix::zeros(4, 4);
         a[(2, 3)] = 0.5;
@@ -334,7 +373,7 @@ mod tests {
             vec![eye.clone()],
             vec![eye.clone()],
         );
-        assert!(matches!(res, Err(DesignError::Shape { .. })));
+        assert!(matches!(res, Err(RealiseError::Shape { .. })));
         let mut nan = eye.clone();
         nan[(0, 1)] = f64::NAN;
         let res = StateSpace::new(
@@ -345,7 +384,7 @@ mod tests {
             vec![eye.clone()],
             vec![eye.clone()],
         );
-        assert!(matches!(res, Err(DesignError::NonFinite { .. })));
+        assert!(matches!(res, Err(RealiseError::NonFinite { .. })));
         let neg = -eye.clone();
         let res = StateSpace::new(
             eye.clone(),
@@ -357,7 +396,7 @@ mod tests {
         );
         assert!(matches!(
             res,
-            Err(DesignError::NotPositiveSemidefinite { .. })
+            Err(RealiseError::NotPositiveSemidefinite { .. })
         ));
         let res = StateSpace::new(
             eye.clone(),
@@ -367,6 +406,6 @@ mod tests {
             vec![],
             vec![],
         );
-        assert!(matches!(res, Err(DesignError::NoRegion)));
+        assert!(matches!(res, Err(RealiseError::NoRegion)));
     }
 }
