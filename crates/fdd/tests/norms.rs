@@ -2,9 +2,9 @@
 
 use fdd::model::MimoArmax;
 use fdd::norms::{
-    CandidateId, NormError, NormKind, RegionAggregate, SelectConfig, TransferMatrix, dc_gain,
-    dc_norm, dc_norm_columns, frequency_grid, h2_norm, h2_norm_columns, hinf_norm,
-    hinf_norm_columns, score_design, select_optimal_e,
+    CandidateId, HINF_RELATIVE_TOLERANCE, HinfNorm, NormError, NormKind, RegionAggregate,
+    SelectConfig, TransferMatrix, dc_gain, dc_norm, dc_norm_columns, frequency_grid, h2_norm,
+    h2_norm_columns, hinf_norm, hinf_norm_columns, score_design, select_optimal_e,
 };
 use fdd::observer::{
     DesignError, FaultDirections, InputFaultKind, classical, dead_beat, decoupled,
@@ -100,6 +100,105 @@ fn scalar_h2_squared(num: &[f64], den: &[f64]) -> f64 {
     h.iter().map(|v| v * v).sum()
 }
 
+/// Maximum of a smooth `f` on `[0, π]`: the best of 4097 points, then golden-section search on
+/// the bracket around it (a reference independent of the level-set method).
+fn dense_maximum(f: impl Fn(f64) -> f64) -> (f64, f64) {
+    let n = 4096;
+    let h = std::f64::consts::PI / n as f64;
+    let k_best = (0..=n)
+        .max_by(|&i, &j| f(i as f64 * h).total_cmp(&f(j as f64 * h)))
+        .unwrap();
+    let (mut lo, mut hi) = (
+        (k_best as f64 - 1.0).max(0.0) * h,
+        (k_best as f64 + 1.0).min(n as f64) * h,
+    );
+    let ratio = (5.0_f64.sqrt() - 1.0) / 2.0;
+    for _ in 0..200 {
+        let (x1, x2) = (hi - ratio * (hi - lo), lo + ratio * (hi - lo));
+        if f(x1) > f(x2) {
+            hi = x2;
+        } else {
+            lo = x1;
+        }
+    }
+    let omega = 0.5 * (lo + hi);
+    (f(omega), omega)
+}
+
+/// `σ_max(G(e^{jω}))`.
+fn sigma_max(g: &TransferMatrix, omega: f64) -> f64 {
+    g.frequency_response(omega)
+        .unwrap()
+        .svd(false, false)
+        .singular_values
+        .max()
+}
+
+/// `G(z) = b / (1 - a z^-1) = b + a b (z - a)^{-1}`.
+fn first_order(a: f64, b: f64) -> TransferMatrix {
+    let el = |v| DMatrix::from_element(1, 1, v);
+    TransferMatrix::new(el(a), el(1.0), el(a * b), el(b)).unwrap()
+}
+
+/// `G(z) = 1 / (1 + c_1 z^-1 + c_2 z^-2)` in controllable canonical form:
+/// `G = 1 + (-c_1 z - c_2) / (z^2 + c_1 z + c_2)`.
+fn second_order(c1: f64, c2: f64) -> TransferMatrix {
+    TransferMatrix::new(
+        DMatrix::from_row_slice(2, 2, &[-c1, -c2, 1.0, 0.0]),
+        DMatrix::from_row_slice(2, 1, &[1.0, 0.0]),
+        DMatrix::from_row_slice(1, 2, &[-c1, -c2]),
+        DMatrix::from_element(1, 1, 1.0),
+    )
+    .unwrap()
+}
+
+/// `||G||_∞ = peak` (certified: value within `tol`, upper bound above it) and `||G||_2^2 = h2_sq`.
+fn assert_closed_forms(g: &TransferMatrix, peak: f64, h2_sq: f64, tol: f64) -> HinfNorm {
+    let hinf = hinf_norm(g).unwrap();
+    assert!((hinf.value - peak).abs() < tol * peak, "{hinf:?} vs {peak}");
+    assert!(
+        hinf.upper_bound >= peak * (1.0 - 1e-12),
+        "{hinf:?} vs {peak}"
+    );
+    assert!(hinf.upper_bound <= hinf.value * (1.0 + 2.0 * HINF_RELATIVE_TOLERANCE));
+    assert!(hinf.grid_lower_bound <= hinf.value);
+    let h2 = h2_norm(g).unwrap();
+    assert!(
+        (h2 * h2 - h2_sq).abs() < tol * h2_sq,
+        "{} vs {h2_sq}",
+        h2 * h2
+    );
+    hinf
+}
+
+/// A random `p x s` system of `n` states with `ρ(A) = rho`.
+fn random_stable(
+    rng: &mut ChaCha8Rng,
+    (n, p, s): (usize, usize, usize),
+    rho: f64,
+    d_scale: f64,
+) -> TransferMatrix {
+    let mut a = random_matrix(rng, n, n, 0.4);
+    let rho_a = a
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max);
+    a *= rho / rho_a;
+    TransferMatrix::new(
+        a,
+        random_matrix(rng, n, s, 1.0),
+        random_matrix(rng, p, n, 1.0),
+        random_matrix(rng, p, s, d_scale),
+    )
+    .unwrap()
+}
+
+/// A random orthogonal `n x n` matrix (Q of the QR of a Gaussian matrix).
+fn random_orthogonal(rng: &mut ChaCha8Rng, n: usize) -> DMatrix<f64> {
+    random_matrix(rng, n, n, 1.0).qr().q()
+}
+
 /// Grid average `(1/π) ∫_0^π ||G||_F^2 dω` by the trapezoid rule on `ω_k = kπ/1024`.
 fn grid_average_h2_squared(g: &TransferMatrix) -> f64 {
     let values: Vec<f64> = frequency_grid()
@@ -133,27 +232,123 @@ fn t12_first_order_low_pass() {
 }
 
 #[test]
-fn t12_markov_sum_equals_grid_average_for_a_mimo_system() {
+fn first_order_closed_forms_down_to_rho_0_9999() {
+    // G = b / (1 - a z^-1): H2^2 = b^2 / (1 - a^2), H-inf = |b| / (1 - |a|) at ω = 0 (a > 0) or
+    // ω = π (a < 0).
+    for a in [0.5, -0.5, 0.9, 0.999, 0.9999, -0.9999] {
+        for b in [1.0, -2.5] {
+            let g = first_order(a, b);
+            let h2_sq = b * b / (1.0 - a * a);
+            let peak = b.abs() / (1.0 - a.abs());
+            let hinf = assert_closed_forms(&g, peak, h2_sq, 1e-9);
+            let omega = if a > 0.0 { 0.0 } else { std::f64::consts::PI };
+            assert_eq!(hinf.omega_rad, omega);
+        }
+    }
+    // What a Markov sum stopped at 10^4 terms returned at a = 0.9999: 1 - a^{2e4} = 86.5 % of
+    // the exact value, a loss the Stein solution does not have.
+    let a: f64 = 0.9999;
+    let truncated: f64 = (0..10_000).map(|t| a.powi(2 * t)).sum();
+    assert!(truncated < 0.87 / (1.0 - a * a));
+}
+
+#[test]
+fn second_order_resonance_between_grid_points_is_found() {
+    // Poles r e^{±jθ}, r = 0.9999: |G| peaks at cos ω_p = (1 + r^2) cos θ / (2r) with
+    // |G(ω_p)| = 1 / ((1 - r^2) sin θ), and H2^2 = (1 + c_2) / ((1 - c_2)((1 + c_2)^2 - c_1^2)).
+    let (r, theta) = (0.9999_f64, 0.3_f64);
+    let (c1, c2) = (-2.0 * r * theta.cos(), r * r);
+    let g = second_order(c1, c2);
+    let peak = 1.0 / ((1.0 - r * r) * theta.sin());
+    let omega_p = ((1.0 + r * r) * theta.cos() / (2.0 * r)).acos();
+    let h2_sq = (1.0 + c2) / ((1.0 - c2) * ((1.0 + c2).powi(2) - c1 * c1));
+    let hinf = assert_closed_forms(&g, peak, h2_sq, 1e-9);
+    assert!((hinf.omega_rad - omega_p).abs() < 1e-6);
+    // The resonance is 2 (1 - r) = 2e-4 rad wide and ω_p = 97.78 grid steps (π / 1024): the
+    // nearest grid point is 0.22 steps = 6.7 (1 - r) away, where |G| is about
+    // peak / sqrt(1 + 6.7^2) = 0.15 peak.
+    assert!(hinf.grid_lower_bound < 0.5 * peak);
+}
+
+#[test]
+fn mimo_near_the_unit_circle_against_closed_forms() {
+    // G = U diag(g_1, g_2, g_3) V with orthogonal U, V and a dense state similarity: the
+    // singular values are the |g_k|, so H-inf = max_k peak_k and H2^2 = Σ_k H2(g_k)^2.
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let channels = [
+        (0.9999_f64, 1.1_f64, 0.7),
+        (0.9995, 2.0, 1.0),
+        (0.99, 0.4, 3.0),
+    ];
+    let n = 2 * channels.len();
+    let mut a = DMatrix::zeros(n, n);
+    let mut b = DMatrix::zeros(n, 3);
+    let mut c = DMatrix::zeros(3, n);
+    let mut d = DMatrix::zeros(3, 3);
+    let mut peak: f64 = 0.0;
+    let mut h2_sq = 0.0;
+    for (k, &(r, theta, gain)) in channels.iter().enumerate() {
+        let (c1, c2) = (-2.0 * r * theta.cos(), r * r);
+        let g_k = second_order(c1, c2);
+        a.view_mut((2 * k, 2 * k), (2, 2)).copy_from(g_k.a());
+        b.view_mut((2 * k, k), (2, 1)).copy_from(&(g_k.b() * gain));
+        c.view_mut((k, 2 * k), (1, 2)).copy_from(g_k.c());
+        d[(k, k)] = gain;
+        peak = peak.max(gain / ((1.0 - r * r) * theta.sin()));
+        h2_sq += gain * gain * (1.0 + c2) / ((1.0 - c2) * ((1.0 + c2).powi(2) - c1 * c1));
+    }
+    let (u, v) = (
+        random_orthogonal(&mut rng, 3),
+        random_orthogonal(&mut rng, 3),
+    );
+    let t = DMatrix::identity(n, n) + random_matrix(&mut rng, n, n, 0.2);
+    let t_inv = t.clone().try_inverse().unwrap();
+    let g =
+        TransferMatrix::new(&t_inv * a * &t, &t_inv * b * &v, &u * c * &t, &u * d * &v).unwrap();
+    assert_closed_forms(&g, peak, h2_sq, 1e-8);
+}
+
+#[test]
+fn certified_hinf_brackets_the_grid_and_dense_probes_on_random_mimo_systems() {
+    // Well-damped random systems (ρ = 0.8): the grid is close to the peak, the certified value at
+    // least the grid and at most the grid plus the grid's discretisation error (curvature times
+    // the squared half spacing, well below 1e-3 relative here), the upper bound above every
+    // σ_max found by 2000 random probes.
+    let mut rng = ChaCha8Rng::seed_from_u64(8);
+    for (n, p, s) in [(4, 2, 3), (6, 3, 2), (12, 6, 8)] {
+        let g = random_stable(&mut rng, (n, p, s), 0.8, 0.3);
+        let hinf = hinf_norm(&g).unwrap();
+        let grid = frequency_grid()
+            .map(|w| sigma_max(&g, w))
+            .fold(0.0, f64::max);
+        assert_eq!(hinf.grid_lower_bound, grid);
+        assert!(
+            grid <= hinf.value && hinf.value <= grid * (1.0 + 1e-3),
+            "{hinf:?}"
+        );
+        let (dense, _) = dense_maximum(|w| sigma_max(&g, w));
+        assert!(
+            (hinf.value - dense).abs() < 1e-9 * dense,
+            "{hinf:?} vs {dense}"
+        );
+        for _ in 0..2000 {
+            let w = rng.random_range(0.0..std::f64::consts::PI);
+            assert!(sigma_max(&g, w) <= hinf.upper_bound);
+        }
+        let columns = hinf_norm_columns(&g).unwrap();
+        assert!(columns.iter().all(|&c| c <= hinf.upper_bound));
+    }
+}
+
+#[test]
+fn t12_h2_equals_grid_average_for_a_mimo_system() {
     let mut rng = ChaCha8Rng::seed_from_u64(21);
-    let mut a = random_matrix(&mut rng, 5, 5, 0.4);
-    let rho = a
-        .complex_eigenvalues()
-        .iter()
-        .map(|z| z.norm())
-        .fold(0.0, f64::max);
-    a *= 0.8 / rho;
-    let g = TransferMatrix::new(
-        a,
-        random_matrix(&mut rng, 5, 3, 1.0),
-        random_matrix(&mut rng, 2, 5, 1.0),
-        random_matrix(&mut rng, 2, 3, 1.0),
-    )
-    .unwrap();
+    let g = random_stable(&mut rng, (5, 2, 3), 0.8, 1.0);
     let h2 = h2_norm(&g).unwrap();
     let grid = grid_average_h2_squared(&g);
     assert!(
         (grid - h2 * h2).abs() < 1e-3 * h2 * h2,
-        "grid {grid}, markov {}",
+        "grid {grid}, stein {}",
         h2 * h2
     );
     // Column norms square-sum to the matrix norm; a column of H-inf is at most the matrix H-inf.
@@ -194,21 +389,31 @@ fn disturbance_norms_match_the_siso_polynomial_form() {
                 (num, den, lambda_j[(k, k)])
             };
             let mut hinf_expected: f64 = 0.0;
+            let mut grid_expected: f64 = 0.0;
             let mut h2_expected = 0.0;
             for k in 0..3 {
                 let (num, den, lambda) = channel(k);
+                let gain = |w: f64| scalar_response(&num, &den, w).norm() * lambda.sqrt();
                 for w in frequency_grid() {
-                    hinf_expected =
-                        hinf_expected.max(scalar_response(&num, &den, w).norm() * lambda.sqrt());
+                    grid_expected = grid_expected.max(gain(w));
                 }
+                hinf_expected = hinf_expected.max(dense_maximum(gain).0);
                 h2_expected += lambda * scalar_h2_squared(&num, &den);
             }
-            let hinf = hinf_norm(&g).unwrap().value;
+            let hinf = hinf_norm(&g).unwrap();
             let h2 = h2_norm(&g).unwrap();
+            // W = I and diagonal D: G_d is diagonal, its largest singular value the largest channel
+            // gain; the grid value is the grid maximum, the certified value the true peak.
             assert!(
-                (hinf - hinf_expected).abs() < 1e-10 * hinf_expected,
+                (hinf.grid_lower_bound - grid_expected).abs() < 1e-10 * grid_expected,
                 "({i}, {j})"
             );
+            assert!(
+                (hinf.value - hinf_expected).abs() < 1e-9 * hinf_expected,
+                "({i}, {j}): {} vs {hinf_expected}",
+                hinf.value
+            );
+            assert!(hinf.upper_bound >= hinf_expected * (1.0 - 1e-12));
             assert!(
                 (h2 * h2 - h2_expected).abs() < 1e-10 * h2_expected,
                 "({i}, {j})"

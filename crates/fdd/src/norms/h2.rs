@@ -1,37 +1,19 @@
-//! H2 norm from Markov parameters (method.md §3.6): `||G||_2^2 = Σ_{t>=0} ||g(t)||_F^2` with
-//! `g(0) = D` and `g(t) = C A^{t-1} B`, truncated at `T = ceil(ln(1e-12) / ln ρ(A))` (at least
-//! `n` terms, at most `1e4`); for a nilpotent `A` the sum is exact after `n` terms.
+//! H2 norm by the discrete Lyapunov (Stein) equation, the exact form of the Markov sum of
+//! method.md §3.6: `||G||_2^2 = Σ_{t>=0} ||g(t)||_F^2` with `g(0) = D`, `g(t) = C A^{t-1} B`, is
+//! `trace(D^T D + B^T W_o B)` with the observability Gramian `W_o = A^T W_o A + C^T C`, and per
+//! input column `||G e_s||_2^2 = ||d_s||^2 + b_s^T W_o b_s`. One Schur-based Stein solve
+//! (`linalg/stein.rs`, `O(n^3)`) serves every column. Unlike a truncated sum it does not lose the
+//! tail of a mode near the unit circle: for `G = b / (1 - a z^-1)` at `a = 0.9999` a sum stopped at
+//! `10^4` terms gives `(1 - a^{2·10^4}) = 86.5 %` of the exact `b^2 / (1 - a^2)`.
 
-use nalgebra::DMatrix;
-
+use crate::linalg;
 use crate::norms::{NormError, TransferMatrix};
-
-/// Cap on the number of Markov parameters summed.
-const MAX_MARKOV_TERMS: usize = 10_000;
-
-/// Number of Markov parameters `g(1) .. g(T)` summed for spectral radius `rho` and `n_states`
-/// states: `max(n_states, ceil(ln(1e-12) / ln rho))`, capped at `1e4` (`n_states` for `rho = 0`).
-#[must_use]
-pub fn markov_truncation(rho: f64, n_states: usize) -> usize {
-    let by_decay = if rho <= 0.0 {
-        0
-    } else if rho >= 1.0 {
-        MAX_MARKOV_TERMS
-    } else {
-        let t = (1e-12_f64.ln() / rho.ln()).ceil();
-        if t.is_finite() && t < MAX_MARKOV_TERMS as f64 {
-            t as usize
-        } else {
-            MAX_MARKOV_TERMS
-        }
-    };
-    by_decay.max(n_states).min(MAX_MARKOV_TERMS.max(n_states))
-}
 
 /// H2 norm of the whole matrix (root of the sum of the column norms squared).
 ///
 /// # Errors
-/// [`NormError::Unstable`] unless `ρ(A) < 1`.
+/// [`NormError::Unstable`] unless `ρ(A) < 1`, [`NormError::Numerical`] if the Stein equation
+/// cannot be solved to its residual tolerance.
 pub fn h2_norm(g: &TransferMatrix) -> Result<f64, NormError> {
     Ok(h2_squared_columns(g)?.iter().sum::<f64>().sqrt())
 }
@@ -39,38 +21,28 @@ pub fn h2_norm(g: &TransferMatrix) -> Result<f64, NormError> {
 /// H2 norm of each input column `G e_s`.
 ///
 /// # Errors
-/// [`NormError::Unstable`] unless `ρ(A) < 1`.
+/// As [`h2_norm`].
 pub fn h2_norm_columns(g: &TransferMatrix) -> Result<Vec<f64>, NormError> {
     Ok(h2_squared_columns(g)?.into_iter().map(f64::sqrt).collect())
 }
 
-/// `Σ_t ||g(t) e_s||^2` for every column `s`, accumulated in time order.
+/// `||G e_s||_2^2 = ||d_s||^2 + b_s^T W_o b_s` for every column `s`.
 pub(crate) fn h2_squared_columns(g: &TransferMatrix) -> Result<Vec<f64>, NormError> {
     g.require_stable()?;
     let mut sums: Vec<f64> = g.d().column_iter().map(|col| col.norm_squared()).collect();
-    let n_terms = markov_truncation(g.spectral_radius(), g.n_states());
-    let mut x: DMatrix<f64> = g.b().clone();
-    for _ in 0..n_terms {
-        if x.iter().all(|&v| v == 0.0) {
-            break;
-        }
-        let markov = g.c() * &x;
-        for (sum, col) in sums.iter_mut().zip(markov.column_iter()) {
-            *sum += col.norm_squared();
-        }
-        x = g.a() * x;
+    if g.n_states() == 0 {
+        return Ok(sums);
+    }
+    let gramian = linalg::observability_gramian(g.a(), g.c()).ok_or(NormError::Numerical {
+        what: "Stein equation of the observability Gramian",
+    })?;
+    let weighted = &gramian * g.b();
+    for (sum, (b_s, wb_s)) in sums
+        .iter_mut()
+        .zip(g.b().column_iter().zip(weighted.column_iter()))
+    {
+        // W_o is positive semidefinite; clamp the rounding of a (near) zero quadratic form.
+        *sum += b_s.dot(&wb_s).max(0.0);
     }
     Ok(sums)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn truncation_rule() {
-        assert_eq!(markov_truncation(0.0, 4), 4);
-        assert_eq!(markov_truncation(0.5, 1), 40);
-        assert_eq!(markov_truncation(0.999_999, 12), 10_000);
-    }
 }

@@ -27,9 +27,10 @@ use crate::realise::StateSpace;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum NormKind {
-    /// H2 norm (Markov parameters).
+    /// H2 norm (exact, by the Stein equation).
     H2,
-    /// H-infinity norm (frequency grid).
+    /// H-infinity norm (certified to [`crate::norms::HINF_RELATIVE_TOLERANCE`] by the level-set
+    /// method; the grid is only its starting point).
     HInf,
     /// Step-response steady-state gain `G(1)`.
     Dc,
@@ -252,48 +253,7 @@ pub fn score_design(
     let weights = region_weights
         .map(|w| normalised_weights(w, sys.n_regions()))
         .transpose()?;
-    let n_regions = sys.n_regions();
-    let g_f = TransferMatrix::fault(generator, faults)?;
-    let g_d: Vec<TransferMatrix> = (0..n_regions)
-        .map(|j| TransferMatrix::disturbance(sys, generator, j))
-        .collect::<Result<_, _>>()?;
-    // One stacked system [G_d(1) .. G_d(M) | G_f] shares A_c and H: one Markov recursion and one
-    // LU per frequency for all blocks.
-    let blocks: Vec<&TransferMatrix> = g_d.iter().chain(std::iter::once(&g_f)).collect();
-    let stacked = TransferMatrix::hstack(&blocks).ok_or(NormError::Numerical {
-        what: "stacking the score blocks",
-    })?;
-    let widths: Vec<usize> = blocks.iter().map(|g| g.n_inputs()).collect();
-    let h2_sq = h2_squared_columns(&stacked)?;
-    let hinf = hinf_blocks(&stacked, &widths)?;
-    let dc = dc_gain(&stacked)?;
-    let mut block_norms = Vec::with_capacity(widths.len());
-    let mut fault_columns = Vec::new();
-    let mut col = 0;
-    for (block_idx, (&width, block_hinf)) in widths.iter().zip(&hinf).enumerate() {
-        let h2 = h2_sq
-            .get(col..col + width)
-            .unwrap_or(&[])
-            .iter()
-            .sum::<f64>()
-            .sqrt();
-        let dc_block = dc.columns(col, width).into_owned();
-        block_norms.push(NormTriple {
-            h2,
-            hinf: block_hinf.matrix.value,
-            dc: spectral_norm(&dc_block)?,
-        });
-        if block_idx == n_regions {
-            for (s, column) in dc_block.column_iter().enumerate() {
-                fault_columns.push(NormTriple {
-                    h2: h2_sq.get(col + s).copied().unwrap_or(0.0).sqrt(),
-                    hinf: block_hinf.columns.get(s).copied().unwrap_or(0.0),
-                    dc: column.norm(),
-                });
-            }
-        }
-        col += width;
-    }
+    let (mut block_norms, fault_columns) = block_norms(sys, generator, faults)?;
     let fault = block_norms.pop().ok_or(NormError::Numerical {
         what: "fault block of the score",
     })?;
@@ -331,6 +291,53 @@ pub fn score_design(
         fault,
         fault_columns,
     })
+}
+
+/// The norms of `G_d(1) .. G_d(M)` and `G_f` (last), and of each fault column. One stacked system
+/// `[G_d(1) .. G_d(M) | G_f]` shares `A_c` and `H`: one Stein solve and one LU per grid frequency
+/// serve all blocks.
+fn block_norms(
+    sys: &StateSpace,
+    generator: &ResidualGenerator,
+    faults: &FaultDirections,
+) -> Result<(Vec<NormTriple>, Vec<NormTriple>), NormError> {
+    let n_regions = sys.n_regions();
+    let g_f = TransferMatrix::fault(generator, faults)?;
+    let g_d: Vec<TransferMatrix> = (0..n_regions)
+        .map(|j| TransferMatrix::disturbance(sys, generator, j))
+        .collect::<Result<_, _>>()?;
+    let blocks: Vec<&TransferMatrix> = g_d.iter().chain(std::iter::once(&g_f)).collect();
+    let stacked = TransferMatrix::hstack(&blocks).ok_or(NormError::Numerical {
+        what: "stacking the score blocks",
+    })?;
+    let widths: Vec<usize> = blocks.iter().map(|g| g.n_inputs()).collect();
+    let with_columns: Vec<bool> = (0..widths.len()).map(|idx| idx == n_regions).collect();
+    let h2_sq = h2_squared_columns(&stacked)?;
+    let hinf = hinf_blocks(&stacked, &widths, &with_columns)?;
+    let dc = dc_gain(&stacked)?;
+    let mut norms = Vec::with_capacity(widths.len());
+    let mut fault_columns = Vec::new();
+    let mut col = 0;
+    for (block_idx, (&width, block_hinf)) in widths.iter().zip(&hinf).enumerate() {
+        let h2_block = h2_sq.get(col..col + width).unwrap_or(&[]);
+        let dc_block = dc.columns(col, width).into_owned();
+        norms.push(NormTriple {
+            h2: h2_block.iter().sum::<f64>().sqrt(),
+            hinf: block_hinf.matrix.value,
+            dc: spectral_norm(&dc_block)?,
+        });
+        if block_idx == n_regions {
+            for (s, column) in dc_block.column_iter().enumerate() {
+                fault_columns.push(NormTriple {
+                    h2: h2_block.get(s).copied().unwrap_or(0.0).sqrt(),
+                    hinf: block_hinf.columns.get(s).copied().unwrap_or(0.0),
+                    dc: column.norm(),
+                });
+            }
+        }
+        col += width;
+    }
+    Ok((norms, fault_columns))
 }
 
 /// The three criteria for an aggregated disturbance norm and a fault norm.

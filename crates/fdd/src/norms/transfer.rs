@@ -155,6 +155,21 @@ impl TransferMatrix {
         }
     }
 
+    /// The input columns `start .. start + width` (`G E` with `E` a column selection), sharing
+    /// `A`, `C` and the spectral radius; `None` out of range.
+    pub(crate) fn columns(&self, start: usize, width: usize) -> Option<Self> {
+        if start.checked_add(width)? > self.n_inputs() {
+            return None;
+        }
+        Some(Self {
+            a: self.a.clone(),
+            b: self.b.columns(start, width).into_owned(),
+            c: self.c.clone(),
+            d: self.d.columns(start, width).into_owned(),
+            spectral_radius: self.spectral_radius,
+        })
+    }
+
     /// The blocks side by side, `[G_1 | G_2 | ..]`, with `A` and `C` of the first (callers pass
     /// blocks that share them); `None` for no block.
     pub(crate) fn hstack(blocks: &[&Self]) -> Option<Self> {
