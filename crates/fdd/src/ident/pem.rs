@@ -223,23 +223,8 @@ pub(crate) fn minimise(
         let delta = acc
             .solve_damped(mu_lm)
             .map_err(|j| rank_error(problem, j, scope))?;
-        let mut step = 1.0;
-        let accepted = loop {
-            for ((t, th), d) in trial.iter_mut().zip(&theta).zip(&delta) {
-                *t = th + step * d;
-            }
-            if problem.is_admissible(&trial, config.stability_margin) {
-                let v_trial = problem.cost(&trial);
-                if v_trial < v {
-                    break Some(v_trial);
-                }
-            }
-            step *= 0.5;
-            if step < config.min_step {
-                break None;
-            }
-        };
-        let Some(v_new) = accepted else {
+        let Some((v_new, step)) = line_search(problem, &theta, &delta, v, config, &mut trial)
+        else {
             break StopReason::StepTooSmall;
         };
         iterations += 1;
@@ -290,6 +275,35 @@ pub(crate) fn minimise(
         weight_sum: problem.weight_sum(),
     };
     Ok((theta, summary))
+}
+
+/// Backtracking from the full step: the first `step = 1, 1/2, 1/4, ..` (down to
+/// `config.min_step`) whose `θ + step δ` keeps the noise polynomials stable and lowers the cost
+/// below `v`; writes that point into `trial` and returns its cost and the step.
+fn line_search(
+    problem: &mut impl PemProblem,
+    theta: &[f64],
+    delta: &[f64],
+    v: f64,
+    config: &PemConfig,
+    trial: &mut [f64],
+) -> Option<(f64, f64)> {
+    let mut step = 1.0;
+    loop {
+        for ((t, th), d) in trial.iter_mut().zip(theta).zip(delta) {
+            *t = th + step * d;
+        }
+        if problem.is_admissible(trial, config.stability_margin) {
+            let v_trial = problem.cost(trial);
+            if v_trial < v {
+                return Some((v_trial, step));
+            }
+        }
+        step *= 0.5;
+        if step < config.min_step {
+            return None;
+        }
+    }
 }
 
 fn rank_error(problem: &impl PemProblem, column_idx: usize, scope: Scope) -> IdentError {

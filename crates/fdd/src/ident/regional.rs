@@ -106,81 +106,9 @@ pub fn regional_armax(
     let region_rows: Vec<RowSet> = (0..n_regions)
         .map(|i| cost_rows(n_samples, order, weights.region(i)))
         .collect::<Result<_, _>>()?;
-    let margin = config.pem.stability_margin;
-
-    // Stage B: MA(n) fits of the equation error, region by region.
-    let mut equation_errors = Vec::with_capacity(data.n_outputs());
-    for (output_idx, fit) in global.outputs.iter().enumerate() {
-        let (y, inputs) = signals(data, output_idx)?;
-        let mut v = vec![0.0; n_samples];
-        equation_error(
-            y,
-            &inputs,
-            fit.params.a(),
-            &fit.params.b().concat(),
-            order,
-            &mut v,
-        );
-        equation_errors.push(v);
-    }
-    let mut regions = Vec::with_capacity(n_regions);
-    for (region_idx, rows) in region_rows.iter().enumerate() {
-        let mut fits = Vec::with_capacity(data.n_outputs());
-        for (output_idx, v) in equation_errors.iter().enumerate() {
-            let scope = Scope {
-                output_idx,
-                region_idx: Some(region_idx),
-            };
-            let init = durbin(v, order, config.durbin_lags, rows, margin, scope)?;
-            let mut problem = PredictionProblem::new(
-                v,
-                Vec::new(),
-                [0, 0, order],
-                vec![rows.clone()],
-                output_idx,
-            );
-            let (c, summary) = minimise(&mut problem, init.clone(), &config.pem, scope)?;
-            fits.push(RegionOutputFit { c, init, summary });
-        }
-        regions.push(fits);
-    }
-
-    // Stage C: joint refinement, output by output.
+    let regions = stage_b(data, &global, &region_rows, config)?;
     let joint = if config.joint_refinement {
-        let mut res = Vec::with_capacity(data.n_outputs());
-        for (output_idx, fit) in global.outputs.iter().enumerate() {
-            let (y, inputs) = signals(data, output_idx)?;
-            let mut theta0 = fit.params.theta();
-            theta0.truncate(order * (1 + inputs.len()));
-            for fits in &regions {
-                theta0.extend_from_slice(&fits[output_idx].c);
-            }
-            let scope = Scope {
-                output_idx,
-                region_idx: None,
-            };
-            let mut problem = PredictionProblem::new(
-                y,
-                inputs.clone(),
-                [order, order, order],
-                region_rows.clone(),
-                output_idx,
-            );
-            let (theta, summary) = minimise(&mut problem, theta0, &config.pem, scope)?;
-            let n_common = order * (1 + inputs.len());
-            let region_c: Vec<Vec<f64>> = theta[n_common..]
-                .chunks(order)
-                .map(<[f64]>::to_vec)
-                .collect();
-            let params =
-                MisoArmaxParams::from_theta(&theta[..n_common + order], order, inputs.len());
-            res.push(JointOutputFit {
-                params,
-                region_c,
-                summary,
-            });
-        }
-        Some(res)
+        Some(stage_c(data, &global, &regions, &region_rows, config)?)
     } else {
         None
     };
@@ -201,7 +129,119 @@ pub fn regional_armax(
                 .collect(),
         ),
     };
-    let mut lambda = Vec::with_capacity(n_regions);
+    let lambda = innovation_covariances(data, &common, &region_c, &region_rows, order)?;
+    let model = mimo_model(&common, &region_c, lambda, data.n_inputs())?;
+    Ok(RegionalFit {
+        model,
+        global,
+        regions,
+        joint,
+    })
+}
+
+/// Stage B: with the global `Q`, `P` fixed, the MA(n) fit of the equation error of every output,
+/// region by region (Durbin's start, weighted PEM); indexed `[region][output]`.
+fn stage_b(
+    data: &IoData,
+    global: &ArmaxFit,
+    region_rows: &[RowSet],
+    config: &RegionalConfig,
+) -> Result<Vec<Vec<RegionOutputFit>>, IdentError> {
+    let order = config.order;
+    let n_samples = data.n_samples();
+    let margin = config.pem.stability_margin;
+    let mut equation_errors = Vec::with_capacity(data.n_outputs());
+    for (output_idx, fit) in global.outputs.iter().enumerate() {
+        let (y, inputs) = signals(data, output_idx)?;
+        let mut v = vec![0.0; n_samples];
+        equation_error(
+            y,
+            &inputs,
+            fit.params.a(),
+            &fit.params.b().concat(),
+            order,
+            &mut v,
+        );
+        equation_errors.push(v);
+    }
+    let mut regions = Vec::with_capacity(region_rows.len());
+    for (region_idx, rows) in region_rows.iter().enumerate() {
+        let mut fits = Vec::with_capacity(data.n_outputs());
+        for (output_idx, v) in equation_errors.iter().enumerate() {
+            let scope = Scope {
+                output_idx,
+                region_idx: Some(region_idx),
+            };
+            let init = durbin(v, order, config.durbin_lags, rows, margin, scope)?;
+            let mut problem = PredictionProblem::new(
+                v,
+                Vec::new(),
+                [0, 0, order],
+                vec![rows.clone()],
+                output_idx,
+            );
+            let (c, summary) = minimise(&mut problem, init.clone(), &config.pem, scope)?;
+            fits.push(RegionOutputFit { c, init, summary });
+        }
+        regions.push(fits);
+    }
+    Ok(regions)
+}
+
+/// Stage C: the joint refinement of `[Q_kk, P_k, D_1..D_M]`, output by output, from the stage A
+/// and B estimates.
+fn stage_c(
+    data: &IoData,
+    global: &ArmaxFit,
+    regions: &[Vec<RegionOutputFit>],
+    region_rows: &[RowSet],
+    config: &RegionalConfig,
+) -> Result<Vec<JointOutputFit>, IdentError> {
+    let order = config.order;
+    let mut res = Vec::with_capacity(data.n_outputs());
+    for (output_idx, fit) in global.outputs.iter().enumerate() {
+        let (y, inputs) = signals(data, output_idx)?;
+        let mut theta0 = fit.params.theta();
+        theta0.truncate(order * (1 + inputs.len()));
+        for fits in regions {
+            theta0.extend_from_slice(&fits[output_idx].c);
+        }
+        let scope = Scope {
+            output_idx,
+            region_idx: None,
+        };
+        let mut problem = PredictionProblem::new(
+            y,
+            inputs.clone(),
+            [order, order, order],
+            region_rows.to_vec(),
+            output_idx,
+        );
+        let (theta, summary) = minimise(&mut problem, theta0, &config.pem, scope)?;
+        let n_common = order * (1 + inputs.len());
+        let region_c: Vec<Vec<f64>> = theta[n_common..]
+            .chunks(order)
+            .map(<[f64]>::to_vec)
+            .collect();
+        let params = MisoArmaxParams::from_theta(&theta[..n_common + order], order, inputs.len());
+        res.push(JointOutputFit {
+            params,
+            region_c,
+            summary,
+        });
+    }
+    Ok(res)
+}
+
+/// `Λ_i`: the weighted second moment of the one-step errors of region `i`'s model over its rows.
+fn innovation_covariances(
+    data: &IoData,
+    common: &[&MisoArmaxParams],
+    region_c: &[Vec<&[f64]>],
+    region_rows: &[RowSet],
+    order: usize,
+) -> Result<Vec<nalgebra::DMatrix<f64>>, IdentError> {
+    let mut lambda = Vec::with_capacity(region_rows.len());
     for (region_idx, rows) in region_rows.iter().enumerate() {
         let mut eps = Vec::with_capacity(data.n_outputs());
         for (output_idx, params) in common.iter().enumerate() {
@@ -220,11 +260,5 @@ pub fn regional_armax(
         }
         lambda.push(rows.second_moment(&eps.iter().map(Vec::as_slice).collect::<Vec<_>>()));
     }
-    let model = mimo_model(&common, &region_c, lambda, data.n_inputs())?;
-    Ok(RegionalFit {
-        model,
-        global,
-        regions,
-        joint,
-    })
+    Ok(lambda)
 }
