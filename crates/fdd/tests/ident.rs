@@ -7,6 +7,7 @@ use nalgebra::DMatrix;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
+use statrs::distribution::{Binomial, DiscreteCDF};
 
 /// One output of a diagonal ARMAX system: `a` (n), `b` (r x n), `c` (n), innovation variance.
 struct MisoSystem {
@@ -90,8 +91,9 @@ fn record(systems: &[MisoSystem], n: usize, seed: u64) -> IoData {
 }
 
 /// method.md §7 T2 on the system of §1.3 (N = 5000): every estimate within 3 standard errors of
-/// its own covariance (or within 0.03), V within 5 % of λ/2, residual autocorrelation inside
-/// ±2.58/√N over lags 1..20 (at most one lag outside, see below), a few Gauss-Newton iterations, and no flagged stop, on three seeds.
+/// its own covariance (or within 0.03), V within 5 % of λ/2, a few Gauss-Newton iterations and no
+/// flagged stop, on three seeds. The whiteness of the residuals is tested over many seeds in
+/// [`pem_residuals_are_white_over_many_seeds`].
 #[test]
 fn pem_recovers_the_miso_armax_of_method_1_3() {
     let sys = system_1_3();
@@ -119,37 +121,54 @@ fn pem_recovers_the_miso_armax_of_method_1_3() {
             "seed {seed}: {} iterations",
             fit.summary.iterations
         );
+    }
+}
+
+/// method.md §7 T2, residual autocorrelation inside ±2.58/√N over lags 1..20, as a statistical
+/// statement over `S = 40` seeds of the §1.3 system (N = 5000, the first 50 one-step errors
+/// dropped). For a white sequence each lag leaves the band with probability
+/// `p = 2 (1 - Φ(2.58)) = 0.00988`, the lags asymptotically independently, so the number of lags
+/// outside over all `20 S = 800` is Binomial(800, p) (mean 7.9); estimating the 8 parameters only
+/// lowers the variance of the small lags (Box & Pierce 1970), which makes the count smaller. The
+/// test asserts a count of at most `k`, the smallest with `P(X > k) <= 1e-4` (k = 20,
+/// `P(X > 20) = 7.2e-5`): its false-failure probability is below 1e-4. The ARX(2) residuals of
+/// the same records are coloured (the MA part `1 + 0.6 z^-1 + 0.2 z^-2` is not modelled) and
+/// must exceed the same bound.
+#[test]
+fn pem_residuals_are_white_over_many_seeds() {
+    const N_SEEDS: u64 = 40;
+    const N_LAGS: usize = 20;
+    let sys = system_1_3();
+    let mut outside = 0;
+    let mut outside_arx = 0;
+    for seed in 0..N_SEEDS {
+        let data = record(std::slice::from_ref(&sys), 5000, 1000 + seed);
         let model = ident::armax(&data, 2, &PemConfig::standard())
             .unwrap()
             .model;
         let eps = ident::prediction_errors(&model, &data, None).unwrap();
-        let white = ident::whiteness(&eps.as_slice()[50..], 20).unwrap();
-        // A 99 % band over 20 lags: a white sequence has one lag outside with probability 0.18,
-        // two or more with probability 0.017; seeds 13 and 14 have none, seed 15 one (lag 17).
-        assert!(
-            white.n_outside <= 1,
-            "seed {seed}: {:?} band {}",
-            white.autocorrelation,
-            white.band
-        );
-        assert!(
-            white.max_abs() < 1.5 * white.band,
-            "seed {seed}: {}",
-            white.max_abs()
-        );
-        if seed != 15 {
-            assert!(white.is_white(), "seed {seed}");
-        }
-        // The ARX residual of the same record is coloured, and the statistic sees it.
+        outside += ident::whiteness(&eps.as_slice()[50..], N_LAGS)
+            .unwrap()
+            .n_outside;
         let arx = ident::arx(&data, 2).unwrap().model;
         let arx_eps = ident::prediction_errors(&arx, &data, None).unwrap();
-        assert!(
-            ident::whiteness(&arx_eps.as_slice()[50..], 20)
-                .unwrap()
-                .n_outside
-                >= 2
-        );
+        outside_arx += ident::whiteness(&arx_eps.as_slice()[50..], N_LAGS)
+            .unwrap()
+            .n_outside;
     }
+    let p_outside = statrs::function::erf::erfc(2.58 / std::f64::consts::SQRT_2);
+    let n_trials = N_SEEDS * N_LAGS as u64;
+    let binomial = Binomial::new(p_outside, n_trials).unwrap();
+    let bound = (0..=n_trials).find(|&k| binomial.sf(k) <= 1e-4).unwrap();
+    assert_eq!(bound, 20, "the bound of the doc comment");
+    assert!(
+        outside as u64 <= bound,
+        "{outside} of {n_trials} lags outside the 99 % band (bound {bound})"
+    );
+    assert!(
+        outside_arx as u64 > bound,
+        "ARX: only {outside_arx} of {n_trials} lags outside"
+    );
 }
 
 /// The §1.3 system with N = 200,000: the standard errors are about 0.003, so every parameter

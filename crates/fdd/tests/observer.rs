@@ -1,6 +1,8 @@
 //! Integration tests of the realisation and the residual generators (method.md §7: T1, T4-T10),
 //! online/batch equality and bad-input errors.
 
+mod simulate;
+
 use fdd::model::MimoArmax;
 use fdd::observer::{
     DesignError, DirectConfig, DirectForm, EigvecConfig, FaultDirections, FaultSignal,
@@ -13,6 +15,7 @@ use nalgebra::{Complex, DMatrix, DVector};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
+use simulate::{row, simulate_polynomial, simulate_state_space};
 
 // ---------------------------------------------------------------------------------------------
 // Helpers.
@@ -96,58 +99,6 @@ fn sorted_real_eigenvalues(a: &DMatrix<f64>) -> Vec<f64> {
     let mut v: Vec<f64> = eig.iter().map(|z| z.re).collect();
     v.sort_by(f64::total_cmp);
     v
-}
-
-fn row(mat: &DMatrix<f64>, t: usize) -> DVector<f64> {
-    mat.row(t).transpose()
-}
-
-/// `Q(z) y = P(z) u + D_i(z) d` from zero prehistory.
-fn simulate_polynomial(
-    model: &MimoArmax,
-    region: usize,
-    u: &DMatrix<f64>,
-    d: &DMatrix<f64>,
-) -> DMatrix<f64> {
-    let n_samples = u.nrows();
-    let d_i = model.d(region).unwrap();
-    let mut y = DMatrix::zeros(n_samples, model.n_outputs());
-    for t in 0..n_samples {
-        let mut y_t = row(d, t);
-        for j in 1..=model.order() {
-            if t >= j {
-                y_t += &model.p()[j - 1] * row(u, t - j) + &d_i[j - 1] * row(d, t - j)
-                    - &model.q()[j - 1] * row(&y, t - j);
-            }
-        }
-        y.set_row(t, &y_t.transpose());
-    }
-    y
-}
-
-/// `x(t+1) = A x + B u + E_i d + R1 f`, `y = C x + F d + R2 f` from `x(0) = x0`.
-fn simulate_state_space(
-    sys: &StateSpace,
-    region: usize,
-    u: &DMatrix<f64>,
-    d: &DMatrix<f64>,
-    x0: &DVector<f64>,
-    fault: Option<(&FaultDirections, &DMatrix<f64>)>,
-) -> DMatrix<f64> {
-    let mut x = x0.clone();
-    let mut y = DMatrix::zeros(u.nrows(), sys.n_outputs());
-    let e = sys.e(region).unwrap();
-    for t in 0..u.nrows() {
-        let mut y_t = sys.c() * &x + sys.f() * row(d, t);
-        let mut x_next = sys.a() * &x + sys.b() * row(u, t) + e * row(d, t);
-        if let Some((dirs, f)) = fault {
-            y_t += dirs.r2() * row(f, t);
-            x_next += dirs.r1() * row(f, t);
-        }
-        y.set_row(t, &y_t.transpose());
-        x = x_next;
-    }
-    y
 }
 
 /// The equation error `v = Q(z) y - P(z) u` from zero prehistory.
