@@ -18,6 +18,7 @@ pub mod data;
 pub mod evaluate;
 pub mod ident;
 pub mod isolate;
+mod linalg;
 pub mod model;
 pub mod norms;
 pub mod observer;
@@ -43,5 +44,5 @@ pub use observer::{
     DesignError, FaultDirections, GeneratorState, ResidualGenerator, classical, dead_beat,
     decoupled, direct,
 };
-pub use realise::{StateSpace, realise};
+pub use realise::{RealiseError, StateSpace, realise};
 pub use stats::{ConfusionMatrix, StatsError};
