@@ -127,25 +127,31 @@ impl Drop for Staging {
     }
 }
 
-/// Stages every artifact of a run: bytes as they are, figures drawn as PNG, recordings written by
-/// the Rerun SDK.
+/// Stages every artifact of a run: bytes as they are, figures laid out and drawn as PNG,
+/// recordings written by the Rerun SDK.
 pub fn stage_all(staging: &mut Staging, artifacts: &[Artifact]) -> anyhow::Result<()> {
+    use crate::figures;
     for artifact in artifacts {
-        match &artifact.content {
-            Content::Bytes(bytes) => staging.write(&artifact.path, bytes)?,
-            Content::ResidualFigure(figure) => {
-                let path = staging.path_for(&artifact.path)?;
-                crate::figures::draw_residuals(&path, figure)?;
-            }
-            Content::RegimeFigure { title, plots } => {
-                let path = staging.path_for(&artifact.path)?;
-                crate::figures::draw_regimes(&path, title, plots)?;
+        let layout = match &artifact.content {
+            Content::Bytes(bytes) => {
+                staging.write(&artifact.path, bytes)?;
+                continue;
             }
             Content::Recording(run) => {
                 let path = staging.path_for(&artifact.path)?;
                 crate::recording::write(&path, run)?;
+                continue;
             }
-        }
+            Content::ResidualFigure(figure) => figures::residual_layout(figure),
+            Content::RegimeFigure { title, plots } => figures::regime_layout(title, plots),
+            Content::HeatMapFigure(figure) => figures::heat_map_layout(figure)?,
+            Content::ConfusionFigure(figure) => figures::confusion_layout(figure)?,
+            Content::RocFigure(figure) => figures::roc_layout(figure),
+            Content::PdCurveFigure(figure) => figures::pd_curve_layout(figure),
+            Content::DelayFigure(figure) => figures::delay_layout(figure),
+        };
+        let path = staging.path_for(&artifact.path)?;
+        figures::draw(&path, &layout)?;
     }
     Ok(())
 }

@@ -20,7 +20,10 @@ use anyhow::Context as _;
 
 use self::format::fmt_num;
 use crate::design::Design;
-use crate::figures::{RatioPlot, ResidualFigure};
+use crate::figures::{
+    ConfusionFigure, DelayFigure, HeatMapFigure, PdCurveFigure, RatioPlot, ResidualFigure,
+    RocFigure,
+};
 use crate::recording::LoggedRun;
 use crate::results::RunResults;
 use crate::scenario::Scenario;
@@ -40,6 +43,16 @@ pub enum Content {
         /// Subplots.
         plots: Vec<RatioPlot>,
     },
+    /// Heat maps over two scales (the regime map), drawn as PNG.
+    HeatMapFigure(HeatMapFigure),
+    /// A confusion matrix (isolation), drawn as PNG.
+    ConfusionFigure(ConfusionFigure),
+    /// ROC curves, drawn as PNG.
+    RocFigure(RocFigure),
+    /// P_d against fault size, drawn as PNG.
+    PdCurveFigure(PdCurveFigure),
+    /// Detection-delay distributions, drawn as PNG.
+    DelayFigure(DelayFigure),
     /// A Rerun recording.
     Recording(Box<LoggedRun>),
 }
