@@ -10,7 +10,7 @@ use crate::thermo::{Gas, P_STD_PA, T_REF_K, T_STD_K, phi};
 
 /// Derived constants and the base-load design state (all SI).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Calibration {
+pub struct PlantCalibration {
     /// Base-load fuel flow `M_f0 = P_e0 / (eta_el LHV)` (kg/s).
     pub m_f0_kg_s: f64,
     /// Base-load turbine/exhaust flow `W_t0 = W_ex0` (kg/s).
@@ -65,7 +65,7 @@ pub struct Calibration {
     pub m_b0_kg: f64,
 }
 
-impl Calibration {
+impl PlantCalibration {
     /// Computes the derived constants from the base-load data of `spec` (§3.2).
     ///
     /// # Errors
@@ -211,7 +211,7 @@ mod tests {
 
     #[test]
     fn derived_constants_match_section_3() {
-        let c = Calibration::from_spec(&PlantSpec::nominal()).unwrap();
+        let c = PlantCalibration::from_spec(&PlantSpec::nominal()).unwrap();
         // §3.1 / §3.2 published (rounded) values.
         assert!(rel(c.m_f0_kg_s, 2.785) < 5e-4, "{}", c.m_f0_kg_s);
         assert!(rel(c.w_c0_kg_s, 143.05) < 5e-4);
@@ -237,12 +237,78 @@ mod tests {
         assert!(rel(c.surge_margin0, 0.18) < 0.01);
     }
 
+    /// Trims the whole model (component maps, Newton) at IGV fully open and the calibrated base
+    /// fuel flow, and checks the published base-load data of `spec` (§3.2, [S11], [S14]) at the
+    /// converged point: none of these quantities is read from the calibration, they come out of
+    /// the duct, compressor, combustor, Stodola, heat-soak and loss equations.
+    fn check_base_anchors_by_trim(spec: &PlantSpec) {
+        let plant = crate::Plant::new(spec.clone()).unwrap();
+        let exo = crate::Exogenous::nominal(spec);
+        let m_f0 = plant.calibration().m_f0_kg_s;
+        let steady = plant.trim(spec.igv_open_deg, m_f0, &exo).unwrap();
+        let p = &steady.point;
+        let checks = [
+            ("P_e", p.shaft.p_e_w, spec.base_p_e_w),
+            ("T_ot", p.heat_soak.t_ot_k, spec.base_t_ot_k),
+            ("W_ex", p.w_ex_kg_s, spec.base_w_ex_kg_s),
+            (
+                "eta_el",
+                p.shaft.p_e_w / (m_f0 * spec.lhv_j_kg),
+                spec.base_eta_el,
+            ),
+            ("PR", p.compressor.pr, spec.base_pr),
+            ("eta_c", p.compressor.eta_c, spec.base_eta_c),
+            ("dp_in", spec.p_amb_pa - p.p_ic_pa, spec.base_dp_inlet_pa),
+            ("dp_ex", p.p_ot_pa - spec.p_amb_pa, spec.base_dp_exhaust_pa),
+            (
+                "eta_mech",
+                p.shaft.p_e_w / p.shaft.p_sh_w,
+                spec.base_eta_mech,
+            ),
+            ("dp_b", 1.0 - p.p_3_pa / p.p_oc_pa, spec.combustor_dp_frac),
+        ];
+        for (name, got, want) in checks {
+            // The trim converges to a scaled residual of 1e-12; 1e-9 leaves room for its
+            // conditioning.
+            assert!(rel(got, want) < 1e-9, "{name}: {got} vs {want}");
+        }
+        // First law over the whole engine, with the exhaust enthalpy at the trimmed T_ot:
+        // eta_b M_f LHV + W_c h_a(T_amb) = P_sh + W_t h_g(T_ot) (steady: no heat soak, Q_m = 0).
+        let c = plant.calibration();
+        let heat_in = spec.eta_burner * m_f0 * spec.lhv_j_kg
+            + p.compressor.w_c_kg_s * spec.cp_air_j_kgk * (spec.t_amb_k - T_REF_K);
+        let heat_out =
+            p.shaft.p_sh_w + p.expander.w_t_kg_s * c.cp_gas_j_kgk * (p.heat_soak.t_ot_k - T_REF_K);
+        assert!(rel(heat_out, heat_in) < 1e-9, "{heat_out} vs {heat_in}");
+    }
+
     #[test]
-    fn base_energy_balance_is_closed_by_construction() {
+    fn trimmed_base_point_reproduces_the_published_anchors() {
         let spec = PlantSpec::nominal();
-        let c = Calibration::from_spec(&spec).unwrap();
-        let p_sh = c.p_t0_w - c.p_c0_w;
-        assert!(rel(p_sh, c.p_sh0_w) < 1e-12, "{p_sh} vs {}", c.p_sh0_w);
+        check_base_anchors_by_trim(&spec);
+        // The published heat rate of [S11], 11 247 kJ/kWh, is the efficiency of the data set.
+        let heat_rate_kj_kwh = 3600.0 / spec.base_eta_el;
+        assert!(rel(heat_rate_kj_kwh, 11_247.0) < 5e-4, "{heat_rate_kj_kwh}");
+    }
+
+    #[test]
+    fn a_recalibrated_machine_reproduces_its_own_anchors() {
+        // Another unit of the class: smaller, hotter, less efficient, with other losses.
+        let mut spec = PlantSpec::nominal();
+        for (name, value) in [
+            ("base_p_e_w", 38.0e6),
+            ("base_eta_el", 0.305),
+            ("base_t_ot_k", 830.0),
+            ("base_w_ex_kg_s", 140.0),
+            ("base_pr", 11.8),
+            ("base_eta_c", 0.865),
+            ("base_dp_inlet_pa", 1200.0),
+            ("base_dp_exhaust_pa", 3000.0),
+            ("base_eta_mech", 0.975),
+        ] {
+            spec.set(name, value).unwrap();
+        }
+        check_base_anchors_by_trim(&spec);
     }
 
     #[test]
@@ -250,7 +316,7 @@ mod tests {
         let mut spec = PlantSpec::nominal();
         spec.loss_l2_w = 5.0e6; // Larger than the total loss.
         assert!(matches!(
-            Calibration::from_spec(&spec),
+            PlantCalibration::from_spec(&spec),
             Err(TurbineError::Calibration { what: "l0_w", .. })
         ));
     }

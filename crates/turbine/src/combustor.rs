@@ -2,7 +2,7 @@
 //! §2.4): mass and energy balances of the hot gas (`dm_b/dt`, `dT_3/dt`), the plenum pressure
 //! `p_oc = m_b R_g T_3 / V_b` and the "cold loss" pressure drop `eps = eps0 (G/G0)^2`.
 
-use crate::calibration::Calibration;
+use crate::calibration::PlantCalibration;
 use crate::params::PlantSpec;
 use crate::thermo::Gas;
 
@@ -35,7 +35,7 @@ pub struct CombustorRates {
 impl Combustor {
     /// Builds the combustor from the spec and the calibration (cp_g, G0).
     #[must_use]
-    pub fn new(spec: &PlantSpec, calibration: &Calibration) -> Self {
+    pub fn new(spec: &PlantSpec, calibration: &PlantCalibration) -> Self {
         Self {
             r_over_v: spec.r_gas_j_kgk / spec.v_b_m3,
             air: Gas {
@@ -112,7 +112,7 @@ mod tests {
     #[test]
     fn base_point_is_an_equilibrium() {
         let spec = PlantSpec::nominal();
-        let c = Calibration::from_spec(&spec).unwrap();
+        let c = PlantCalibration::from_spec(&spec).unwrap();
         let comb = Combustor::new(&spec, &c);
         let m_b = comb.mass(c.p_oc0_pa, c.t_30_k);
         assert!((comb.pressure(m_b, c.t_30_k) - c.p_oc0_pa).abs() < 1e-6);
@@ -132,7 +132,7 @@ mod tests {
     #[test]
     fn more_fuel_heats_the_gas() {
         let spec = PlantSpec::nominal();
-        let c = Calibration::from_spec(&spec).unwrap();
+        let c = PlantCalibration::from_spec(&spec).unwrap();
         let comb = Combustor::new(&spec, &c);
         let m_b = comb.mass(c.p_oc0_pa, c.t_30_k);
         let rates = comb.rates(

@@ -3,7 +3,7 @@
 //! `w(PR)` between choke and surge, an efficiency island `eta_c(w, a, N_c)` and the outlet
 //! temperature from the isentropic-efficiency definition.
 
-use crate::calibration::Calibration;
+use crate::calibration::PlantCalibration;
 use crate::params::PlantSpec;
 use crate::thermo::{P_STD_PA, PowerNear, T_STD_K};
 
@@ -102,7 +102,7 @@ impl CompressorPoint {
 impl Compressor {
     /// Builds the compressor from the spec and the calibration (W_ch0, eta_c0).
     #[must_use]
-    pub fn new(spec: &PlantSpec, calibration: &Calibration) -> Self {
+    pub fn new(spec: &PlantSpec, calibration: &PlantCalibration) -> Self {
         Self {
             w_ch0_kg_s: calibration.w_ch0_kg_s,
             pr_s0_minus_one: spec.pr_surge - 1.0,
@@ -232,9 +232,9 @@ pub fn t_out_isentropic_eff(t_in_k: f64, pr: f64, kappa: f64, eta: f64) -> f64 {
 mod tests {
     use super::*;
 
-    fn base() -> (PlantSpec, Calibration, Compressor) {
+    fn base() -> (PlantSpec, PlantCalibration, Compressor) {
         let spec = PlantSpec::nominal();
-        let calibration = Calibration::from_spec(&spec).unwrap();
+        let calibration = PlantCalibration::from_spec(&spec).unwrap();
         let compressor = Compressor::new(&spec, &calibration);
         (spec, calibration, compressor)
     }

@@ -2,7 +2,7 @@
 //! `W_ex = C_ex sqrt(rho_ot) phi(p_ot - p_amb)` with `rho_ot = p_ot / (R_g T_ot)`, and the plenum
 //! pressure obeys `dp_ot/dt = gamma_g R_g T_ot (W_t - W_ex) / V_ex`.
 
-use crate::calibration::Calibration;
+use crate::calibration::PlantCalibration;
 use crate::params::PlantSpec;
 
 /// The exhaust plenum and stack.
@@ -21,7 +21,7 @@ pub struct Exhaust {
 impl Exhaust {
     /// Builds the exhaust from the spec and the calibrated `C_ex`.
     #[must_use]
-    pub fn new(spec: &PlantSpec, calibration: &Calibration) -> Self {
+    pub fn new(spec: &PlantSpec, calibration: &PlantCalibration) -> Self {
         Self {
             c_ex: calibration.c_ex,
             d2_pa2: spec.phi_smoothing_pa * spec.phi_smoothing_pa,
@@ -55,7 +55,7 @@ mod tests {
     #[test]
     fn base_flow_gives_25_mbar_loss() {
         let spec = PlantSpec::nominal();
-        let calibration = Calibration::from_spec(&spec).unwrap();
+        let calibration = PlantCalibration::from_spec(&spec).unwrap();
         let exhaust = Exhaust::new(&spec, &calibration);
         let w = exhaust.flow(spec.p_amb_pa + 2500.0, spec.base_t_ot_k, spec.p_amb_pa);
         let rho = (spec.p_amb_pa + 2500.0) / (spec.r_gas_j_kgk * spec.base_t_ot_k);

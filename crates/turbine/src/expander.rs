@@ -5,7 +5,7 @@
 //! temperature `T_t,exp = T_3 - eta_t dh_is / cp_g`. (File named `expander` to avoid clashing with
 //! the crate name.)
 
-use crate::calibration::Calibration;
+use crate::calibration::PlantCalibration;
 use crate::params::PlantSpec;
 use crate::thermo::PowerNear;
 
@@ -51,7 +51,7 @@ pub struct ExpanderPoint {
 impl Expander {
     /// Builds the expander from the calibration (K_t, dh_is0, eta_t0, cp_g).
     #[must_use]
-    pub fn new(spec: &PlantSpec, calibration: &Calibration) -> Self {
+    pub fn new(spec: &PlantSpec, calibration: &PlantCalibration) -> Self {
         Self {
             k_t: calibration.k_t,
             cp_gas_j_kgk: calibration.cp_gas_j_kgk,
@@ -128,7 +128,7 @@ mod tests {
     #[test]
     fn base_point_reproduces_calibration() {
         let spec = PlantSpec::nominal();
-        let c = Calibration::from_spec(&spec).unwrap();
+        let c = PlantCalibration::from_spec(&spec).unwrap();
         let turbine = Expander::new(&spec, &c);
         let point = turbine.evaluate(c.p_30_pa, c.t_30_k, c.p_ot0_pa, 1.0, 1.0, 1.0);
         assert!((point.w_t_kg_s - c.w_t0_kg_s).abs() < 1e-9);
@@ -140,7 +140,7 @@ mod tests {
     #[test]
     fn flow_is_nearly_choked() {
         let spec = PlantSpec::nominal();
-        let c = Calibration::from_spec(&spec).unwrap();
+        let c = PlantCalibration::from_spec(&spec).unwrap();
         let turbine = Expander::new(&spec, &c);
         let a = turbine.evaluate(c.p_30_pa, c.t_30_k, c.p_ot0_pa, 1.0, 1.0, 1.0);
         let b = turbine.evaluate(c.p_30_pa, c.t_30_k, 1.02 * c.p_ot0_pa, 1.0, 1.0, 1.0);

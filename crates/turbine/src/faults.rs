@@ -11,7 +11,7 @@
 
 use crate::actuators::{ActuatorTargets, Actuators};
 use crate::error::{Result, TurbineError};
-use crate::record::{N_SIGNALS, Signal, SignalMeans};
+use crate::signal::{N_SIGNALS, Signal, SignalMeans};
 
 /// An actuator.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -2,7 +2,7 @@
 //! `Q_m = hA (T_t,exp - T_m)` with the expanded gas, `hA = hA0 (W_t / W_t0)^0.8`, so that
 //! `C_m dT_m/dt = Q_m` and the exhaust leaves at `T_ot = T_t,exp - Q_m / (W_t cp_g)`.
 
-use crate::calibration::Calibration;
+use crate::calibration::PlantCalibration;
 use crate::params::PlantSpec;
 use crate::thermo::PowerNear;
 
@@ -33,7 +33,7 @@ pub struct HeatSoakPoint {
 impl HeatSoak {
     /// Builds the heat-soak model.
     #[must_use]
-    pub fn new(spec: &PlantSpec, calibration: &Calibration) -> Self {
+    pub fn new(spec: &PlantSpec, calibration: &PlantCalibration) -> Self {
         Self {
             ha0_w_k: spec.ha0_w_k,
             inv_w_t0: 1.0 / calibration.w_t0_kg_s,
@@ -90,7 +90,7 @@ mod tests {
     #[test]
     fn metal_time_constant_is_120_s_and_energy_is_conserved() {
         let spec = PlantSpec::nominal();
-        let calibration = Calibration::from_spec(&spec).unwrap();
+        let calibration = PlantCalibration::from_spec(&spec).unwrap();
         let soak = HeatSoak::new(&spec, &calibration);
         let w_t = calibration.w_t0_kg_s;
         let point = soak.evaluate(w_t, 820.0, 810.0);

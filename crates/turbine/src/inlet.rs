@@ -2,7 +2,7 @@
 //! and duct pass `W_in = C_in sqrt(rho_amb) phi(p_amb - p_ic)`, and the plenum pressure obeys
 //! `dp_ic/dt = gamma_a R_a T_amb (W_in - W_c) / V_in`.
 
-use crate::calibration::Calibration;
+use crate::calibration::PlantCalibration;
 use crate::params::PlantSpec;
 use crate::thermo::phi;
 
@@ -22,7 +22,7 @@ pub struct Inlet {
 impl Inlet {
     /// Builds the inlet from the spec and the calibrated `C_in`.
     #[must_use]
-    pub fn new(spec: &PlantSpec, calibration: &Calibration) -> Self {
+    pub fn new(spec: &PlantSpec, calibration: &PlantCalibration) -> Self {
         Self {
             c_in: calibration.c_in,
             d2_pa2: spec.phi_smoothing_pa * spec.phi_smoothing_pa,
@@ -59,7 +59,7 @@ mod tests {
     #[test]
     fn base_flow_gives_ten_mbar_loss() {
         let spec = PlantSpec::nominal();
-        let calibration = Calibration::from_spec(&spec).unwrap();
+        let calibration = PlantCalibration::from_spec(&spec).unwrap();
         let inlet = Inlet::new(&spec, &calibration);
         let coef = inlet.ambient_coefficient(spec.p_amb_pa, spec.t_amb_k);
         let w = inlet.flow(coef, spec.p_amb_pa, spec.p_amb_pa - 1000.0);

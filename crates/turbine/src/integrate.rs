@@ -202,7 +202,7 @@ impl<'a> Stepper<'a> {
         self.check_targets(targets)?;
         exo.validate()?;
         let t_secs = state.time_secs();
-        let plant = self.plant;
+        let plant = self.plant.model();
         let ctx = plant.context(exo, self.connection);
         let mut x = state.plant.to_array();
         if self.connection == Connection::Grid {
@@ -263,7 +263,7 @@ impl<'a> Stepper<'a> {
                 reason: "must be at least 1",
             });
         };
-        check_point(&point, plant.spec().lean_limit_far, self.connection, t_secs)?;
+        check_point(&point, plant.spec.lean_limit_far, self.connection, t_secs)?;
         check_state(&x, t_secs + SAMPLE_TIME_SECS)?;
         let readings = state.plant.readings();
         state.plant = PlantState::from_array(&x);

@@ -16,7 +16,8 @@
 //!   [`schedule`] (the open-loop `a*(L)`, `M_f*(L)` of table 3.3).
 //! - Time stepping: [`integrate`] ([`Stepper::step`], RK4 at 0.1 s samples).
 //! - Experiments: [`programme`] (load programme, PRBS/multilevel excitation, supervisory PI
-//!   control), [`disturbances`], [`faults`], [`noise`], [`record`] and [`mod@simulate`] (stage 1
+//!   control), [`disturbances`], [`faults`], [`noise`], [`signal`] (the measured signals and their means),
+//!   [`record`] and [`mod@simulate`] (stage 1
 //!   [`simulate_trajectory`], stage 2 [`measure`], one call [`simulate()`]).
 //!
 //! # Example
@@ -55,7 +56,10 @@
 
 #![warn(missing_docs)]
 // Library code never panics on bad input: no unwrap, expect or panic outside tests.
-#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
+)]
 // `!(a < b)` comparisons are deliberate: they reject NaN along with out-of-range values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
@@ -79,12 +83,13 @@ pub mod record;
 pub mod schedule;
 pub mod sensors;
 pub mod shaft;
+pub mod signal;
 pub mod simulate;
 pub mod steady_state;
 pub mod thermo;
 
 pub use actuators::{ActuatorTargets, Actuators};
-pub use calibration::Calibration;
+pub use calibration::PlantCalibration;
 pub use disturbances::{Disturbances, Profile};
 pub use error::{TurbineError, Unphysical};
 pub use faults::{
@@ -98,11 +103,12 @@ pub use programme::{
     Amplitude, Excitation, ExcitationKind, LoadPoint, LoadProgramme, Operation, PiGains, Programme,
     Supervisor,
 };
-pub use record::{
-    INPUT_NAMES, INPUT_UNITS, N_INPUTS, N_OUTPUTS, N_SIGNALS, OUTPUT_NAMES, OUTPUT_UNITS, Record,
-    Signal, SignalMeans, Trajectory,
-};
+pub use record::{Record, Trajectory};
 pub use schedule::{LoadSchedule, ScheduledInputs};
 pub use shaft::Connection;
+pub use signal::{
+    INPUT_NAMES, INPUT_UNITS, N_INPUTS, N_OUTPUTS, N_SIGNALS, OUTPUT_NAMES, OUTPUT_UNITS, Signal,
+    SignalMeans,
+};
 pub use simulate::{fault_flags, measure, measure_signals, simulate, simulate_trajectory};
 pub use steady_state::{SteadyState, TrimGuess, TrimProblem};

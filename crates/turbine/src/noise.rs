@@ -10,7 +10,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
 use crate::error::{Result, TurbineError};
-use crate::record::{N_SIGNALS, Signal, SignalMeans};
+use crate::signal::{N_SIGNALS, Signal, SignalMeans};
 
 /// Noise level of one signal.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,6 +1,6 @@
 //! The plant parameter set: one typed, documented, validated struct ([`PlantSpec`]) whose
 //! defaults are turbine-model.md §3.1 (and the base-load data of §3.2 from which
-//! [`crate::Calibration`] derives the remaining constants). A keyed interface
+//! [`crate::PlantCalibration`] derives the remaining constants). A keyed interface
 //! ([`PlantSpec::set`], [`PlantSpec::get`], [`PlantSpec::names`]) lets a scenario file override any
 //! parameter by its name; every name carries its unit.
 
@@ -79,7 +79,7 @@ macro_rules! plant_params {
         ///
         /// [`PlantSpec::nominal`] gives the published defaults; [`PlantSpec::set`] overrides one by
         /// name with validation. Derived constants (K_t, C_in, C_ex, W_ch0, eta_c0, eta_t0, L0, cp_g,
-        /// ...) are not here: [`crate::Calibration`] computes them from the base-load data below.
+        /// ...) are not here: [`crate::PlantCalibration`] computes them from the base-load data below.
         #[derive(Debug, Clone, PartialEq)]
         pub struct PlantSpec {
             $( #[doc = concat!($doc, "; unit: ", $unit)] pub $field: f64, )*

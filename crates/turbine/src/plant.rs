@@ -1,10 +1,10 @@
 //! The assembled plant (turbine-model.md §1-§2): component instances built from one validated
-//! [`PlantSpec`] and its [`Calibration`], the 15/16-element state vector [`PlantState`], the
+//! [`PlantSpec`] and its [`PlantCalibration`], the 15/16-element state vector [`PlantState`], the
 //! exogenous (unknown-input) conditions [`Exogenous`], and the right-hand side `f(x, u)` that
 //! evaluates the components in the order of §2 and returns every algebraic quantity.
 
 use crate::actuators::{ActuatorTargets, Actuators};
-use crate::calibration::Calibration;
+use crate::calibration::PlantCalibration;
 use crate::combustor::Combustor;
 use crate::compressor::{Compressor, CompressorConditions, CompressorPoint, CompressorPowers};
 use crate::error::{Result, TurbineError, check_finite_input};
@@ -270,8 +270,16 @@ pub(crate) struct Context {
 /// The plant: parameters, calibration, components and the IGV/fuel load schedule.
 #[derive(Debug, Clone)]
 pub struct Plant {
-    spec: PlantSpec,
-    calibration: Calibration,
+    model: Model,
+    schedule: LoadSchedule,
+}
+
+/// The physics of the plant: the validated parameters, their calibration and the component
+/// instances. A [`Plant`] is a model together with the load schedule trimmed on it.
+#[derive(Debug, Clone)]
+pub(crate) struct Model {
+    pub(crate) spec: PlantSpec,
+    pub(crate) calibration: PlantCalibration,
     pub(crate) inlet: Inlet,
     pub(crate) compressor: Compressor,
     pub(crate) combustor: Combustor,
@@ -281,7 +289,6 @@ pub struct Plant {
     pub(crate) shaft: Shaft,
     pub(crate) actuators: Actuators,
     pub(crate) sensors: Sensors,
-    schedule: LoadSchedule,
 }
 
 impl Plant {
@@ -291,35 +298,26 @@ impl Plant {
     /// [`TurbineError::InvalidParameter`], [`TurbineError::Calibration`], or a trim error if the
     /// schedule cannot be computed for this parameter set.
     pub fn new(spec: PlantSpec) -> Result<Self> {
-        let calibration = Calibration::from_spec(&spec)?;
-        let mut plant = Self {
-            inlet: Inlet::new(&spec, &calibration),
-            compressor: Compressor::new(&spec, &calibration),
-            combustor: Combustor::new(&spec, &calibration),
-            expander: Expander::new(&spec, &calibration),
-            heat_soak: HeatSoak::new(&spec, &calibration),
-            exhaust: Exhaust::new(&spec, &calibration),
-            shaft: Shaft::new(&spec, &calibration),
-            actuators: Actuators::new(&spec),
-            sensors: Sensors::new(&spec),
-            spec,
-            calibration,
-            schedule: LoadSchedule::empty(),
-        };
-        plant.schedule = LoadSchedule::new(&plant)?;
-        Ok(plant)
+        let model = Model::new(spec)?;
+        let schedule = LoadSchedule::from_model(&model)?;
+        Ok(Self { model, schedule })
+    }
+
+    /// The physics (parameters, calibration, components).
+    pub(crate) fn model(&self) -> &Model {
+        &self.model
     }
 
     /// The parameter set.
     #[must_use]
     pub fn spec(&self) -> &PlantSpec {
-        &self.spec
+        &self.model.spec
     }
 
     /// The derived constants.
     #[must_use]
-    pub fn calibration(&self) -> &Calibration {
-        &self.calibration
+    pub fn calibration(&self) -> &PlantCalibration {
+        &self.model.calibration
     }
 
     /// The open-loop IGV/fuel schedule `a*(L)`, `M_f*(L)` of §4 (table 3.3).
@@ -331,13 +329,74 @@ impl Plant {
     /// The IGV isotherm of §4: the base-load exhaust temperature (K).
     #[must_use]
     pub fn isotherm_k(&self) -> f64 {
-        self.spec.base_t_ot_k
+        self.model.isotherm_k()
     }
 
     /// Base-load electrical power (W).
     #[must_use]
     pub fn base_power_w(&self) -> f64 {
-        self.spec.base_p_e_w
+        self.model.spec.base_p_e_w
+    }
+
+    /// Largest diagonal rate `|d f_i / d x_i|` (1/s) of the process and sensor states at the
+    /// base-load point (the inlet plenum, about 57 1/s with the §3.1 volumes); infinity if the
+    /// base point cannot be trimmed.
+    #[must_use]
+    pub fn fastest_rate_per_secs(&self) -> f64 {
+        self.model.fastest_rate_per_secs()
+    }
+
+    /// All algebraic quantities of `state` under `exo` (e.g. to inspect a trimmed point).
+    ///
+    /// # Errors
+    /// [`TurbineError::InvalidInput`] if `exo` is not valid.
+    pub fn evaluate(
+        &self,
+        state: &PlantState,
+        exo: &Exogenous,
+        connection: Connection,
+    ) -> Result<Algebraic> {
+        self.model.evaluate(state, exo, connection)
+    }
+
+    /// Time derivative of `state` (all 16 components; the speed derivative is zero when
+    /// grid-connected) with the actuators driven to `targets`.
+    ///
+    /// # Errors
+    /// [`TurbineError::InvalidInput`] if `exo` is not valid.
+    pub fn derivative(
+        &self,
+        state: &PlantState,
+        targets: &ActuatorTargets,
+        exo: &Exogenous,
+        connection: Connection,
+    ) -> Result<[f64; N_STATES]> {
+        self.model.derivative(state, targets, exo, connection)
+    }
+}
+
+impl Model {
+    /// Validates `spec`, calibrates it and builds the components.
+    fn new(spec: PlantSpec) -> Result<Self> {
+        let calibration = PlantCalibration::from_spec(&spec)?;
+        Ok(Self {
+            inlet: Inlet::new(&spec, &calibration),
+            compressor: Compressor::new(&spec, &calibration),
+            combustor: Combustor::new(&spec, &calibration),
+            expander: Expander::new(&spec, &calibration),
+            heat_soak: HeatSoak::new(&spec, &calibration),
+            exhaust: Exhaust::new(&spec, &calibration),
+            shaft: Shaft::new(&spec, &calibration),
+            actuators: Actuators::new(&spec),
+            sensors: Sensors::new(&spec),
+            spec,
+            calibration,
+        })
+    }
+
+    /// The IGV isotherm of §4: the base-load exhaust temperature (K).
+    pub(crate) fn isotherm_k(&self) -> f64 {
+        self.spec.base_t_ot_k
     }
 
     pub(crate) fn power_cache(&self) -> PowerCache {
@@ -519,11 +578,8 @@ impl Plant {
         (dx, alg)
     }
 
-    /// Largest diagonal rate `|d f_i / d x_i|` (1/s) of the process and sensor states at the
-    /// base-load point (the inlet plenum, about 57 1/s with the §3.1 volumes); infinity if the
-    /// base point cannot be trimmed.
-    #[must_use]
-    pub fn fastest_rate_per_secs(&self) -> f64 {
+    /// See [`Plant::fastest_rate_per_secs`].
+    fn fastest_rate_per_secs(&self) -> f64 {
         let exo = Exogenous::nominal(&self.spec);
         let Ok(steady) = self.trim(self.spec.igv_open_deg, self.calibration.m_f0_kg_s, &exo) else {
             return f64::INFINITY;
@@ -552,11 +608,8 @@ impl Plant {
         fastest
     }
 
-    /// All algebraic quantities of `state` under `exo` (e.g. to inspect a trimmed point).
-    ///
-    /// # Errors
-    /// [`TurbineError::InvalidInput`] if `exo` is not valid.
-    pub fn evaluate(
+    /// See [`Plant::evaluate`].
+    pub(crate) fn evaluate(
         &self,
         state: &PlantState,
         exo: &Exogenous,
@@ -583,12 +636,8 @@ impl Plant {
         ))
     }
 
-    /// Time derivative of `state` (all 16 components; the speed derivative is zero when
-    /// grid-connected) with the actuators driven to `targets`.
-    ///
-    /// # Errors
-    /// [`TurbineError::InvalidInput`] if `exo` is not valid.
-    pub fn derivative(
+    /// See [`Plant::derivative`].
+    pub(crate) fn derivative(
         &self,
         state: &PlantState,
         targets: &ActuatorTargets,

@@ -5,7 +5,7 @@
 //! separately on each side of the isotherm knee (so the kink of `a*(L)` is kept).
 
 use crate::error::Result;
-use crate::plant::{Exogenous, Plant};
+use crate::plant::{Exogenous, Model, Plant};
 use crate::steady_state::{TrimGuess, TrimProblem};
 
 /// Spacing of the schedule nodes (p.u. of base load).
@@ -29,28 +29,24 @@ pub struct LoadSchedule {
     igv_slopes: Vec<f64>,
     m_f_slopes: Vec<f64>,
     knee_idx: usize,
+    knee_load_pu: f64,
 }
 
 impl LoadSchedule {
-    /// An empty schedule (placeholder while a plant is being built).
-    #[must_use]
-    pub(crate) const fn empty() -> Self {
-        Self {
-            loads_pu: Vec::new(),
-            igv_deg: Vec::new(),
-            m_f_kg_s: Vec::new(),
-            igv_slopes: Vec::new(),
-            m_f_slopes: Vec::new(),
-            knee_idx: 0,
-        }
-    }
-
-    /// Trims the schedule nodes at the nominal (base-data) ambient.
+    /// Trims the schedule nodes of `plant` at the nominal (base-data) ambient (the schedule
+    /// that [`Plant::new`] computes and [`Plant::schedule`] returns).
     ///
     /// # Errors
     /// A trim error if a node does not converge.
     pub fn new(plant: &Plant) -> Result<Self> {
-        let spec = plant.spec();
+        Self::from_model(plant.model())
+    }
+
+    /// Trims the schedule nodes of `plant` at the nominal (base-data) ambient. The nodes span
+    /// `[0, 1]` (a 0.025 p.u. grid with the isotherm knee inserted), so there are
+    /// always at least two.
+    pub(crate) fn from_model(plant: &Model) -> Result<Self> {
+        let spec = &plant.spec;
         let exo = Exogenous::nominal(spec);
         let t_iso = plant.isotherm_k();
         let p_base = spec.base_p_e_w;
@@ -60,7 +56,7 @@ impl LoadSchedule {
                 igv_deg: spec.igv_min_load_deg,
                 t_ot_k: t_iso,
             },
-            &TrimGuess::cold(plant, &exo),
+            &TrimGuess::cold_for(plant, &exo),
             &exo,
         )?;
         let knee_load = (knee.point.shaft.p_e_w / p_base).clamp(0.0, 1.0);
@@ -105,6 +101,7 @@ impl LoadSchedule {
         }
         let igv_slopes = pchip_slopes_split(&loads, &igv, knee_idx);
         let m_f_slopes = pchip_slopes_split(&loads, &m_f, knee_idx);
+        debug_assert!(loads.len() >= 2 && loads[0] == 0.0 && loads[loads.len() - 1] == 1.0);
         Ok(Self {
             loads_pu: loads,
             igv_deg: igv,
@@ -112,16 +109,14 @@ impl LoadSchedule {
             igv_slopes,
             m_f_slopes,
             knee_idx,
+            knee_load_pu: knee_load,
         })
     }
 
     /// Load (p.u.) at the end of the isotherm, where the IGV reaches its minimum loaded angle.
     #[must_use]
     pub fn knee_load_pu(&self) -> f64 {
-        self.loads_pu
-            .get(self.knee_idx)
-            .copied()
-            .unwrap_or(f64::NAN)
+        self.knee_load_pu
     }
 
     /// The tabulated nodes `(L, a*, M_f*)`.
@@ -133,22 +128,18 @@ impl LoadSchedule {
             .map(|((l, a), f)| (*l, *a, *f))
     }
 
-    /// Scheduled inputs for `load_pu`, clamped to the tabulated range `[0, 1]`.
+    /// Scheduled inputs for `load_pu`, clamped to the tabulated range `[0, 1]` (a NaN load, which
+    /// a validated [`crate::LoadProgramme`] never holds, gives NaN inputs).
     #[must_use]
     pub fn inputs(&self, load_pu: f64) -> ScheduledInputs {
-        let n = self.loads_pu.len();
-        if n < 2 {
-            return ScheduledInputs {
-                igv_deg: f64::NAN,
-                m_f_kg_s: f64::NAN,
-            };
-        }
-        let l = load_pu.clamp(self.loads_pu[0], self.loads_pu[n - 1]);
-        let i = match self.loads_pu.partition_point(|x| *x <= l) {
-            0 => 0,
-            p if p >= n => n - 2,
-            p => p - 1,
-        };
+        let l = load_pu.clamp(0.0, 1.0);
+        // The interval [x_i, x_{i+1}] holding l; there are at least two nodes (see `from_model`).
+        let last_interval = self.loads_pu.len().saturating_sub(2);
+        let i = self
+            .loads_pu
+            .partition_point(|x| *x <= l)
+            .saturating_sub(1)
+            .min(last_interval);
         ScheduledInputs {
             igv_deg: hermite(
                 &self.loads_pu,

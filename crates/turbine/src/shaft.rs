@@ -2,7 +2,7 @@
 //! lumped bearing/gear/generator losses `P_loss = L0 + L2 (P_sh / P_sh0)^2`, electrical power
 //! `P_e = P_sh - P_loss`, and, islanded only, the speed `dN/dt = (P_e - P_load) / (2 H S_b N)`.
 
-use crate::calibration::Calibration;
+use crate::calibration::PlantCalibration;
 use crate::params::PlantSpec;
 
 /// How the generator is connected (§1.4).
@@ -43,7 +43,7 @@ pub struct ShaftPoint {
 impl Shaft {
     /// Builds the shaft from the calibration (L0, P_sh0) and the inertia parameters.
     #[must_use]
-    pub fn new(spec: &PlantSpec, calibration: &Calibration) -> Self {
+    pub fn new(spec: &PlantSpec, calibration: &PlantCalibration) -> Self {
         Self {
             l0_w: calibration.l0_w,
             l2_w: spec.loss_l2_w,
@@ -81,7 +81,7 @@ mod tests {
     #[test]
     fn base_losses_give_published_power() {
         let spec = PlantSpec::nominal();
-        let c = Calibration::from_spec(&spec).unwrap();
+        let c = PlantCalibration::from_spec(&spec).unwrap();
         let shaft = Shaft::new(&spec, &c);
         let point = shaft.evaluate(c.p_t0_w, c.p_c0_w);
         assert!(

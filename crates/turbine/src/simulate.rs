@@ -12,7 +12,8 @@ use crate::integrate::{IntegratorSettings, SAMPLE_TIME_SECS, SimState, Stepper};
 use crate::noise::{NoiseSigmas, NoiseStream};
 use crate::plant::{Exogenous, Plant};
 use crate::programme::{ExcitationGenerator, Operation, Programme, Supervisor, SupervisorState};
-use crate::record::{N_INPUTS, N_OUTPUTS, N_SIGNALS, Record, Trajectory};
+use crate::record::{Record, Trajectory};
+use crate::signal::{N_INPUTS, N_OUTPUTS, N_SIGNALS};
 
 /// Stage 1: the noise-free trajectory of an open-loop programme with the given actuator faults.
 ///
@@ -320,7 +321,7 @@ impl<'a> Run<'a> {
         base_command: [f64; 2],
         scheduled: [f64; 2],
     ) -> Result<()> {
-        let actuators = &self.plant.actuators;
+        let actuators = &self.plant.model().actuators;
         let command = [
             actuators.clamp_igv(base_command[0] + self.igv_excitation.value(t, scheduled[0])),
             (base_command[1] + self.fuel_excitation.value(t, scheduled[1])).max(0.0),

@@ -7,7 +7,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::error::{Result, TurbineError, check_finite_input};
-use crate::plant::{Algebraic, Exogenous, Plant, PlantState};
+use crate::plant::{Algebraic, Exogenous, Model, Plant, PlantState};
 use crate::sensors::Sensors;
 use crate::shaft::Connection;
 
@@ -87,8 +87,13 @@ impl TrimGuess {
     /// A generic cold start, independent of the load: mid-range pressures and temperature.
     #[must_use]
     pub fn cold(plant: &Plant, exo: &Exogenous) -> Self {
-        let spec = plant.spec();
-        let c = plant.calibration();
+        Self::cold_for(plant.model(), exo)
+    }
+
+    /// [`TrimGuess::cold`] for the model alone.
+    pub(crate) fn cold_for(model: &Model, exo: &Exogenous) -> Self {
+        let spec = &model.spec;
+        let c = &model.calibration;
         Self {
             p_ic_pa: exo.p_amb_pa - 500.0,
             p_oc_pa: 0.75 * c.p_oc0_pa * exo.p_amb_pa / spec.p_amb_pa,
@@ -119,8 +124,7 @@ impl Plant {
     /// # Errors
     /// [`TurbineError::InvalidInput`] for invalid inputs, [`TurbineError::TrimNotConverged`].
     pub fn trim(&self, igv_deg: f64, m_f_kg_s: f64, exo: &Exogenous) -> Result<SteadyState> {
-        let problem = TrimProblem::Inputs { igv_deg, m_f_kg_s };
-        self.trim_with(&problem, &TrimGuess::cold(self, exo), exo)
+        self.model().trim(igv_deg, m_f_kg_s, exo)
     }
 
     /// Steady state for the load set-point `load_pu` (p.u. of base power, in `[0, 1]`) with the
@@ -131,6 +135,42 @@ impl Plant {
     /// # Errors
     /// [`TurbineError::LoadOutOfRange`], [`TurbineError::TrimNotConverged`].
     pub fn trim_load(&self, load_pu: f64, exo: &Exogenous) -> Result<SteadyState> {
+        self.model().trim_load(load_pu, exo)
+    }
+
+    /// Damped Newton solve of `problem` from `guess` (grid-connected, speed = grid speed).
+    ///
+    /// # Errors
+    /// [`TurbineError::InvalidInput`] for non-finite or out-of-range inputs/targets,
+    /// [`TurbineError::TrimNotConverged`] if the scaled residual does not fall below 1e-12.
+    pub fn trim_with(
+        &self,
+        problem: &TrimProblem,
+        guess: &TrimGuess,
+        exo: &Exogenous,
+    ) -> Result<SteadyState> {
+        self.model().trim_with(problem, guess, exo)
+    }
+}
+
+impl Model {
+    /// Steady state for given inputs from a cold guess (grid-connected).
+    ///
+    /// # Errors
+    /// [`TurbineError::InvalidInput`] for invalid inputs, [`TurbineError::TrimNotConverged`].
+    pub(crate) fn trim(&self, igv_deg: f64, m_f_kg_s: f64, exo: &Exogenous) -> Result<SteadyState> {
+        let problem = TrimProblem::Inputs { igv_deg, m_f_kg_s };
+        self.trim_with(&problem, &TrimGuess::cold_for(self, exo), exo)
+    }
+
+    /// Steady state for the load set-point `load_pu` (p.u. of base power, in `[0, 1]`) with the
+    /// IGV schedule of §4: IGV at its minimum loaded angle while `T_ot` stays below the isotherm,
+    /// otherwise on the isotherm `T_ot = T_iso` with the IGV opening up to fully open at base load.
+    /// Starts from a cold guess.
+    ///
+    /// # Errors
+    /// [`TurbineError::LoadOutOfRange`], [`TurbineError::TrimNotConverged`].
+    pub(crate) fn trim_load(&self, load_pu: f64, exo: &Exogenous) -> Result<SteadyState> {
         if !(0.0..=1.0).contains(&load_pu) {
             return Err(TurbineError::LoadOutOfRange {
                 load_pu,
@@ -138,10 +178,10 @@ impl Plant {
                 max_pu: 1.0,
             });
         }
-        let spec = self.spec();
+        let spec = &self.spec;
         let p_e_w = load_pu * spec.base_p_e_w;
         let t_iso = self.isotherm_k();
-        let cold = TrimGuess::cold(self, exo);
+        let cold = TrimGuess::cold_for(self, exo);
         let at_min = self.trim_with(
             &TrimProblem::PowerAtIgv {
                 igv_deg: spec.igv_min_load_deg,
@@ -182,7 +222,7 @@ impl Plant {
     /// # Errors
     /// [`TurbineError::InvalidInput`] for non-finite or out-of-range inputs/targets,
     /// [`TurbineError::TrimNotConverged`] if the scaled residual does not fall below 1e-12.
-    pub fn trim_with(
+    pub(crate) fn trim_with(
         &self,
         problem: &TrimProblem,
         guess: &TrimGuess,
@@ -194,7 +234,6 @@ impl Plant {
         let mut z = scales.unknowns(problem, guess);
         let mut r = self.residual(problem, &scales, exo, &z);
         let mut norm = inf_norm(&r);
-        let n = z.len();
         let mut iterations = 0;
         while !(norm < TOLERANCE) {
             if iterations == MAX_ITERATIONS || !norm.is_finite() {
@@ -204,54 +243,16 @@ impl Plant {
                 });
             }
             iterations += 1;
-            // Central-difference Jacobian in the scaled unknowns.
-            let mut jac = DMatrix::<f64>::zeros(n, n);
-            for j in 0..n {
-                let step = 1e-6;
-                let mut zp = z.clone();
-                zp[j] += step;
-                let mut zm = z.clone();
-                zm[j] -= step;
-                let rp = self.residual(problem, &scales, exo, &zp);
-                let rm = self.residual(problem, &scales, exo, &zm);
-                for i in 0..n {
-                    jac[(i, j)] = (rp[i] - rm[i]) / (2.0 * step);
-                }
-            }
-            let rhs = DVector::from_iterator(n, r.iter().map(|v| -v));
-            let Some(dz) = jac.lu().solve(&rhs) else {
+            let dz = self.newton_step(problem, &scales, exo, &z, &r);
+            let Some((z_new, r_new, norm_new)) =
+                dz.and_then(|dz| self.backtrack(problem, &scales, exo, &z, &dz, norm))
+            else {
                 return Err(TurbineError::TrimNotConverged {
                     iterations,
                     residual: norm,
                 });
             };
-            // Backtracking on the residual norm, within physical bounds.
-            let mut lambda = 1.0;
-            let mut accepted = false;
-            for _ in 0..40 {
-                let mut trial: Vec<f64> = z
-                    .iter()
-                    .zip(dz.iter())
-                    .map(|(a, d)| a + lambda * d)
-                    .collect();
-                scales.clamp(self, problem, &mut trial);
-                let r_trial = self.residual(problem, &scales, exo, &trial);
-                let norm_trial = inf_norm(&r_trial);
-                if norm_trial < norm || norm_trial < TOLERANCE {
-                    z = trial;
-                    r = r_trial;
-                    norm = norm_trial;
-                    accepted = true;
-                    break;
-                }
-                lambda *= 0.5;
-            }
-            if !accepted {
-                return Err(TurbineError::TrimNotConverged {
-                    iterations,
-                    residual: norm,
-                });
-            }
+            (z, r, norm) = (z_new, r_new, norm_new);
         }
         let (p_ic, p_oc, t_3, p_ot, igv_deg, m_f_kg_s) = scales.physical(problem, &z);
         let m_b = self.combustor.mass(p_oc, t_3);
@@ -280,8 +281,65 @@ impl Plant {
         })
     }
 
+    /// The Newton step `dz = -J^-1 r` with a central-difference Jacobian in the scaled
+    /// unknowns; `None` if the Jacobian is singular.
+    fn newton_step(
+        &self,
+        problem: &TrimProblem,
+        scales: &Scales,
+        exo: &Exogenous,
+        z: &[f64],
+        r: &[f64],
+    ) -> Option<DVector<f64>> {
+        let n = z.len();
+        let step = 1e-6;
+        let mut jac = DMatrix::<f64>::zeros(n, n);
+        for j in 0..n {
+            let mut zp = z.to_vec();
+            zp[j] += step;
+            let mut zm = z.to_vec();
+            zm[j] -= step;
+            let rp = self.residual(problem, scales, exo, &zp);
+            let rm = self.residual(problem, scales, exo, &zm);
+            for i in 0..n {
+                jac[(i, j)] = (rp[i] - rm[i]) / (2.0 * step);
+            }
+        }
+        let rhs = DVector::from_iterator(n, r.iter().map(|v| -v));
+        jac.lu().solve(&rhs)
+    }
+
+    /// Backtracking on the residual norm along `dz`, within physical bounds: the accepted
+    /// unknowns, their residual and its norm, or `None` if 40 halvings do not decrease it.
+    fn backtrack(
+        &self,
+        problem: &TrimProblem,
+        scales: &Scales,
+        exo: &Exogenous,
+        z: &[f64],
+        dz: &DVector<f64>,
+        norm: f64,
+    ) -> Option<(Vec<f64>, Vec<f64>, f64)> {
+        let mut lambda = 1.0;
+        for _ in 0..40 {
+            let mut trial: Vec<f64> = z
+                .iter()
+                .zip(dz.iter())
+                .map(|(a, d)| a + lambda * d)
+                .collect();
+            scales.clamp(self, problem, &mut trial);
+            let r_trial = self.residual(problem, scales, exo, &trial);
+            let norm_trial = inf_norm(&r_trial);
+            if norm_trial < norm || norm_trial < TOLERANCE {
+                return Some((trial, r_trial, norm_trial));
+            }
+            lambda *= 0.5;
+        }
+        None
+    }
+
     fn check_problem(&self, problem: &TrimProblem) -> Result<()> {
-        let spec = self.spec();
+        let spec = &self.spec;
         let check_igv = |igv_deg: f64| -> Result<()> {
             check_finite_input("igv_deg", igv_deg)?;
             if !(spec.igv_min_deg..=spec.igv_max_deg).contains(&igv_deg) {
@@ -399,9 +457,9 @@ struct Scales {
 }
 
 impl Scales {
-    fn new(plant: &Plant, exo: &Exogenous) -> Self {
-        let c = plant.calibration();
-        let spec = plant.spec();
+    fn new(model: &Model, exo: &Exogenous) -> Self {
+        let c = &model.calibration;
+        let spec = &model.spec;
         Self {
             p_amb: exo.p_amb_pa,
             p_oc: c.p_oc0_pa,
@@ -455,8 +513,8 @@ impl Scales {
     }
 
     /// Keeps a Newton trial inside the physical domain (below surge, positive flows).
-    fn clamp(&self, plant: &Plant, problem: &TrimProblem, z: &mut [f64]) {
-        let spec = plant.spec();
+    fn clamp(&self, plant: &Model, problem: &TrimProblem, z: &mut [f64]) {
+        let spec = &plant.spec;
         if let Some(v) = z.get_mut(0) {
             *v = v.clamp(0.7, 1.0 - 1.0 / self.p_amb);
         }
