@@ -10,8 +10,7 @@ use turbine::{
 };
 
 use crate::scenario::{
-    Control, DisturbanceConfig, ExcitationKind, LoadProgramme, NoiseConfig, PlantMode, SAMPLE_SECS,
-    Scenario,
+    Control, DisturbanceConfig, ExcitationKind, LoadProgramme, NoiseConfig, PlantMode, Scenario,
 };
 
 /// Checks one parameter override against the plant's parameter table (used by validation).
@@ -52,10 +51,9 @@ impl PlantSetup {
         }
         let plant = Plant::new(spec).context("building the plant")?;
         let settings = match scenario.plant.step_secs {
-            Some(step) => IntegratorSettings::rk4((SAMPLE_SECS / step).round() as usize),
+            Some(step) => IntegratorSettings::for_step_secs(step).context("plant.step_secs")?,
             None => IntegratorSettings::fast_for(&plant),
         };
-        settings.validate().context("plant.step_secs")?;
         let connection = match scenario.plant.mode {
             PlantMode::Grid => Connection::Grid,
             PlantMode::Islanded => Connection::Islanded,

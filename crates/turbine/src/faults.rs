@@ -4,10 +4,12 @@
 //! faulty actuator while the logged input stays the command. Each fault has an onset, an optional
 //! end and a size, absolute or in % of the signal's mean (resolved against [`SignalMeans`]).
 //!
-//! Size semantics, with `s` the absolute size: bias adds `s`; drift adds `s (t - onset)` (so `s`
-//! is a rate per second); gain multiplies by `1 + s / mean` (the change equals `s` at the mean);
-//! stuck-at holds the value at the onset sample plus `s` (`s = 0`: frozen). A stuck sensor reads
-//! without noise; a stuck actuator holds its position at the onset (plus `s`).
+//! Size semantics, with `s` the absolute size (of either sign): bias adds `s`; drift adds
+//! `s (t - onset)` (so `s` is a rate per second); gain multiplies by `1 + s / mean` (the change
+//! equals `s` at the mean); stuck-at holds the value at the onset sample plus `s` (`s = 0`: frozen);
+//! an intermittent fault is a bias `s` that is on in bursts, for the fraction `duty` of every
+//! `period` after the onset. A stuck sensor reads without noise; a stuck actuator holds its
+//! position at the onset (plus `s`).
 
 use crate::actuators::{ActuatorTargets, Actuators};
 use crate::error::{Result, TurbineError};
@@ -54,7 +56,7 @@ impl FaultTarget {
 }
 
 /// Fault kinds (see the module docs for the size semantics).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum FaultKind {
     /// Abrupt step of size `s`.
     Bias,
@@ -64,7 +66,20 @@ pub enum FaultKind {
     Gain,
     /// Stuck at the onset value plus `s`.
     StuckAt,
+    /// A step of size `s` in bursts: on during `[onset + j P, onset + (j + duty) P)` for
+    /// `j = 0, 1, ...` (and before the end, if any), off in between, `P = period_secs`.
+    /// `duty = 1` is a [`FaultKind::Bias`].
+    Intermittent {
+        /// Burst period `P` (s), > 0.
+        period_secs: f64,
+        /// Fraction of each period the bias is on, in `(0, 1]`.
+        duty: f64,
+    },
 }
+
+/// Tolerance on the burst phase (fraction of a period), so that sample times computed as
+/// `k Ts` on a burst boundary fall on the side the boundary belongs to.
+const PHASE_TOLERANCE: f64 = 1e-9;
 
 /// Fault size.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -136,6 +151,14 @@ impl Fault {
         if !size_abs.is_finite() {
             return bad("fault_size", size_abs, "must be finite");
         }
+        if let FaultKind::Intermittent { period_secs, duty } = self.kind {
+            if !(period_secs.is_finite() && period_secs > 0.0) {
+                return bad("fault_period_secs", period_secs, "must be finite and > 0");
+            }
+            if !(duty > 0.0 && duty <= 1.0) {
+                return bad("fault_duty", duty, "must lie in (0, 1]");
+            }
+        }
         Ok(ResolvedFault {
             fault: *self,
             size_abs,
@@ -145,10 +168,21 @@ impl Fault {
 }
 
 impl ResolvedFault {
-    /// Whether the fault is active at time `t_secs`.
+    /// Whether the fault is active at time `t_secs`: from the onset to the end, and for an
+    /// intermittent fault only inside its bursts.
     #[must_use]
     pub fn is_active(&self, t_secs: f64) -> bool {
-        t_secs >= self.fault.onset_secs && self.fault.end_secs.is_none_or(|end| t_secs < end)
+        let started = t_secs >= self.fault.onset_secs;
+        let ended = self.fault.end_secs.is_some_and(|end| t_secs >= end);
+        match self.fault.kind {
+            _ if !started || ended => false,
+            FaultKind::Intermittent { period_secs, duty } => {
+                let cycles = (t_secs - self.fault.onset_secs) / period_secs;
+                let phase = cycles - (cycles + PHASE_TOLERANCE).floor();
+                phase < duty - PHASE_TOLERANCE
+            }
+            FaultKind::Bias | FaultKind::Drift | FaultKind::Gain | FaultKind::StuckAt => true,
+        }
     }
 
     /// The faulty value of a healthy `value` at `t_secs`; `onset_value` is the healthy value at the
@@ -156,7 +190,7 @@ impl ResolvedFault {
     #[must_use]
     pub fn apply(&self, t_secs: f64, value: f64, onset_value: f64) -> f64 {
         match self.fault.kind {
-            FaultKind::Bias => value + self.size_abs,
+            FaultKind::Bias | FaultKind::Intermittent { .. } => value + self.size_abs,
             FaultKind::Drift => value + self.size_abs * (t_secs - self.fault.onset_secs),
             FaultKind::Gain => value * (1.0 + self.size_abs / self.reference_mean),
             FaultKind::StuckAt => onset_value + self.size_abs,
@@ -319,6 +353,77 @@ mod tests {
         .resolve(&means())
         .unwrap();
         assert_eq!(stuck.apply(12.0, 5.0, 7.0), 7.0);
+    }
+
+    #[test]
+    fn intermittent_fault_is_on_exactly_in_its_bursts() {
+        let fault = Fault {
+            target: FaultTarget::Sensor(Signal::TOt),
+            kind: FaultKind::Intermittent {
+                period_secs: 2.0,
+                duty: 0.25,
+            },
+            onset_secs: 20.0,
+            end_secs: Some(30.0),
+            size: FaultSize::Absolute(-3.0),
+        };
+        let r = fault.resolve(&means()).unwrap();
+        // Sample times k Ts as the simulator computes them: bursts of 5 samples every 20.
+        for k in 0..400_u32 {
+            let t = f64::from(k) * 0.1;
+            let in_burst = (200..300).contains(&k) && (k - 200) % 20 < 5;
+            assert_eq!(r.is_active(t), in_burst, "k {k}");
+        }
+        assert_eq!(r.apply(21.0, 800.0, 0.0), 797.0);
+        let bad = |kind| Fault { kind, ..fault }.resolve(&means()).is_err();
+        assert!(bad(FaultKind::Intermittent {
+            period_secs: 0.0,
+            duty: 0.5
+        }));
+        assert!(bad(FaultKind::Intermittent {
+            period_secs: 1.0,
+            duty: 0.0
+        }));
+        assert!(bad(FaultKind::Intermittent {
+            period_secs: 1.0,
+            duty: f64::NAN
+        }));
+        // Duty 1 is a plain bias.
+        let with_kind = |kind| Fault { kind, ..fault }.resolve(&means()).unwrap();
+        let full = with_kind(FaultKind::Intermittent {
+            period_secs: 0.7,
+            duty: 1.0,
+        });
+        let plain = with_kind(FaultKind::Bias);
+        for k in 0..400_u32 {
+            let t = f64::from(k) * 0.1;
+            assert_eq!(full.is_active(t), plain.is_active(t), "k {k}");
+        }
+    }
+
+    #[test]
+    fn negative_bias_and_drift_sizes_are_accepted() {
+        for size in [FaultSize::Absolute(-0.1), FaultSize::PercentOfMean(-2.0)] {
+            let bias = Fault {
+                target: FaultTarget::Actuator(Actuator::Fuel),
+                kind: FaultKind::Bias,
+                onset_secs: 1.0,
+                end_secs: None,
+                size,
+            }
+            .resolve(&means())
+            .unwrap();
+            assert!(bias.size_abs < 0.0);
+            assert_eq!(bias.apply(2.0, 10.0, 0.0), 10.0 + bias.size_abs);
+            let drift = Fault {
+                kind: FaultKind::Drift,
+                ..bias.fault
+            }
+            .resolve(&means())
+            .unwrap();
+            assert_eq!(drift.size_abs, bias.size_abs);
+            assert_eq!(drift.apply(3.0, 10.0, 0.0), 10.0 + 2.0 * bias.size_abs);
+        }
     }
 
     #[test]

@@ -87,6 +87,37 @@ impl IntegratorSettings {
         }
     }
 
+    /// Plain RK4 with the sub-step `step_secs` (the §5 reference scheme at a chosen `h`), checked
+    /// by the same rule as [`IntegratorSettings::validate`]: `h` must divide the 0.1 s sample
+    /// into a whole number `n` of steps (to 1e-9 relative), `1 <= n <= MAX_SUB_STEPS`, so
+    /// `0.001 s <= h <= 0.1 s`. For a scenario loader that has only the step size.
+    ///
+    /// # Errors
+    /// [`TurbineError::InvalidConfig`] (`step_secs`) for a non-finite step, one outside that
+    /// range, or one that does not divide the sample.
+    pub fn for_step_secs(step_secs: f64) -> Result<Self> {
+        let bad = |reason| TurbineError::InvalidConfig {
+            name: "step_secs",
+            value: step_secs,
+            reason,
+        };
+        if !(step_secs.is_finite() && step_secs > 0.0) {
+            return Err(bad("must be finite and > 0"));
+        }
+        let ratio = SAMPLE_TIME_SECS / step_secs;
+        let sub_steps = ratio.round();
+        if (ratio - sub_steps).abs() > 1e-9 * ratio {
+            return Err(bad(
+                "must divide the 0.1 s sample into a whole number of steps",
+            ));
+        }
+        let settings = Self::rk4(sub_steps as usize);
+        settings
+            .validate()
+            .map_err(|_| bad("must lie in [0.001, 0.1] s (1 to 100 sub-steps per sample)"))?;
+        Ok(settings)
+    }
+
     /// Sub-step `h` (s).
     #[must_use]
     pub fn step_secs(&self) -> f64 {
@@ -102,7 +133,7 @@ impl IntegratorSettings {
             return Err(TurbineError::InvalidConfig {
                 name: "sub_steps",
                 value: self.sub_steps as f64,
-                reason: "must lie in [1, 100]",
+                reason: "must lie in [1, 100] (MAX_SUB_STEPS)",
             });
         }
         Ok(())
@@ -350,4 +381,51 @@ fn check_point(
         });
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_step_size_maps_to_the_sub_steps_that_validate_accepts() {
+        for n in 1..=MAX_SUB_STEPS {
+            let step = SAMPLE_TIME_SECS / n as f64;
+            assert_eq!(
+                IntegratorSettings::for_step_secs(step),
+                Ok(IntegratorSettings::rk4(n))
+            );
+        }
+        assert!(
+            IntegratorSettings::rk4(MAX_SUB_STEPS + 1)
+                .validate()
+                .is_err()
+        );
+        let too_fine = SAMPLE_TIME_SECS / (MAX_SUB_STEPS + 1) as f64;
+        for step in [
+            too_fine,
+            0.0005,
+            0.03,
+            0.2,
+            0.0,
+            -0.01,
+            f64::NAN,
+            f64::INFINITY,
+        ] {
+            assert!(
+                matches!(
+                    IntegratorSettings::for_step_secs(step),
+                    Err(TurbineError::InvalidConfig {
+                        name: "step_secs",
+                        ..
+                    })
+                ),
+                "{step}"
+            );
+        }
+        assert_eq!(
+            IntegratorSettings::for_step_secs(0.01),
+            Ok(IntegratorSettings::spec_default())
+        );
+    }
 }

@@ -188,15 +188,14 @@ impl PlantSpec {
         PARAMS
     }
 
-    /// Sets the parameter `name` to `value` after checking the value's own constraint.
-    ///
-    /// Cross-parameter consistency (e.g. IGV angle ordering) is checked by [`PlantSpec::validate`],
-    /// which [`crate::Plant::new`] calls.
+    /// Checks one override `(name, value)` against the parameter table alone (the name exists, the
+    /// value satisfies its [`Constraint`]), without a parameter set: what a scenario loader can
+    /// check key by key. [`PlantSpec::set`] applies the same check.
     ///
     /// # Errors
     /// [`TurbineError::UnknownParameter`] for an unknown name, [`TurbineError::InvalidParameter`]
     /// for NaN, infinity or a value outside the constraint.
-    pub fn set(&mut self, name: &str, value: f64) -> Result<()> {
+    pub fn check(name: &str, value: f64) -> Result<()> {
         let info = PARAMS
             .iter()
             .find(|info| info.name == name)
@@ -204,12 +203,21 @@ impl PlantSpec {
                 name: name.to_owned(),
             })?;
         if !info.constraint.admits(value) {
-            return Err(TurbineError::InvalidParameter {
-                name: name.to_owned(),
-                value,
-                reason: info.constraint.describe(),
-            });
+            return Err(invalid(name, value, info.constraint.describe()));
         }
+        Ok(())
+    }
+
+    /// Sets the parameter `name` to `value` after checking the value's own constraint
+    /// ([`PlantSpec::check`]).
+    ///
+    /// Cross-parameter consistency (e.g. IGV angle ordering) is checked by [`PlantSpec::validate`],
+    /// which [`crate::Plant::new`] calls.
+    ///
+    /// # Errors
+    /// As [`PlantSpec::check`].
+    pub fn set(&mut self, name: &str, value: f64) -> Result<()> {
+        Self::check(name, value)?;
         match self.slot(name) {
             Some(slot) => {
                 *slot = value;
@@ -336,6 +344,40 @@ mod tests {
             spec.v_b_m3, 12.5,
             "a rejected set leaves the value unchanged"
         );
+    }
+
+    #[test]
+    fn single_overrides_are_checked_against_the_table() {
+        let cases = [
+            ("v_b_m3", 3.0, true),
+            ("v_b_m3", 0.0, false),
+            ("v_b_m3", f64::NAN, false),
+            ("eta_burner", 1.0, true),
+            ("eta_burner", 1.01, false),
+            ("k_rs", 0.0, true),
+            ("k_rs", -0.1, false),
+            ("base_pr", 1.0, false),
+            ("choke_speed_exp", -2.0, true),
+            ("choke_speed_exp", f64::INFINITY, false),
+            ("loss_l2_w", 0.0, true),
+        ];
+        for (name, value, ok) in cases {
+            assert_eq!(
+                PlantSpec::check(name, value).is_ok(),
+                ok,
+                "{name} = {value}"
+            );
+            let mut spec = PlantSpec::nominal();
+            assert_eq!(spec.set(name, value).is_ok(), ok, "{name} = {value}");
+        }
+        assert!(matches!(
+            PlantSpec::check("v_b_m3", 0.0),
+            Err(TurbineError::InvalidParameter { value, .. }) if value == 0.0
+        ));
+        assert!(matches!(
+            PlantSpec::check("v_b", 3.0),
+            Err(TurbineError::UnknownParameter { .. })
+        ));
     }
 
     #[test]

@@ -200,3 +200,97 @@ fn faults_end_and_actuator_faults_stay_out_of_measure() {
         .is_err()
     );
 }
+
+/// Sample indices in the bursts of a fault with onset `ONSET_IDX`, period and on-time in samples.
+fn in_burst(k: usize, period: usize, on: usize) -> bool {
+    k >= ONSET_IDX && (k - ONSET_IDX) % period < on
+}
+
+#[test]
+fn intermittent_faults_act_exactly_in_their_bursts() {
+    let (plant, programme) = setup();
+    let healthy = record(&plant, &programme, &[]);
+    let means = SignalMeans::base_load(&plant);
+    // Period 3 s (30 samples), duty 0.2 (6 samples on).
+    let kind = FaultKind::Intermittent {
+        period_secs: 3.0,
+        duty: 0.2,
+    };
+    let sensor = fault(
+        FaultTarget::Sensor(Signal::POt),
+        kind,
+        FaultSize::Absolute(-150.0),
+    )
+    .resolve(&means)
+    .unwrap();
+    let faulty = record(&plant, &programme, &[sensor]);
+    let (a, b) = (faulty.measured(Signal::POt), healthy.measured(Signal::POt));
+    for k in 0..faulty.len() {
+        let on = in_burst(k, 30, 6);
+        assert_eq!(faulty.fault_active[0][k], on, "flag at {k}");
+        let shift = a[k] - b[k];
+        if on {
+            assert!((shift + 150.0).abs() < 1e-9, "{k}: {shift}");
+        } else {
+            assert_eq!(shift, 0.0, "{k}");
+        }
+    }
+    assert_eq!(faulty.true_outputs, healthy.true_outputs);
+    // On an actuator, the plant follows the bursts: the fuel target is biased only while on.
+    let actuator = fault(
+        FaultTarget::Actuator(Actuator::Fuel),
+        kind,
+        FaultSize::PercentOfMean(3.0),
+    )
+    .resolve(&means)
+    .unwrap();
+    let faulty = record(&plant, &programme, &[actuator]);
+    assert_eq!(faulty.commanded_inputs, healthy.commanded_inputs);
+    let (a, b) = (
+        &faulty.actuator_positions[1],
+        &healthy.actuator_positions[1],
+    );
+    assert_eq!(a[..=ONSET_IDX], b[..=ONSET_IDX]);
+    for k in ONSET_IDX..faulty.len() - 1 {
+        assert_eq!(faulty.fault_active[0][k], in_burst(k, 30, 6), "flag at {k}");
+        // The fuel flow rises during a burst and falls back towards the healthy flow after it.
+        let (rise, next_rise) = (a[k] - b[k], a[k + 1] - b[k + 1]);
+        if in_burst(k, 30, 6) {
+            assert!(next_rise > rise, "{k}: {rise} -> {next_rise}");
+        } else if rise > 1e-9 {
+            assert!(next_rise < rise, "{k}: {rise} -> {next_rise}");
+        }
+    }
+}
+
+#[test]
+fn negative_bias_and_drift_sizes_shift_and_ramp_down() {
+    let (plant, programme) = setup();
+    let healthy = record(&plant, &programme, &[]);
+    let means = SignalMeans::base_load(&plant);
+    let size = FaultSize::PercentOfMean(-1.0);
+    let bias = fault(FaultTarget::Sensor(Signal::TOt), FaultKind::Bias, size)
+        .resolve(&means)
+        .unwrap();
+    let drift = fault(FaultTarget::Sensor(Signal::POc), FaultKind::Drift, size)
+        .resolve(&means)
+        .unwrap();
+    let faulty = record(&plant, &programme, &[bias, drift]);
+    let k = ONSET_IDX + 50;
+    let t_ot_shift = faulty.measured(Signal::TOt)[k] - healthy.measured(Signal::TOt)[k];
+    let want = -0.01 * means.get(Signal::TOt);
+    assert!((t_ot_shift - want).abs() < 1e-9, "{t_ot_shift} vs {want}");
+    let p_oc_shift = faulty.measured(Signal::POc)[k] - healthy.measured(Signal::POc)[k];
+    let want = -0.01 * means.get(Signal::POc) * 5.0;
+    assert!(
+        (p_oc_shift - want).abs() < 1e-6 * want.abs(),
+        "{p_oc_shift} vs {want}"
+    );
+    // On the IGV actuator a negative bias closes the vanes.
+    let igv = fault(FaultTarget::Actuator(Actuator::Igv), FaultKind::Bias, size)
+        .resolve(&means)
+        .unwrap();
+    let faulty = record(&plant, &programme, &[igv]);
+    let closing = faulty.actuator_positions[0][k] - healthy.actuator_positions[0][k];
+    assert!((closing + 0.84).abs() < 1e-3, "{closing}");
+}
