@@ -15,8 +15,10 @@ pub struct Combustor {
     pub air: Gas,
     /// Combustion-gas properties.
     pub gas: Gas,
-    /// `eta_b LHV` (J/kg).
-    pub heat_per_kg_fuel: f64,
+    /// Lower heating value of the fuel `LHV` (J/kg).
+    pub lhv_j_kg: f64,
+    /// Combustion efficiency `eta_b`.
+    pub eta_burner: f64,
     /// Base pressure-loss fraction `eps0`.
     pub eps0: f64,
     /// `1 / G0^2`.
@@ -46,7 +48,8 @@ impl Combustor {
                 cp_j_kgk: calibration.cp_gas_j_kgk,
                 r_j_kgk: spec.r_gas_j_kgk,
             },
-            heat_per_kg_fuel: spec.eta_burner * spec.lhv_j_kg,
+            lhv_j_kg: spec.lhv_j_kg,
+            eta_burner: spec.eta_burner,
             eps0: spec.combustor_dp_frac,
             inv_g0_sq: 1.0 / (calibration.g0 * calibration.g0),
         }
@@ -75,16 +78,27 @@ impl Combustor {
         p_oc_pa * (1.0 - self.eps0 * g_sq * self.inv_g0_sq)
     }
 
-    /// Heat released by the fuel flow `eta_b W_f LHV` (W).
+    /// Combustion efficiency `min(eta_b m, 1)` with the unknown-input multiplier `m = 1 + x`
+    /// of §4.1.
     #[inline]
     #[must_use]
-    pub fn fuel_heat(&self, w_f_kg_s: f64) -> f64 {
-        self.heat_per_kg_fuel * w_f_kg_s
+    pub fn efficiency(&self, eta_b_mult: f64) -> f64 {
+        (self.eta_burner * eta_b_mult).min(1.0)
     }
 
-    /// Mass and energy balances (eq. 1.2); fuel enters at `T_ref`.
+    /// Heat released per kg of fuel `min(eta_b m_eta, 1) LHV m_LHV` (J/kg), with the
+    /// unknown-input multipliers of §4.1 (both 1 nominally).
     #[inline]
     #[must_use]
+    pub fn heat_per_kg_fuel(&self, lhv_mult: f64, eta_b_mult: f64) -> f64 {
+        self.efficiency(eta_b_mult) * (self.lhv_j_kg * lhv_mult)
+    }
+
+    /// Mass and energy balances (eq. 1.2) with `heat_per_kg_fuel = eta_b LHV` (J/kg, see
+    /// [`Combustor::heat_per_kg_fuel`]); fuel enters at `T_ref`.
+    #[inline]
+    #[must_use]
+    #[allow(clippy::too_many_arguments)]
     pub fn rates(
         &self,
         w_c_kg_s: f64,
@@ -93,9 +107,10 @@ impl Combustor {
         w_t_kg_s: f64,
         m_b_kg: f64,
         t_3_k: f64,
+        heat_per_kg_fuel: f64,
     ) -> CombustorRates {
         let dm_b_dt = w_c_kg_s + w_f_kg_s - w_t_kg_s;
-        let energy = w_c_kg_s * self.air.enthalpy(t_oc_k) + self.fuel_heat(w_f_kg_s)
+        let energy = w_c_kg_s * self.air.enthalpy(t_oc_k) + heat_per_kg_fuel * w_f_kg_s
             - w_t_kg_s * self.gas.enthalpy(t_3_k)
             - self.gas.internal_energy(t_3_k) * dm_b_dt;
         CombustorRates {
@@ -124,6 +139,7 @@ mod tests {
             c.w_t0_kg_s,
             m_b,
             c.t_30_k,
+            comb.heat_per_kg_fuel(1.0, 1.0),
         );
         assert!(rates.dm_b_dt.abs() < 1e-12);
         assert!(rates.dt_3_dt.abs() < 1e-6, "{}", rates.dt_3_dt);
@@ -142,6 +158,7 @@ mod tests {
             c.w_t0_kg_s,
             m_b,
             c.t_30_k,
+            comb.heat_per_kg_fuel(1.0, 1.0),
         );
         assert!(rates.dt_3_dt > 0.0 && rates.dm_b_dt > 0.0);
     }

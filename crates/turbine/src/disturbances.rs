@@ -1,10 +1,13 @@
 //! Unknown-input disturbances for robustness tests (turbine-model.md §4): slow ambient
 //! temperature and pressure drifts, grid frequency (shaft speed) deviations and compressor fouling
-//! (multipliers on choke flow and efficiency; turbine health multipliers are available too). Each
-//! is a deterministic [`Profile`] of time, evaluated at the sample instants and held over a sample.
+//! (multipliers on choke flow and efficiency; turbine health multipliers are available too), each
+//! a deterministic [`Profile`] of time; and the stochastic process disturbances of §4.1
+//! ([`ProcessNoise`], off by default). All are evaluated at the sample instants and held over a
+//! sample.
 
 use crate::error::{Result, TurbineError};
 use crate::plant::Exogenous;
+use crate::process_noise::ProcessNoise;
 
 /// A scalar function of time (offset from the nominal value).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -129,10 +132,12 @@ pub struct Disturbances {
     pub turbine_eta_offset: Profile,
     /// Turbine flow-capacity multiplier offset.
     pub turbine_flow_offset: Profile,
+    /// The stochastic unknown inputs of §4.1 (applied on top of the profiles; off by default).
+    pub process: ProcessNoise,
 }
 
 impl Disturbances {
-    /// No disturbance.
+    /// No disturbance (every profile zero, the process disturbances off).
     #[must_use]
     pub fn none() -> Self {
         Self {
@@ -143,14 +148,15 @@ impl Disturbances {
             fouling_eta_offset: Profile::Zero,
             turbine_eta_offset: Profile::Zero,
             turbine_flow_offset: Profile::Zero,
+            process: ProcessNoise::off(),
         }
     }
 
-    /// Checks every profile.
+    /// Checks every profile and the process disturbances.
     ///
     /// # Errors
-    /// [`TurbineError::InvalidConfig`] for non-finite values, a ramp ending before it starts or a
-    /// non-positive sine period.
+    /// [`TurbineError::InvalidConfig`] for non-finite values, a ramp ending before it starts, a
+    /// non-positive sine period, or invalid process parameters ([`ProcessNoise::validate`]).
     pub fn validate(&self) -> Result<()> {
         self.t_amb_offset_k.validate("t_amb_offset_k")?;
         self.p_amb_offset_pa.validate("p_amb_offset_pa")?;
@@ -158,10 +164,12 @@ impl Disturbances {
         self.fouling_flow_offset.validate("fouling_flow_offset")?;
         self.fouling_eta_offset.validate("fouling_eta_offset")?;
         self.turbine_eta_offset.validate("turbine_eta_offset")?;
-        self.turbine_flow_offset.validate("turbine_flow_offset")
+        self.turbine_flow_offset.validate("turbine_flow_offset")?;
+        self.process.validate()
     }
 
-    /// The exogenous conditions at `t_secs`: `nominal` plus the offsets.
+    /// The exogenous conditions at `t_secs`: `nominal` plus the profile offsets (the process
+    /// disturbances are stateful: [`crate::ProcessNoiseStream::apply`] adds them).
     #[must_use]
     pub fn exogenous(&self, nominal: &Exogenous, t_secs: f64) -> Exogenous {
         Exogenous {
@@ -172,7 +180,7 @@ impl Disturbances {
             eta_c_mult: nominal.eta_c_mult + self.fouling_eta_offset.at(t_secs),
             eta_t_mult: nominal.eta_t_mult + self.turbine_eta_offset.at(t_secs),
             k_t_mult: nominal.k_t_mult + self.turbine_flow_offset.at(t_secs),
-            load_w: nominal.load_w,
+            ..*nominal
         }
     }
 }

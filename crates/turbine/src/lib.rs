@@ -16,7 +16,7 @@
 //!   [`schedule`] (the open-loop `a*(L)`, `M_f*(L)` of table 3.3).
 //! - Time stepping: [`integrate`] ([`Stepper::step`], RK4 at 0.1 s samples).
 //! - Experiments: [`programme`] (load programme, PRBS/multilevel excitation, supervisory PI
-//!   control), [`disturbances`], [`faults`], [`noise`], [`signal`] (the measured signals and their means),
+//!   control), [`disturbances`] (with the stochastic [`process_noise`]), [`faults`], [`noise`], [`signal`] (the measured signals and their means),
 //!   [`record`] and [`mod@simulate`] (stage 1
 //!   [`simulate_trajectory`], stage 2 [`measure`], one call [`simulate()`]).
 //!
@@ -78,6 +78,7 @@ pub mod integrate;
 pub mod noise;
 pub mod params;
 pub mod plant;
+pub mod process_noise;
 pub mod programme;
 pub mod record;
 pub mod schedule;
@@ -99,6 +100,10 @@ pub use integrate::{IntegratorSettings, Method, SAMPLE_TIME_SECS, Sample, SimSta
 pub use noise::{NoiseLevel, NoiseSigmas, NoiseSpec, NoiseStream};
 pub use params::{Constraint, ParamInfo, PlantSpec};
 pub use plant::{Algebraic, Exogenous, N_STATES, Plant, PlantState};
+pub use process_noise::{
+    N_UNKNOWN_INPUTS, NOMINAL_GRID_FREQUENCY_HZ, OuProcess, ProcessNoise, ProcessNoiseStream,
+    UNKNOWN_INPUT_NAMES, UNKNOWN_INPUT_UNITS, UnknownInput, unknown_inputs,
+};
 pub use programme::{
     Amplitude, Excitation, ExcitationKind, LoadPoint, LoadProgramme, Operation, PiGains, Programme,
     Supervisor,

@@ -119,8 +119,9 @@ impl PlantState {
     }
 }
 
-/// Exogenous conditions (unknown inputs, §4), held over a sample: ambient state, grid speed,
-/// health multipliers and, islanded only, the electrical load.
+/// Exogenous conditions (unknown inputs, §4 and §4.1), held over a sample: ambient state, grid
+/// speed, fuel heating value and combustion efficiency multipliers, health multipliers and,
+/// islanded only, the electrical load.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Exogenous {
     /// Ambient temperature (K).
@@ -137,6 +138,10 @@ pub struct Exogenous {
     pub eta_t_mult: f64,
     /// Turbine flow capacity (`K_t`) multiplier.
     pub k_t_mult: f64,
+    /// Fuel heating value multiplier `1 + x` (gas composition, §4.1): `LHV m`.
+    pub lhv_mult: f64,
+    /// Combustion efficiency multiplier `1 + x` (§4.1): `min(eta_b m, 1)`.
+    pub eta_b_mult: f64,
     /// Electrical load when islanded (W); ignored when grid-connected.
     pub load_w: f64,
 }
@@ -153,6 +158,8 @@ impl Exogenous {
             eta_c_mult: 1.0,
             eta_t_mult: 1.0,
             k_t_mult: 1.0,
+            lhv_mult: 1.0,
+            eta_b_mult: 1.0,
             load_w: spec.base_p_e_w,
         }
     }
@@ -169,6 +176,8 @@ impl Exogenous {
             ("eta_c_mult", self.eta_c_mult),
             ("eta_t_mult", self.eta_t_mult),
             ("k_t_mult", self.k_t_mult),
+            ("lhv_mult", self.lhv_mult),
+            ("eta_b_mult", self.eta_b_mult),
         ];
         for (name, value) in positive {
             check_finite_input(name, value)?;
@@ -265,6 +274,8 @@ pub(crate) struct Context {
     pub(crate) connection: Connection,
     pub(crate) inlet_coef: f64,
     pub(crate) compressor: CompressorConditions,
+    /// `eta_b LHV` with the §4.1 multipliers (J/kg).
+    pub(crate) heat_per_kg_fuel: f64,
 }
 
 /// The plant: parameters, calibration, components and the IGV/fuel load schedule.
@@ -418,6 +429,9 @@ impl Model {
                 exo.flow_mult,
                 exo.eta_c_mult,
             ),
+            heat_per_kg_fuel: self
+                .combustor
+                .heat_per_kg_fuel(exo.lhv_mult, exo.eta_b_mult),
         }
     }
 
@@ -552,6 +566,7 @@ impl Model {
             alg.expander.w_t_kg_s,
             x[idx::M_B],
             x[idx::T_3],
+            ctx.heat_per_kg_fuel,
         );
         dx[idx::M_B] = rates.dm_b_dt;
         dx[idx::T_3] = rates.dt_3_dt;

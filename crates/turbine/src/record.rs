@@ -3,6 +3,7 @@
 //! [`Record`] of stage 2 (plus measured inputs and outputs and fault flags).
 
 use crate::faults::ResolvedFault;
+use crate::process_noise::N_UNKNOWN_INPUTS;
 use crate::signal::{N_INPUTS, N_OUTPUTS, N_SIGNALS, Signal};
 
 /// Stage 1: the noise-free trajectory of a programme (sample `k` at `t_k = k Ts`; the inputs of
@@ -19,6 +20,10 @@ pub struct Trajectory {
     pub actuator_positions: [Vec<f64>; N_INPUTS],
     /// True outputs: noise-free, fault-free sensor readings (SI, [`crate::OUTPUT_UNITS`]).
     pub true_outputs: [Vec<f64>; N_OUTPUTS],
+    /// True unknown inputs held over each sample: `T_amb` (K), `p_amb` (Pa), `LHV` (J/kg),
+    /// `f_grid` (Hz), `eta_b` (see [`crate::unknown_inputs`], [`crate::UNKNOWN_INPUT_NAMES`]);
+    /// the nominal values when there are no disturbances.
+    pub unknown_inputs: [Vec<f64>; N_UNKNOWN_INPUTS],
     /// Actuator faults simulated in this trajectory.
     pub actuator_faults: Vec<ResolvedFault>,
 }
@@ -40,6 +45,8 @@ pub struct Record {
     pub true_outputs: [Vec<f64>; N_OUTPUTS],
     /// Measured outputs: true outputs with sensor faults and noise.
     pub measured_outputs: [Vec<f64>; N_OUTPUTS],
+    /// True unknown inputs (as in [`Trajectory::unknown_inputs`]).
+    pub unknown_inputs: [Vec<f64>; N_UNKNOWN_INPUTS],
     /// The faults of this record, in the order of [`Record::fault_active`].
     pub faults: Vec<ResolvedFault>,
     /// One flag column per fault: active at `t_k` (`onset <= t_k < end`).
@@ -79,6 +86,7 @@ impl Trajectory {
             commanded_inputs: [col(), col()],
             actuator_positions: [col(), col()],
             true_outputs: [col(), col(), col(), col(), col(), col()],
+            unknown_inputs: std::array::from_fn(|_| col()),
             actuator_faults: Vec::new(),
         }
     }
@@ -90,6 +98,7 @@ impl Trajectory {
         command: [f64; 2],
         actuators: [f64; 2],
         outputs: [f64; 6],
+        unknown: [f64; N_UNKNOWN_INPUTS],
     ) {
         self.time_secs.push(t);
         self.load_pu.push(load);
@@ -98,6 +107,9 @@ impl Trajectory {
             self.actuator_positions[i].push(actuators[i]);
         }
         for (col, v) in self.true_outputs.iter_mut().zip(outputs) {
+            col.push(v);
+        }
+        for (col, v) in self.unknown_inputs.iter_mut().zip(unknown) {
             col.push(v);
         }
     }

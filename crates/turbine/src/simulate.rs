@@ -1,5 +1,7 @@
-//! Whole-programme simulation in two stages. Stage 1, [`simulate_trajectory`]: the noise-free
-//! open-loop trajectory (plant, actuators, sensor dynamics, actuator faults, disturbances).
+//! Whole-programme simulation in two stages. Stage 1, [`simulate_trajectory`]: the open-loop
+//! trajectory free of measurement noise (plant, actuators, sensor dynamics, actuator faults,
+//! disturbances, including the stochastic process disturbances of §4.1, which pass through the
+//! plant and are drawn from their own seed).
 //! Stage 2, [`measure`]: cheap application of seeded measurement noise and sensor faults to a
 //! trajectory, so that one plant trajectory serves many noise seeds. [`simulate`] does both in
 //! one call, and handles closed-loop programmes, where the controllers see the measured outputs
@@ -11,6 +13,7 @@ use crate::faults::{ActuatorFaults, FaultTarget, ResolvedFault, SensorFaults};
 use crate::integrate::{IntegratorSettings, SAMPLE_TIME_SECS, SimState, Stepper};
 use crate::noise::{NoiseSigmas, NoiseStream};
 use crate::plant::{Exogenous, Plant};
+use crate::process_noise::{ProcessNoiseStream, unknown_inputs};
 use crate::programme::{ExcitationGenerator, Operation, Programme, Supervisor, SupervisorState};
 use crate::record::{Record, Trajectory};
 use crate::signal::{N_INPUTS, N_OUTPUTS, N_SIGNALS};
@@ -18,7 +21,8 @@ use crate::signal::{N_INPUTS, N_OUTPUTS, N_SIGNALS};
 /// Stage 1: the noise-free trajectory of an open-loop programme with the given actuator faults.
 ///
 /// The run starts from the trimmed steady state of the scheduled inputs at `L(0)` under the
-/// disturbances at `t = 0`.
+/// disturbances at `t = 0` (the process disturbances at their stationary draw `x(0)`). The
+/// trajectory logs the true unknown inputs of every sample.
 ///
 /// # Errors
 /// [`TurbineError::InvalidConfig`] for a closed-loop programme (use [`simulate`]), a sensor fault
@@ -223,6 +227,7 @@ impl Measured {
             measured_inputs: self.inputs,
             true_outputs: trajectory.true_outputs,
             measured_outputs: self.outputs,
+            unknown_inputs: trajectory.unknown_inputs,
             faults,
             fault_active,
         }
@@ -236,6 +241,7 @@ struct Run<'a> {
     disturbances: &'a Disturbances,
     stepper: Stepper<'a>,
     nominal: Exogenous,
+    process: Option<ProcessNoiseStream>,
     state: SimState,
     igv_excitation: ExcitationGenerator,
     fuel_excitation: ExcitationGenerator,
@@ -259,7 +265,8 @@ impl<'a> Run<'a> {
         disturbances.validate()?;
         let stepper = Stepper::new(plant, *integrator, programme.connection)?;
         let nominal = Exogenous::nominal(plant.spec());
-        let exo0 = Run::exogenous_at(plant, programme, disturbances, &nominal, 0.0);
+        let process = ProcessNoiseStream::new(&disturbances.process)?;
+        let exo0 = Run::exogenous_at(plant, programme, disturbances, &nominal, 0.0, &process);
         let load0 = programme.load.load_at(0.0);
         let scheduled = plant.schedule().inputs(load0);
         let (steady, supervisor, noise) = match closed_loop {
@@ -286,6 +293,7 @@ impl<'a> Run<'a> {
             disturbances,
             stepper,
             nominal,
+            process,
             state: SimState::new(steady.state),
             igv_excitation: ExcitationGenerator::new(programme.igv_excitation, seed),
             fuel_excitation: ExcitationGenerator::new(
@@ -300,14 +308,20 @@ impl<'a> Run<'a> {
         })
     }
 
+    /// The exogenous conditions of the sample at `t_secs`: profiles, then the current values of
+    /// the process disturbances (if on), then the islanded load.
     fn exogenous_at(
         plant: &Plant,
         programme: &Programme,
         disturbances: &Disturbances,
         nominal: &Exogenous,
         t_secs: f64,
+        process: &Option<ProcessNoiseStream>,
     ) -> Exogenous {
         let mut exo = disturbances.exogenous(nominal, t_secs);
+        if let Some(stream) = process {
+            exo = stream.apply(&exo);
+        }
         exo.load_w = programme.load.load_at(t_secs) * plant.base_power_w();
         exo
     }
@@ -332,6 +346,7 @@ impl<'a> Run<'a> {
             self.disturbances,
             &self.nominal,
             t,
+            &self.process,
         );
         let positions = [self.state.plant.igv_deg, self.state.plant.z_v_kg_s];
         let targets = self
@@ -339,12 +354,16 @@ impl<'a> Run<'a> {
             .targets(t, command, positions, actuators);
         debug_assert_eq!(self.state.sample_idx, k as u64);
         let sample = self.stepper.step(&mut self.state, &targets, &exo)?;
+        if let Some(stream) = self.process.as_mut() {
+            stream.advance();
+        }
         self.trajectory.push(
             t,
             load,
             command,
             [sample.point.igv_deg, sample.point.w_f_kg_s],
             sample.readings,
+            unknown_inputs(self.plant, &exo),
         );
         Ok(())
     }

@@ -418,7 +418,10 @@ impl Model {
         let w_c = alg.compressor.w_c_kg_s;
         let w_t = alg.expander.w_t_kg_s;
         let energy = w_c * self.combustor.air.enthalpy(alg.compressor.t_oc_k)
-            + self.combustor.fuel_heat(m_f)
+            + self
+                .combustor
+                .heat_per_kg_fuel(exo.lhv_mult, exo.eta_b_mult)
+                * m_f
             - w_t * self.combustor.gas.enthalpy(t_3);
         let mut r = vec![
             (alg.w_in_kg_s - w_c) / scales.flow,

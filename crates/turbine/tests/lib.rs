@@ -8,6 +8,8 @@ mod dynamics;
 mod faults;
 #[path = "suite/integrate.rs"]
 mod integrate;
+#[path = "suite/process_noise.rs"]
+mod process_noise;
 #[path = "suite/simulate.rs"]
 mod simulate;
 #[path = "suite/steady_state.rs"]
