@@ -1,6 +1,7 @@
 //! Throughput probe: simulates the identification programme with noise and prints samples per
 //! second of wall time. Run under `perf stat -e task-clock` to get CPU time on a loaded machine:
-//! `cargo run --release -p turbine --example throughput -- <sub_steps> <exact 0|1> <seconds>`.
+//! `cargo run --release -p turbine --example throughput -- <sub_steps> <method> <seconds>` with
+//! method 0 = RK4, 1 = RK4 with exact actuators, 2 = exponential (the default, 2 sub-steps).
 
 use std::time::Instant;
 
@@ -12,11 +13,11 @@ use turbine::{
 fn main() -> Result<(), turbine::TurbineError> {
     let args: Vec<String> = std::env::args().collect();
     let arg = |i: usize, default: f64| args.get(i).and_then(|a| a.parse().ok()).unwrap_or(default);
-    let sub_steps = arg(1, 4.0) as usize;
-    let method = if arg(2, 1.0) > 0.5 {
-        Method::Rk4ExactActuators
-    } else {
-        Method::Rk4
+    let sub_steps = arg(1, 2.0) as usize;
+    let method = match arg(2, 2.0) as u32 {
+        0 => Method::Rk4,
+        1 => Method::Rk4ExactActuators,
+        _ => Method::Exponential,
     };
     let duration_secs = arg(3, 6000.0);
     let plant = Plant::new(PlantSpec::nominal())?;

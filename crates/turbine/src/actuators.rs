@@ -142,23 +142,54 @@ impl Actuators {
     /// products only.
     #[must_use]
     pub fn sampler(&self, path: &ActuatorPath, dt_secs: f64) -> PathSampler {
-        PathSampler {
-            path: *path,
+        self.sampler_on(path, &self.grid(dt_secs))
+    }
+
+    /// The per-grid decay factors `exp(-dt/tau)` of the three lags, for
+    /// [`Actuators::sampler_on`] (computed once for a fixed sub-step).
+    #[must_use]
+    pub fn grid(&self, dt_secs: f64) -> SamplerGrid {
+        SamplerGrid {
             dt_secs,
-            rate_deg_s: self.rate_deg_s,
-            band_deg: self.rate_deg_s * self.tau_a_secs,
-            inv_tau_v: 1.0 / self.tau_v_secs,
             q_a: (-dt_secs / self.tau_a_secs).exp(),
             q_v: (-dt_secs / self.tau_v_secs).exp(),
             q_f: (-dt_secs / self.tau_fs_secs).exp(),
+        }
+    }
+
+    /// A sampler of `path` on `grid` (no exponential unless the IGV is rate limited).
+    #[must_use]
+    pub fn sampler_on(&self, path: &ActuatorPath, grid: &SamplerGrid) -> PathSampler {
+        PathSampler {
+            path: *path,
+            dt_secs: grid.dt_secs,
+            rate_deg_s: self.rate_deg_s,
+            band_deg: self.rate_deg_s * self.tau_a_secs,
+            inv_tau_v: 1.0 / self.tau_v_secs,
+            q_a: grid.q_a,
+            q_v: grid.q_v,
+            q_f: grid.q_f,
             // exp(-(t - t1)/tau_a) = exp(t1/tau_a) q_a^j; exp(t1/tau_a) <= exp(Ts/tau_a) is harmless.
-            ramp_shift: (path.ramp_end_secs / self.tau_a_secs).exp(),
+            ramp_shift: if path.ramp_sign == 0.0 {
+                1.0
+            } else {
+                (path.ramp_end_secs / self.tau_a_secs).exp()
+            },
             j: 0,
             pow_a: 1.0,
             pow_v: 1.0,
             pow_f: 1.0,
         }
     }
+}
+
+/// The uniform time grid of a [`PathSampler`] and its decay factors `exp(-dt/tau)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SamplerGrid {
+    dt_secs: f64,
+    q_a: f64,
+    q_v: f64,
+    q_f: f64,
 }
 
 /// Sequential evaluation of an [`ActuatorPath`] on a uniform time grid.

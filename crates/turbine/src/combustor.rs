@@ -73,8 +73,9 @@ impl Combustor {
     #[inline]
     #[must_use]
     pub fn exit_pressure(&self, w_c_kg_s: f64, t_oc_k: f64, p_oc_pa: f64) -> f64 {
-        // G^2 = W_c^2 T_oc / p_oc^2, so no square root is needed.
-        let g_sq = w_c_kg_s * w_c_kg_s * t_oc_k / (p_oc_pa * p_oc_pa);
+        // G^2 = W_c^2 T_oc / p_oc^2, so no square root is needed (the reciprocal of p_oc^2 does
+        // not wait for the compressor).
+        let g_sq = w_c_kg_s * w_c_kg_s * t_oc_k * (1.0 / (p_oc_pa * p_oc_pa));
         p_oc_pa * (1.0 - self.eps0 * g_sq * self.inv_g0_sq)
     }
 
@@ -115,7 +116,7 @@ impl Combustor {
             - self.gas.internal_energy(t_3_k) * dm_b_dt;
         CombustorRates {
             dm_b_dt,
-            dt_3_dt: energy / (m_b_kg * self.gas.cv()),
+            dt_3_dt: energy * (1.0 / (m_b_kg * self.gas.cv())),
         }
     }
 }

@@ -84,7 +84,7 @@ pub struct CompressorPoint {
 }
 
 /// The two pressure-ratio powers of the compressor, `(1 - x)^(1/k)` and `PR^(R_a/cp_a)`, reused
-/// across the stages of a sub-step (see [`PowerNear`]).
+/// across the stages of a sample (see [`PowerNear`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CompressorPowers {
     root: PowerNear,
@@ -100,6 +100,25 @@ impl CompressorPoint {
 }
 
 impl Compressor {
+    /// Slope of the speed line `w'(PR) = dw/dPR = -(1/k) (w - s) / ((1 - x) (PR_s - 1))` at
+    /// `point` (§2.3), zero where `x` is clamped (choke side `x = 0`, surge guard `X_MAX`).
+    #[must_use]
+    pub fn speed_line_slope(&self, point: &CompressorPoint) -> f64 {
+        let x = (point.pr - 1.0) / (point.pr_s - 1.0);
+        if x > 0.0 && x < X_MAX {
+            -self.inv_k * (point.w - self.s) / ((1.0 - x) * (point.pr_s - 1.0))
+        } else {
+            0.0
+        }
+    }
+
+    /// Slope of the compressor flow in the inlet pressure at fixed delivery pressure and IGV,
+    /// `d W_c / d p_ic = (W_c / p_ic) (1 - PR w'(PR) / w)` (kg/(s Pa)).
+    #[must_use]
+    pub fn inlet_pressure_slope(&self, point: &CompressorPoint, p_ic_pa: f64) -> f64 {
+        point.w_c_kg_s / p_ic_pa * (1.0 - point.pr * self.speed_line_slope(point) / point.w)
+    }
+
     /// Builds the compressor from the spec and the calibration (W_ch0, eta_c0).
     #[must_use]
     pub fn new(spec: &PlantSpec, calibration: &PlantCalibration) -> Self {
@@ -125,8 +144,10 @@ impl Compressor {
     }
 
     /// The terms fixed by ambient temperature `t_amb_k`, shaft speed `speed_pu` and the health
-    /// multipliers on choke flow and efficiency (fouling, §4).
+    /// multipliers on choke flow and efficiency (fouling, §4). (Out of line: the right-hand side
+    /// calls it only when islanded, where the speed changes within a sample.)
     #[must_use]
+    #[inline(never)]
     pub fn conditions(
         &self,
         t_amb_k: f64,
@@ -165,38 +186,50 @@ impl Compressor {
         p_oc_pa: f64,
         igv_deg: f64,
     ) -> CompressorPoint {
-        self.evaluate_with(cond, p_ic_pa, p_oc_pa, igv_deg, &mut self.powers(), true)
+        self.evaluate_with::<true>(
+            cond,
+            p_ic_pa,
+            p_oc_pa,
+            igv_deg,
+            &mut self.powers(),
+            &mut true,
+        )
     }
 
-    /// As [`Compressor::evaluate`], with the powers taken from `powers` (exact if `refresh`).
-    #[inline]
+    /// As [`Compressor::evaluate`], with the powers taken from `powers`: exactly if `EXACT`, else
+    /// by their series, `ok` turning false if a base is too far from its reference
+    /// ([`PowerNear::eval`]).
+    #[inline(always)]
     #[must_use]
-    pub fn evaluate_with(
+    pub(crate) fn evaluate_with<const EXACT: bool>(
         &self,
         cond: &CompressorConditions,
         p_ic_pa: f64,
         p_oc_pa: f64,
         igv_deg: f64,
         powers: &mut CompressorPowers,
-        refresh: bool,
+        ok: &mut bool,
     ) -> CompressorPoint {
         let closing_deg = self.igv_open_deg - igv_deg;
         let f_a = 1.0 - self.k_a_per_deg * closing_deg;
-        let pr = p_oc_pa / p_ic_pa;
+        // Reciprocals of what is known at the start of the evaluation (the inlet pressure, the
+        // IGV angle), so that no division waits for the delivery pressure.
+        let pr = p_oc_pa * (1.0 / p_ic_pa);
         let f_a_pow = if self.c_a_is_one {
             f_a
         } else {
-            f_a.powf(self.c_a)
+            self.capacity_power(f_a)
         };
         let pr_s = 1.0 + cond.pr_s_scale * f_a_pow;
-        let x = ((pr - 1.0) / (pr_s - 1.0)).clamp(0.0, X_MAX);
-        let w = self.s + (1.0 - self.s) * powers.root.pow(1.0 - x, refresh);
+        // 1 - x = (PR_s - PR) / (PR_s - 1), x clamped to [0, X_MAX].
+        let one_minus_x = ((pr_s - pr) * (1.0 / (pr_s - 1.0))).clamp(1.0 - X_MAX, 1.0);
+        let w = self.s + (1.0 - self.s) * powers.root.eval::<EXACT>(one_minus_x, ok);
         let w_c_kg_s = cond.flow_scale * f_a * w * p_ic_pa;
         let dw = w - self.w_pk;
         let eta_c = cond.eta_scale
             * (1.0 - self.c_w * dw * dw)
             * (1.0 - self.c_ig_per_deg2 * closing_deg * closing_deg);
-        let pr_kappa = powers.pressure_ratio.pow(pr.max(1.0), refresh);
+        let pr_kappa = powers.pressure_ratio.eval::<EXACT>(pr.max(1.0), ok);
         let t_oc_k = cond.t_amb_k * (1.0 + (pr_kappa - 1.0) / eta_c);
         CompressorPoint {
             w_c_kg_s,
@@ -207,6 +240,15 @@ impl Compressor {
             w,
             eta_c,
         }
+    }
+}
+
+impl Compressor {
+    /// `f_a^c_a` for `c_a != 1`, out of line so that the right-hand side has no call on its
+    /// path for the default `c_a = 1`.
+    #[inline(never)]
+    fn capacity_power(&self, f_a: f64) -> f64 {
+        f_a.powf(self.c_a)
     }
 }
 

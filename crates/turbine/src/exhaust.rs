@@ -4,6 +4,7 @@
 
 use crate::calibration::PlantCalibration;
 use crate::params::PlantSpec;
+use crate::thermo::{PowerNear, phi_slope};
 
 /// The exhaust plenum and stack.
 #[derive(Debug, Clone, PartialEq)]
@@ -31,13 +32,51 @@ impl Exhaust {
     }
 
     /// Stack flow `W_ex` (kg/s) (§2.6).
-    #[inline]
     #[must_use]
     pub fn flow(&self, p_ot_pa: f64, t_ot_k: f64, p_amb_pa: f64) -> f64 {
-        // sqrt(rho) phi(dp) = dp sqrt(rho / sqrt(dp^2 + d^2)): one division, two roots.
+        self.flow_with::<true>(p_ot_pa, t_ot_k, p_amb_pa, &mut self.power(), &mut true)
+    }
+
+    /// Evaluator of `T_ot^(-1/2)` for [`Exhaust::flow_with`].
+    #[must_use]
+    pub fn power(&self) -> PowerNear {
+        PowerNear::new(-0.5)
+    }
+
+    /// As [`Exhaust::flow`], with `T_ot^(-1/2)` from `power` (as in
+    /// [`crate::compressor::Compressor::evaluate_with`]):
+    /// `sqrt(rho) phi(dp) = dp sqrt(p_ot / (R_g sqrt(dp^2 + d^2))) T_ot^(-1/2)`, whose only term
+    /// in the late `T_ot` is the power.
+    #[inline(always)]
+    #[must_use]
+    pub(crate) fn flow_with<const EXACT: bool>(
+        &self,
+        p_ot_pa: f64,
+        t_ot_k: f64,
+        p_amb_pa: f64,
+        power: &mut PowerNear,
+        ok: &mut bool,
+    ) -> f64 {
         let dp = p_ot_pa - p_amb_pa;
         let root = (dp * dp + self.d2_pa2).sqrt();
-        self.c_ex * dp * (p_ot_pa * self.inv_r_gas / (t_ot_k * root)).sqrt()
+        let pressure_term = self.c_ex * dp * (p_ot_pa * self.inv_r_gas / root).sqrt();
+        pressure_term * power.eval::<EXACT>(t_ot_k, ok)
+    }
+
+    /// Slope of the stack flow `d W_ex / d p_ot` at fixed `T_ot` (kg/(s Pa)):
+    /// `C_ex sqrt(rho_ot) [phi'(dp) + phi(dp) / (2 p_ot)]`, `dp = p_ot - p_amb`.
+    #[must_use]
+    pub fn flow_slope(&self, p_ot_pa: f64, t_ot_k: f64, p_amb_pa: f64) -> f64 {
+        let dp = p_ot_pa - p_amb_pa;
+        let sqrt_rho = (p_ot_pa * self.inv_r_gas / t_ot_k).sqrt();
+        let phi = dp / (dp * dp + self.d2_pa2).sqrt().sqrt();
+        self.c_ex * sqrt_rho * (phi_slope(dp, self.d2_pa2) + 0.5 * phi / p_ot_pa)
+    }
+
+    /// Filling gain `gamma_g R_g T_ot / V_ex` of eq. 1.3 (Pa s/kg).
+    #[must_use]
+    pub fn filling_gain(&self, t_ot_k: f64) -> f64 {
+        self.fill_per_k * t_ot_k
     }
 
     /// Plenum pressure derivative `dp_ot/dt` (Pa/s) (eq. 1.3).

@@ -29,6 +29,8 @@ pub struct Expander {
     pub eta_t0: f64,
     /// Efficiency curvature `c_t`.
     pub c_t: f64,
+    /// `PR_T_MIN^-kappa`, the largest `PR_t^-kappa` (the guard of §5).
+    pub max_pr_t_kappa: f64,
 }
 
 /// The turbine operating point.
@@ -60,13 +62,18 @@ impl Expander {
             dh_is0_j_kg: calibration.dh_is0_j_kg,
             eta_t0: calibration.eta_t0,
             c_t: spec.eff_turbine_curv,
+            max_pr_t_kappa: PR_T_MIN.powf(-spec.r_gas_j_kgk / calibration.cp_gas_j_kgk),
         }
     }
 
-    /// Evaluator of `PR_t^(-R_g/cp_g)` for [`Expander::evaluate_with`].
+    /// The power laws of [`Expander::evaluate_with`].
     #[must_use]
-    pub fn power(&self) -> PowerNear {
-        PowerNear::new(self.kappa)
+    pub fn powers(&self) -> ExpanderPowers {
+        ExpanderPowers {
+            inlet: PowerNear::new(-self.kappa),
+            back: PowerNear::new(self.kappa),
+            velocity: PowerNear::new(-0.5),
+        }
     }
 
     /// Operating point for inlet `p_3`, `T_3`, back pressure `p_ot`, speed `N` and the health
@@ -81,17 +88,29 @@ impl Expander {
         k_t_mult: f64,
         eta_t_mult: f64,
     ) -> ExpanderPoint {
-        let mut power = self.power();
-        self.evaluate_with(
-            p_3_pa, t_3_k, p_ot_pa, speed_pu, k_t_mult, eta_t_mult, &mut power, true,
+        let mut powers = self.powers();
+        self.evaluate_with::<true>(
+            p_3_pa,
+            t_3_k,
+            p_ot_pa,
+            speed_pu,
+            k_t_mult,
+            eta_t_mult,
+            &mut powers,
+            &mut true,
         )
     }
 
-    /// As [`Expander::evaluate`], with `PR_t^(-R_g/cp_g)` from `power` (exact if `refresh`).
-    #[inline]
+    /// As [`Expander::evaluate`], with the power laws from `powers` (as in
+    /// [`crate::compressor::Compressor::evaluate_with`]). Arranged so that no division or square
+    /// root waits for the inlet pressure `p_3` (the end of the compressor chain):
+    /// `PR_t^(-kappa) = p_ot^kappa p_3^(-kappa)`, `W_t = K_t sqrt(p_3^2 - p_ot^2) / sqrt(T_3)` and
+    /// `nu = N sqrt(dh_is0 / (cp_g T_3)) (1 - PR_t^(-kappa))^(-1/2)`, with `PR_t` guarded at
+    /// [`PR_T_MIN`].
+    #[inline(always)]
     #[must_use]
     #[allow(clippy::too_many_arguments)]
-    pub fn evaluate_with(
+    pub(crate) fn evaluate_with<const EXACT: bool>(
         &self,
         p_3_pa: f64,
         t_3_k: f64,
@@ -99,25 +118,57 @@ impl Expander {
         speed_pu: f64,
         k_t_mult: f64,
         eta_t_mult: f64,
-        power: &mut PowerNear,
-        refresh: bool,
+        powers: &mut ExpanderPowers,
+        ok: &mut bool,
     ) -> ExpanderPoint {
-        // r = 1/PR_t, so that PR_t^-2 = r^2 and ln PR_t = -ln r: one division for both.
-        let r = (p_ot_pa / p_3_pa).min(1.0 / PR_T_MIN);
-        let pr_t = 1.0 / r;
-        let w_t_kg_s = self.k_t * k_t_mult * p_3_pa * ((1.0 - r * r) / t_3_k).sqrt();
-        let dh_is_j_kg = self.cp_gas_j_kgk * t_3_k * (1.0 - power.pow(r, refresh));
-        let nu = speed_pu * (self.dh_is0_j_kg / dh_is_j_kg).sqrt();
+        // Terms of the inlet temperature and back pressure alone (known early).
+        let inv_sqrt_t_3 = 1.0 / t_3_k.sqrt();
+        let speed_scale = speed_pu * (self.dh_is0_j_kg * self.inv_cp_gas).sqrt() * inv_sqrt_t_3;
+        let back = powers.back.eval::<EXACT>(p_ot_pa, ok);
+        // PR_t >= PR_T_MIN, i.e. p_ot <= p_3 / PR_T_MIN.
+        let p_3_sq = p_3_pa * p_3_pa;
+        let w_t_kg_s = self.k_t
+            * k_t_mult
+            * inv_sqrt_t_3
+            * (p_3_sq - p_ot_pa * p_ot_pa)
+                .max(MIN_FLOW_FACTOR * p_3_sq)
+                .sqrt();
+        let pr_t_kappa = (back * powers.inlet.eval::<EXACT>(p_3_pa, ok)).min(self.max_pr_t_kappa);
+        let unexpanded = 1.0 - pr_t_kappa;
+        let nu = speed_scale * powers.velocity.eval::<EXACT>(unexpanded, ok);
         let eta_t = self.eta_t0 * eta_t_mult * (1.0 - self.c_t * (nu - 1.0) * (nu - 1.0));
-        let drop_k = eta_t * dh_is_j_kg * self.inv_cp_gas;
+        // eta_t dh_is / cp_g = eta_t T_3 (1 - PR_t^-kappa).
+        let drop_k = eta_t * t_3_k * unexpanded;
         ExpanderPoint {
             w_t_kg_s,
-            pr_t,
-            dh_is_j_kg,
+            pr_t: (p_3_pa / p_ot_pa).max(PR_T_MIN),
+            dh_is_j_kg: self.cp_gas_j_kgk * t_3_k * unexpanded,
             eta_t,
             t_exp_k: t_3_k - drop_k,
             p_t_w: w_t_kg_s * self.cp_gas_j_kgk * drop_k,
         }
+    }
+}
+
+/// `1 - PR_T_MIN^-2`: the Stodola flow factor at the guard.
+const MIN_FLOW_FACTOR: f64 = 1.0 - 1.0 / (PR_T_MIN * PR_T_MIN);
+
+/// The three power laws of the turbine: `p_3^-kappa`, `p_ot^kappa` and the velocity-ratio root
+/// `(1 - PR_t^-kappa)^(-1/2)` (see [`PowerNear`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExpanderPowers {
+    inlet: PowerNear,
+    back: PowerNear,
+    velocity: PowerNear,
+}
+
+impl ExpanderPoint {
+    /// Slope of the Stodola flow in the back pressure at fixed inlet state,
+    /// `d W_t / d p_ot = -W_t r / (p_3 (1 - r^2))`, `r = 1/PR_t` (kg/(s Pa)).
+    #[must_use]
+    pub fn back_pressure_slope(&self, p_3_pa: f64) -> f64 {
+        let r = 1.0 / self.pr_t;
+        -self.w_t_kg_s * r / (p_3_pa * (1.0 - r * r))
     }
 }
 

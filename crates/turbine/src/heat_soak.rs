@@ -52,26 +52,27 @@ impl HeatSoak {
     /// `Q_m` and `T_ot` for turbine flow `w_t`, expansion temperature `t_exp` and metal `t_m`.
     #[must_use]
     pub fn evaluate(&self, w_t_kg_s: f64, t_exp_k: f64, t_m_k: f64) -> HeatSoakPoint {
-        self.evaluate_with(w_t_kg_s, t_exp_k, t_m_k, &mut self.power(), true)
+        self.evaluate_with::<true>(w_t_kg_s, t_exp_k, t_m_k, &mut self.power(), &mut true)
     }
 
-    /// As [`HeatSoak::evaluate`], with the flow power from `power` (exact if `refresh`).
-    #[inline]
+    /// As [`HeatSoak::evaluate`], with the flow power from `power` (as in
+    /// [`crate::compressor::Compressor::evaluate_with`]).
+    #[inline(always)]
     #[must_use]
-    pub fn evaluate_with(
+    pub(crate) fn evaluate_with<const EXACT: bool>(
         &self,
         w_t_kg_s: f64,
         t_exp_k: f64,
         t_m_k: f64,
         power: &mut PowerNear,
-        refresh: bool,
+        ok: &mut bool,
     ) -> HeatSoakPoint {
         let w_t = w_t_kg_s.max(1e-6);
-        let ha = self.ha0_w_k * power.pow(w_t * self.inv_w_t0, refresh);
+        let ha = self.ha0_w_k * power.eval::<EXACT>(w_t * self.inv_w_t0, ok);
         let q_m_w = ha * (t_exp_k - t_m_k);
         HeatSoakPoint {
             q_m_w,
-            t_ot_k: t_exp_k - q_m_w * self.inv_cp_gas / w_t,
+            t_ot_k: t_exp_k - q_m_w * (self.inv_cp_gas / w_t),
         }
     }
 

@@ -4,7 +4,7 @@
 
 use crate::calibration::PlantCalibration;
 use crate::params::PlantSpec;
-use crate::thermo::phi;
+use crate::thermo::{phi, phi_slope};
 
 /// The inlet duct and plenum.
 #[derive(Debug, Clone, PartialEq)]
@@ -42,6 +42,20 @@ impl Inlet {
     #[must_use]
     pub fn flow(&self, ambient_coefficient: f64, p_amb_pa: f64, p_ic_pa: f64) -> f64 {
         ambient_coefficient * phi(p_amb_pa - p_ic_pa, self.d2_pa2)
+    }
+
+    /// Slope of the duct flow `d W_in / d p_ic = -C_in sqrt(rho_amb) phi'(p_amb - p_ic)`
+    /// (kg/(s Pa)) given `C_in sqrt(rho_amb)`.
+    #[must_use]
+    pub fn flow_slope(&self, ambient_coefficient: f64, p_amb_pa: f64, p_ic_pa: f64) -> f64 {
+        -ambient_coefficient * phi_slope(p_amb_pa - p_ic_pa, self.d2_pa2)
+    }
+
+    /// Filling gain `gamma_a R_a T_amb / V_in` of eq. 1.1 (Pa s/kg): `dp_ic/dt` per kg/s of
+    /// net inflow.
+    #[must_use]
+    pub fn filling_gain(&self, t_amb_k: f64) -> f64 {
+        self.fill_per_k * t_amb_k
     }
 
     /// Plenum pressure derivative `dp_ic/dt` (Pa/s) (eq. 1.1).

@@ -5,10 +5,12 @@
 //! inside RK4 stages. Physical failures (surge, flame-out, NaN, `m_b <= 0`) come back as
 //! [`TurbineError::Unphysical`].
 
-use crate::actuators::{ActuatorTargets, PathSampler};
+use crate::actuators::{ActuatorTargets, SamplerGrid};
 use crate::error::{Result, TurbineError, Unphysical, check_finite_input};
 use crate::expander::PR_T_MIN;
+use crate::exponential::{EtdWeights, StepCache, exponential_sample};
 use crate::plant::{Algebraic, Exogenous, N_STATES, Plant, PlantState, idx};
+use crate::rk4::rk4_sample;
 use crate::shaft::Connection;
 
 /// Sample time of every record (s).
@@ -16,6 +18,16 @@ pub const SAMPLE_TIME_SECS: f64 = 0.1;
 
 /// Largest number of sub-steps per sample.
 pub const MAX_SUB_STEPS: usize = 100;
+
+/// Sub-steps of [`IntegratorSettings::fast`].
+const FAST_SUB_STEPS: usize = 2;
+
+/// Largest `|lambda h|` that [`IntegratorSettings::fast_for`] allows for the modes
+/// `[p_ic, m_b, T_3, p_ot, pressure transducer, power transducer]`: the values of the nominal
+/// plant at 2 sub-steps (2.8, 0.27, 0.31, 1.57, 1.0, 0.25) with a little room, except the inlet
+/// plenum, whose exact linear part keeps the error below 1e-5 up to `|lambda h| = 14` (volume
+/// 30 m^3, integration test `fast_for_keeps_the_accuracy_for_other_plants`).
+pub const FAST_MODE_LIMITS: [f64; 6] = [15.0, 0.4, 0.4, 1.8, 1.05, 0.3];
 
 /// How the states are advanced inside a sample.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -26,6 +38,12 @@ pub enum Method {
     /// rate limit, valve and manifold lags) taken from their exact closed-form solution for the
     /// held targets ([`crate::actuators::ActuatorPath`]).
     Rk4ExactActuators,
+    /// Exponential RK4 (Cox & Matthews 2002, see `exponential.rs`) with the actuators exact as
+    /// in [`Method::Rk4ExactActuators`]: the linear sensor lags of eq. 1.7 are integrated exactly,
+    /// the plenum pressures and the combustor mass and temperature exactly in their linear part
+    /// (the diagonal Jacobian of `linearise.rs`, set once per sample), the rest by RK4. The fast
+    /// plenum (-57, -31 1/s) and sensor (-20 1/s) modes of §5 then no longer bound the step.
+    Exponential,
 }
 
 /// Integrator settings.
@@ -53,37 +71,54 @@ impl IntegratorSettings {
         Self::rk4(10)
     }
 
-    /// The fast setting for the default (§3.1) plenum volumes, used by the benchmark: exact
-    /// actuators, RK4 on the rest with h = 1/30 s (3 sub-steps, `|lambda h| = 1.9` for the inlet
-    /// plenum mode, inside RK4's stability interval of 2.785). (Every setting evaluates the power
-    /// laws exactly on the first RK4 stage and by a binomial series on the other three, see
-    /// [`crate::thermo::PowerNear`].) It agrees with RK4 at h = 0.002 s to
-    /// better than 1e-5 relative on every recorded signal (integration test
-    /// `integrate::fast_setting_matches_fine_reference`). For other volumes use
+    /// The fast setting for the default (§3.1) parameters, used by the benchmark: the
+    /// exponential method ([`Method::Exponential`]) with h = 0.05 s (2 sub-steps). It agrees with
+    /// RK4 at h = 0.002 s to better than 1e-5 relative on every recorded signal (3.1e-6 on the
+    /// stress transient of the integration test `integrate::fast_setting_matches_fine_reference`,
+    /// against 3.9e-6 for the earlier RK4 with h = 1/30 s). For other parameters use
     /// [`IntegratorSettings::fast_for`].
     #[must_use]
     pub fn fast() -> Self {
         Self {
-            method: Method::Rk4ExactActuators,
-            sub_steps: 3,
+            method: Method::Exponential,
+            sub_steps: FAST_SUB_STEPS,
         }
     }
 
-    /// The fast setting scaled to `plant`: exact actuators and the fewest sub-steps (at least
-    /// 3) that keep `|lambda h| <= 1.9` for the fastest plenum/sensor rate of the plant at base load
-    /// (smaller volumes give faster plenum modes, §5).
+    /// The fast setting scaled to `plant`: the exponential method with the fewest sub-steps (at
+    /// least 2) that keep every mode within the `|lambda h|` validated for the nominal plant at
+    /// [`IntegratorSettings::fast`] ([`FAST_MODE_LIMITS`]): the diagonal rates of the inlet and
+    /// exhaust plenums and of the combustor mass and temperature at base load, and the pressure
+    /// and power transducer lags. Smaller volumes or faster sensors give faster modes and more
+    /// sub-steps (§5); a base point that cannot be trimmed gives [`MAX_SUB_STEPS`].
     #[must_use]
     pub fn fast_for(plant: &Plant) -> Self {
-        let rate = plant.fastest_rate_per_secs();
-        let needed = (SAMPLE_TIME_SECS * rate / 1.9).ceil();
-        let sub_steps = if needed.is_finite() {
-            (needed as usize).clamp(3, MAX_SUB_STEPS)
-        } else {
-            MAX_SUB_STEPS
+        let sub_steps = match plant.model().base_diagonal_rates() {
+            Some(d) => {
+                let sensors = &plant.model().sensors;
+                let rates = [
+                    d.p_ic,
+                    d.m_b,
+                    d.t_3,
+                    d.p_ot,
+                    sensors.inv_tau_p,
+                    sensors.inv_tau_pe,
+                ];
+                rates
+                    .iter()
+                    .zip(FAST_MODE_LIMITS)
+                    .map(|(rate, limit)| (SAMPLE_TIME_SECS * rate.abs() / limit).ceil())
+                    .fold(FAST_SUB_STEPS as f64, f64::max)
+            }
+            None => f64::INFINITY,
         };
         Self {
-            method: Method::Rk4ExactActuators,
-            sub_steps,
+            method: Method::Exponential,
+            sub_steps: if sub_steps.is_finite() {
+                (sub_steps as usize).min(MAX_SUB_STEPS)
+            } else {
+                MAX_SUB_STEPS
+            },
         }
     }
 
@@ -184,6 +219,11 @@ pub struct Stepper<'a> {
     plant: &'a Plant,
     settings: IntegratorSettings,
     connection: Connection,
+    /// The half-step grid of the exact actuator paths.
+    grid: SamplerGrid,
+    /// [`Method::Exponential`]: the weights of the exact sensor lags (RK4 elsewhere); the
+    /// process entries are set per sample.
+    weights: EtdWeights,
 }
 
 impl<'a> Stepper<'a> {
@@ -197,10 +237,16 @@ impl<'a> Stepper<'a> {
         connection: Connection,
     ) -> Result<Self> {
         settings.validate()?;
+        let model = plant.model();
+        let h = settings.step_secs();
+        let mut rates = [0.0; N_STATES];
+        rates[idx::SENSORS..idx::SENSORS + 7].copy_from_slice(&model.sensors.decay_rates());
         Ok(Self {
             plant,
             settings,
             connection,
+            grid: model.actuators.grid(0.5 * h),
+            weights: EtdWeights::new(&rates, h),
         })
     }
 
@@ -230,71 +276,49 @@ impl<'a> Stepper<'a> {
         targets: &ActuatorTargets,
         exo: &Exogenous,
     ) -> Result<Sample> {
+        self.step_with(state, &mut self.cache(), targets, exo)
+    }
+
+    /// A fresh [`StepCache`] for this stepper (no power-law references, the sensor weights).
+    pub(crate) fn cache(&self) -> StepCache {
+        StepCache {
+            powers: self.plant.model().power_cache(),
+            weights: self.weights,
+        }
+    }
+
+    /// [`Stepper::step`] carrying `cache` from sample to sample (whole-programme runs): the
+    /// series references and exponential weights of the last sample are reused where still
+    /// valid, which changes the result only within the tolerances of [`crate::thermo::PowerNear`]
+    /// and the 1 % weight tolerance of the exponential method.
+    pub(crate) fn step_with(
+        &self,
+        state: &mut SimState,
+        cache: &mut StepCache,
+        targets: &ActuatorTargets,
+        exo: &Exogenous,
+    ) -> Result<Sample> {
         self.check_targets(targets)?;
         exo.validate()?;
         let t_secs = state.time_secs();
-        let plant = self.plant.model();
-        let ctx = plant.context(exo, self.connection);
+        let model = self.plant.model();
+        let ctx = model.context(exo, self.connection);
         let mut x = state.plant.to_array();
         if self.connection == Connection::Grid {
             x[idx::SPEED] = exo.grid_speed_pu;
         }
         check_state(&x, t_secs)?;
-        let n = self.settings.sub_steps;
-        let h = self.settings.step_secs();
-        let exact = self.settings.method == Method::Rk4ExactActuators;
-        // Exact actuator positions at the half-step grid (only with `Rk4ExactActuators`).
-        let mut sampler = exact.then(|| {
-            let path = plant
-                .actuators
-                .path(x[idx::IGV], x[idx::Z_V], x[idx::W_F], targets);
-            plant.actuators.sampler(&path, 0.5 * h)
-        });
-        let mut at_start = sampler.as_mut().map(PathSampler::next_point);
-        // Power laws: exact at the first stage of each sub-step, series on the other three.
-        let mut powers = plant.power_cache();
-        let mut first_point = None;
-        for _ in 0..n {
-            let (mid, end) = match sampler.as_mut() {
-                Some(s) => (Some(s.next_point()), Some(s.next_point())),
-                None => (None, None),
-            };
-            // Actuator positions seen by the process: exact values, or the RK4 stage states.
-            let drive = |xs: &[f64; N_STATES], exact_point: Option<[f64; 3]>| {
-                exact_point.map_or((xs[idx::IGV], xs[idx::W_F]), |p| (p[0], p[2]))
-            };
-            let (a1, w1) = drive(&x, at_start);
-            let (k1, alg) = plant.rhs(&ctx, &mut powers, true, &x, a1, w1, targets);
-            if first_point.is_none() {
-                first_point = Some(alg);
+        let (n, h) = (self.settings.sub_steps, self.settings.step_secs());
+        let point = match self.settings.method {
+            Method::Exponential => {
+                exponential_sample(model, &ctx, &mut x, targets, n, h, cache, &self.grid)
             }
-            let x2 = axpy(&x, 0.5 * h, &k1);
-            let (a2, w2) = drive(&x2, mid);
-            let (k2, _) = plant.rhs(&ctx, &mut powers, false, &x2, a2, w2, targets);
-            let x3 = axpy(&x, 0.5 * h, &k2);
-            let (a3, w3) = drive(&x3, mid);
-            let (k3, _) = plant.rhs(&ctx, &mut powers, false, &x3, a3, w3, targets);
-            let x4 = axpy(&x, h, &k3);
-            let (a4, w4) = drive(&x4, end);
-            let (k4, _) = plant.rhs(&ctx, &mut powers, false, &x4, a4, w4, targets);
-            for i in 0..N_STATES {
-                x[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+            Method::Rk4ExactActuators => {
+                rk4_sample(model, &ctx, &mut x, targets, n, h, Some(&self.grid))
             }
-            if let Some(p) = end {
-                x[idx::IGV] = p[0];
-                x[idx::Z_V] = p[1];
-                x[idx::W_F] = p[2];
-            }
-            at_start = end;
-        }
-        let Some(point) = first_point else {
-            return Err(TurbineError::InvalidConfig {
-                name: "sub_steps",
-                value: 0.0,
-                reason: "must be at least 1",
-            });
+            Method::Rk4 => rk4_sample(model, &ctx, &mut x, targets, n, h, None),
         };
-        check_point(&point, plant.spec.lean_limit_far, self.connection, t_secs)?;
+        check_point(&point, model.spec.lean_limit_far, self.connection, t_secs)?;
         check_state(&x, t_secs + SAMPLE_TIME_SECS)?;
         let readings = state.plant.readings();
         state.plant = PlantState::from_array(&x);
@@ -326,15 +350,6 @@ impl<'a> Stepper<'a> {
         }
         Ok(())
     }
-}
-
-#[inline]
-fn axpy(x: &[f64; N_STATES], a: f64, k: &[f64; N_STATES]) -> [f64; N_STATES] {
-    let mut out = [0.0; N_STATES];
-    for i in 0..N_STATES {
-        out[i] = x[i] + a * k[i];
-    }
-    out
 }
 
 fn check_state(x: &[f64; N_STATES], t_secs: f64) -> Result<()> {

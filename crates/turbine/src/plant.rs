@@ -9,9 +9,10 @@ use crate::combustor::Combustor;
 use crate::compressor::{Compressor, CompressorConditions, CompressorPoint, CompressorPowers};
 use crate::error::{Result, TurbineError, check_finite_input};
 use crate::exhaust::Exhaust;
-use crate::expander::{Expander, ExpanderPoint};
+use crate::expander::{Expander, ExpanderPoint, ExpanderPowers};
 use crate::heat_soak::{HeatSoak, HeatSoakPoint};
 use crate::inlet::Inlet;
+use crate::linearise::DiagonalRates;
 use crate::params::PlantSpec;
 use crate::schedule::LoadSchedule;
 use crate::sensors::{ProcessOutputs, SensorStates, Sensors};
@@ -258,13 +259,28 @@ impl Algebraic {
     }
 }
 
-/// The power-law evaluators of one right-hand side, reused across the RK4 stages of a sub-step
-/// (exact on the first stage, binomial series on the others; see [`PowerNear`]).
+/// The power-law evaluators of the right-hand side, reused across its evaluations (exact where
+/// asked or needed, binomial series about the last exact base otherwise; see [`PowerNear`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct PowerCache {
     compressor: CompressorPowers,
-    expander: PowerNear,
+    expander: ExpanderPowers,
     heat_soak: PowerNear,
+    exhaust: PowerNear,
+}
+
+/// The operating point the algebraic relations of §2 are evaluated at: the process states,
+/// the actuator positions and the speed (`t_m_k = None`: steady heat soak).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Operating {
+    pub(crate) p_ic_pa: f64,
+    pub(crate) m_b_kg: f64,
+    pub(crate) t_3_k: f64,
+    pub(crate) p_ot_pa: f64,
+    pub(crate) t_m_k: Option<f64>,
+    pub(crate) igv_deg: f64,
+    pub(crate) w_f_kg_s: f64,
+    pub(crate) speed_pu: f64,
 }
 
 /// Terms held over one sample (from [`Exogenous`]), precomputed once per sample.
@@ -413,8 +429,9 @@ impl Model {
     pub(crate) fn power_cache(&self) -> PowerCache {
         PowerCache {
             compressor: self.compressor.powers(),
-            expander: self.expander.power(),
+            expander: self.expander.powers(),
             heat_soak: self.heat_soak.power(),
+            exhaust: self.exhaust.power(),
         }
     }
 
@@ -435,49 +452,65 @@ impl Model {
         }
     }
 
-    /// All algebraic quantities for the process states, actuator positions and speed (§2 order).
-    /// `t_m_k = None` evaluates the steady heat soak (`T_m = T_t,exp`, `Q_m = 0`). The power laws
-    /// come from `powers`, exactly when `refresh`.
-    #[inline]
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn algebraic(
-        &self,
-        ctx: &Context,
-        powers: &mut PowerCache,
-        refresh: bool,
-        p_ic_pa: f64,
-        m_b_kg: f64,
-        t_3_k: f64,
-        p_ot_pa: f64,
-        t_m_k: Option<f64>,
-        igv_deg: f64,
-        w_f_kg_s: f64,
-        speed_pu: f64,
-    ) -> Algebraic {
+    /// The compressor conditions at shaft speed `speed_pu`: those of the sample when
+    /// grid-connected, recomputed when islanded (the speed is then a state).
+    pub(crate) fn conditions_at(&self, ctx: &Context, speed_pu: f64) -> CompressorConditions {
         let exo = &ctx.exo;
-        let cond = match ctx.connection {
+        match ctx.connection {
             Connection::Grid => ctx.compressor,
             Connection::Islanded => {
                 self.compressor
                     .conditions(exo.t_amb_k, speed_pu, exo.flow_mult, exo.eta_c_mult)
             }
-        };
+        }
+    }
+
+    /// [`Model::algebraic`] with exact power laws (for trims and single evaluations).
+    pub(crate) fn algebraic_exact(&self, ctx: &Context, op: &Operating) -> Algebraic {
+        let cond = self.conditions_at(ctx, op.speed_pu);
+        self.algebraic::<true>(ctx, &cond, &mut self.power_cache(), &mut true, op)
+    }
+
+    /// All algebraic quantities for the operating point `op` (§2 order) with the compressor
+    /// conditions `cond`. `op.t_m_k = None` evaluates the steady heat soak (`T_m = T_t,exp`,
+    /// `Q_m = 0`). The power laws come from `powers`: exactly if `EXACT`, else by their series,
+    /// `ok` turning false if one of them is out of its range ([`PowerNear::eval`]).
+    #[inline(always)]
+    pub(crate) fn algebraic<const EXACT: bool>(
+        &self,
+        ctx: &Context,
+        cond: &CompressorConditions,
+        powers: &mut PowerCache,
+        ok: &mut bool,
+        op: &Operating,
+    ) -> Algebraic {
+        let exo = &ctx.exo;
+        let &Operating {
+            p_ic_pa,
+            m_b_kg,
+            t_3_k,
+            p_ot_pa,
+            t_m_k,
+            igv_deg,
+            w_f_kg_s,
+            speed_pu,
+        } = op;
         // 2.1 inlet duct, 2.2 combustor pressure, 2.3 compressor.
         let w_in_kg_s = self.inlet.flow(ctx.inlet_coef, exo.p_amb_pa, p_ic_pa);
         let p_oc_pa = self.combustor.pressure(m_b_kg, t_3_k);
-        let compressor = self.compressor.evaluate_with(
-            &cond,
+        let compressor = self.compressor.evaluate_with::<EXACT>(
+            cond,
             p_ic_pa,
             p_oc_pa,
             igv_deg,
             &mut powers.compressor,
-            refresh,
+            ok,
         );
         // 2.4 combustor pressure loss, 2.5 turbine.
         let p_3_pa = self
             .combustor
             .exit_pressure(compressor.w_c_kg_s, compressor.t_oc_k, p_oc_pa);
-        let expander = self.expander.evaluate_with(
+        let expander = self.expander.evaluate_with::<EXACT>(
             p_3_pa,
             t_3_k,
             p_ot_pa,
@@ -485,20 +518,30 @@ impl Model {
             exo.k_t_mult,
             exo.eta_t_mult,
             &mut powers.expander,
-            refresh,
+            ok,
         );
         // 1.5 heat soak.
         let heat_soak = match t_m_k {
-            Some(t_m) => self
-                .heat_soak
-                .evaluate(expander.w_t_kg_s, expander.t_exp_k, t_m),
+            Some(t_m) => self.heat_soak.evaluate_with::<EXACT>(
+                expander.w_t_kg_s,
+                expander.t_exp_k,
+                t_m,
+                &mut powers.heat_soak,
+                ok,
+            ),
             None => HeatSoakPoint {
                 q_m_w: 0.0,
                 t_ot_k: expander.t_exp_k,
             },
         };
         // 2.6 exhaust, 2.7 shaft.
-        let w_ex_kg_s = self.exhaust.flow(p_ot_pa, heat_soak.t_ot_k, exo.p_amb_pa);
+        let w_ex_kg_s = self.exhaust.flow_with::<EXACT>(
+            p_ot_pa,
+            heat_soak.t_ot_k,
+            exo.p_amb_pa,
+            &mut powers.exhaust,
+            ok,
+        );
         let shaft = self.shaft.evaluate(expander.p_t_w, compressor.p_c_w);
         let p_e_sensed_w = match ctx.connection {
             Connection::Grid => shaft.p_e_w,
@@ -523,38 +566,148 @@ impl Model {
         }
     }
 
-    /// Right-hand side `dx/dt = f(x, u)` of §1 with the actuator positions `igv_deg`, `w_f_kg_s`
-    /// used by the process (the states themselves, or their exact values) and the actuator
-    /// targets held over the sample. `powers`/`refresh` as in [`Plant::algebraic`].
-    #[inline]
-    #[allow(clippy::too_many_arguments)]
+    /// Right-hand side `dx/dt = f(x, u)` of §1 with every algebraic quantity, the power laws
+    /// evaluated exactly (they become the references of the series). `igv_deg`, `w_f_kg_s` are
+    /// the actuator positions the process sees (the states themselves, or their exact values);
+    /// the actuators are driven to `targets`, held over the sample.
     pub(crate) fn rhs(
         &self,
         ctx: &Context,
         powers: &mut PowerCache,
-        refresh: bool,
         x: &[f64; N_STATES],
-        igv_deg: f64,
-        w_f_kg_s: f64,
+        drive: [f64; 2],
         targets: &ActuatorTargets,
     ) -> ([f64; N_STATES], Algebraic) {
-        let speed_pu = match ctx.connection {
-            Connection::Grid => ctx.exo.grid_speed_pu,
-            Connection::Islanded => x[idx::SPEED],
+        let ok = &mut true;
+        match ctx.connection {
+            Connection::Grid => {
+                self.rhs_core::<true, false>(ctx, powers, ok, x, drive, Some(targets))
+            }
+            Connection::Islanded => {
+                self.rhs_core::<true, true>(ctx, powers, ok, x, drive, Some(targets))
+            }
+        }
+    }
+
+    /// [`Model::rhs`] with the power laws by their series about the references in `powers`,
+    /// falling back to [`Model::rhs`] if one of them is out of range.
+    pub(crate) fn rhs_near(
+        &self,
+        ctx: &Context,
+        powers: &mut PowerCache,
+        x: &[f64; N_STATES],
+        drive: [f64; 2],
+        targets: &ActuatorTargets,
+    ) -> ([f64; N_STATES], Algebraic) {
+        let mut ok = true;
+        let near = match ctx.connection {
+            Connection::Grid => self.rhs_series::<false>(ctx, powers, &mut ok, x, drive, targets),
+            Connection::Islanded => {
+                self.rhs_series::<true>(ctx, powers, &mut ok, x, drive, targets)
+            }
         };
-        let alg = self.algebraic(
-            ctx,
-            powers,
-            refresh,
-            x[idx::P_IC],
-            x[idx::M_B],
-            x[idx::T_3],
-            x[idx::P_OT],
-            Some(x[idx::T_M]),
+        if ok {
+            near
+        } else {
+            self.rhs(ctx, powers, x, drive, targets)
+        }
+    }
+
+    /// The derivatives alone (the stages after the first), the power laws by their series with
+    /// the exact fallback of [`Model::rhs_near`]. With `targets = None` the actuator rates are
+    /// left at zero, for the integrators that take the actuator positions from their exact path.
+    pub(crate) fn rates(
+        &self,
+        ctx: &Context,
+        powers: &mut PowerCache,
+        x: &[f64; N_STATES],
+        drive: [f64; 2],
+        targets: Option<&ActuatorTargets>,
+    ) -> [f64; N_STATES] {
+        let mut ok = true;
+        let near = match ctx.connection {
+            Connection::Grid => {
+                self.rates_of::<false, false>(ctx, powers, &mut ok, x, drive, targets)
+            }
+            Connection::Islanded => {
+                self.rates_of::<false, true>(ctx, powers, &mut ok, x, drive, targets)
+            }
+        };
+        if ok {
+            return near;
+        }
+        let ok = &mut true;
+        match ctx.connection {
+            Connection::Grid => self.rates_of::<true, false>(ctx, powers, ok, x, drive, targets),
+            Connection::Islanded => self.rates_of::<true, true>(ctx, powers, ok, x, drive, targets),
+        }
+    }
+
+    /// One monomorphised full right-hand side with series power laws.
+    #[inline(never)]
+    fn rhs_series<const ISLANDED: bool>(
+        &self,
+        ctx: &Context,
+        powers: &mut PowerCache,
+        ok: &mut bool,
+        x: &[f64; N_STATES],
+        drive: [f64; 2],
+        targets: &ActuatorTargets,
+    ) -> ([f64; N_STATES], Algebraic) {
+        self.rhs_core::<false, ISLANDED>(ctx, powers, ok, x, drive, Some(targets))
+    }
+
+    /// One monomorphised derivative evaluation: without a call on its path (the islanded
+    /// conditions and the exact powers are other instances), so it keeps its values in
+    /// registers.
+    #[inline(never)]
+    fn rates_of<const EXACT: bool, const ISLANDED: bool>(
+        &self,
+        ctx: &Context,
+        powers: &mut PowerCache,
+        ok: &mut bool,
+        x: &[f64; N_STATES],
+        drive: [f64; 2],
+        targets: Option<&ActuatorTargets>,
+    ) -> [f64; N_STATES] {
+        self.rhs_core::<EXACT, ISLANDED>(ctx, powers, ok, x, drive, targets)
+            .0
+    }
+
+    /// The body of the right-hand side (§1), inlined into each instance so that what an
+    /// instance does not use is not computed.
+    #[inline(always)]
+    fn rhs_core<const EXACT: bool, const ISLANDED: bool>(
+        &self,
+        ctx: &Context,
+        powers: &mut PowerCache,
+        ok: &mut bool,
+        x: &[f64; N_STATES],
+        drive: [f64; 2],
+        targets: Option<&ActuatorTargets>,
+    ) -> ([f64; N_STATES], Algebraic) {
+        let speed_pu = if ISLANDED {
+            x[idx::SPEED]
+        } else {
+            ctx.exo.grid_speed_pu
+        };
+        let cond = if ISLANDED {
+            self.conditions_at(ctx, speed_pu)
+        } else {
+            ctx.compressor
+        };
+        let [igv_deg, w_f_kg_s] = drive;
+        let op = Operating {
+            p_ic_pa: x[idx::P_IC],
+            m_b_kg: x[idx::M_B],
+            t_3_k: x[idx::T_3],
+            p_ot_pa: x[idx::P_OT],
+            t_m_k: Some(x[idx::T_M]),
             igv_deg,
             w_f_kg_s,
             speed_pu,
-        );
+        };
+        let alg = self.algebraic::<EXACT>(ctx, &cond, powers, ok, &op);
         let mut dx = [0.0; N_STATES];
         dx[idx::P_IC] =
             self.inlet
@@ -574,23 +727,35 @@ impl Model {
             self.exhaust
                 .dp_ot_dt(alg.heat_soak.t_ot_k, alg.expander.w_t_kg_s, alg.w_ex_kg_s);
         dx[idx::T_M] = self.heat_soak.dt_m_dt(alg.heat_soak.q_m_w);
-        dx[idx::IGV] = self.actuators.igv_rate(targets.igv_deg, x[idx::IGV]);
-        let (dz, dw) = self
-            .actuators
-            .fuel_rates(targets.fuel_kg_s, x[idx::Z_V], x[idx::W_F]);
-        dx[idx::Z_V] = dz;
-        dx[idx::W_F] = dw;
+        if let Some(targets) = targets {
+            dx[idx::IGV] = self.actuators.igv_rate(targets.igv_deg, x[idx::IGV]);
+            let (dz, dw) = self
+                .actuators
+                .fuel_rates(targets.fuel_kg_s, x[idx::Z_V], x[idx::W_F]);
+            dx[idx::Z_V] = dz;
+            dx[idx::W_F] = dw;
+        }
         let sensor_states = [x[8], x[9], x[10], x[11], x[12], x[13], x[14]];
         let sensor_rates = self.sensors.rates(&alg.process_outputs(), &sensor_states);
         dx[idx::SENSORS..idx::SENSORS + 7].copy_from_slice(&sensor_rates);
-        dx[idx::SPEED] = match ctx.connection {
-            Connection::Grid => 0.0,
-            Connection::Islanded => {
-                self.shaft
-                    .dn_dt(alg.shaft.p_e_w, ctx.exo.load_w, x[idx::SPEED])
-            }
+        dx[idx::SPEED] = if ISLANDED {
+            self.shaft
+                .dn_dt(alg.shaft.p_e_w, ctx.exo.load_w, x[idx::SPEED])
+        } else {
+            0.0
         };
         (dx, alg)
+    }
+
+    /// The diagonal rates of [`Model::diagonal_rates`] at the base-load point (IGV open, base
+    /// fuel, nominal ambient); `None` if it cannot be trimmed.
+    pub(crate) fn base_diagonal_rates(&self) -> Option<DiagonalRates> {
+        let exo = Exogenous::nominal(&self.spec);
+        let steady = self
+            .trim(self.spec.igv_open_deg, self.calibration.m_f0_kg_s, &exo)
+            .ok()?;
+        let ctx = self.context(&exo, Connection::Grid);
+        Some(self.diagonal_rates(&ctx, &steady.point, steady.state.m_b_kg))
     }
 
     /// See [`Plant::fastest_rate_per_secs`].
@@ -636,18 +801,18 @@ impl Model {
             Connection::Grid => exo.grid_speed_pu,
             Connection::Islanded => state.speed_pu,
         };
-        Ok(self.algebraic(
+        Ok(self.algebraic_exact(
             &ctx,
-            &mut self.power_cache(),
-            true,
-            state.p_ic_pa,
-            state.m_b_kg,
-            state.t_3_k,
-            state.p_ot_pa,
-            Some(state.t_m_k),
-            state.igv_deg,
-            state.w_f_kg_s,
-            speed_pu,
+            &Operating {
+                p_ic_pa: state.p_ic_pa,
+                m_b_kg: state.m_b_kg,
+                t_3_k: state.t_3_k,
+                p_ot_pa: state.p_ot_pa,
+                t_m_k: Some(state.t_m_k),
+                igv_deg: state.igv_deg,
+                w_f_kg_s: state.w_f_kg_s,
+                speed_pu,
+            },
         ))
     }
 
@@ -666,16 +831,9 @@ impl Model {
         if connection == Connection::Grid {
             x_used[idx::SPEED] = exo.grid_speed_pu;
         }
+        let drive = [state.igv_deg, state.w_f_kg_s];
         Ok(self
-            .rhs(
-                &ctx,
-                &mut self.power_cache(),
-                true,
-                &x_used,
-                state.igv_deg,
-                state.w_f_kg_s,
-                targets,
-            )
+            .rhs(&ctx, &mut self.power_cache(), &x_used, drive, targets)
             .0)
     }
 }

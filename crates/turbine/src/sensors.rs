@@ -59,6 +59,21 @@ impl Sensors {
         ]
     }
 
+    /// The diagonal of the sensor dynamics, `d(dy_i/dt)/dy_i = -1/tau_i` (1/s), in state order:
+    /// each sensor state is a linear lag `dy_i/dt = -y_i/tau_i + (its input)/tau_i` (eq. 1.7).
+    #[must_use]
+    pub fn decay_rates(&self) -> SensorStates {
+        [
+            -self.inv_tau_p,
+            -self.inv_tau_p,
+            -self.inv_tau_p,
+            -self.inv_tau_toc,
+            -self.inv_tau_rs,
+            -self.inv_tau_tc,
+            -self.inv_tau_pe,
+        ]
+    }
+
     /// Steady sensor states for constant process values.
     #[must_use]
     pub fn steady(y: &ProcessOutputs) -> SensorStates {

@@ -9,6 +9,7 @@
 
 use crate::disturbances::Disturbances;
 use crate::error::{Result, TurbineError};
+use crate::exponential::StepCache;
 use crate::faults::{ActuatorFaults, FaultTarget, ResolvedFault, SensorFaults};
 use crate::integrate::{IntegratorSettings, SAMPLE_TIME_SECS, SimState, Stepper};
 use crate::noise::{NoiseSigmas, NoiseStream};
@@ -240,6 +241,7 @@ struct Run<'a> {
     programme: &'a Programme,
     disturbances: &'a Disturbances,
     stepper: Stepper<'a>,
+    cache: StepCache,
     nominal: Exogenous,
     process: Option<ProcessNoiseStream>,
     state: SimState,
@@ -291,6 +293,7 @@ impl<'a> Run<'a> {
             plant,
             programme,
             disturbances,
+            cache: stepper.cache(),
             stepper,
             nominal,
             process,
@@ -353,7 +356,9 @@ impl<'a> Run<'a> {
             .actuator_faults
             .targets(t, command, positions, actuators);
         debug_assert_eq!(self.state.sample_idx, k as u64);
-        let sample = self.stepper.step(&mut self.state, &targets, &exo)?;
+        let sample = self
+            .stepper
+            .step_with(&mut self.state, &mut self.cache, &targets, &exo)?;
         if let Some(stream) = self.process.as_mut() {
             stream.advance();
         }

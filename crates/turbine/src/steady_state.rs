@@ -7,7 +7,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::error::{Result, TurbineError, check_finite_input};
-use crate::plant::{Algebraic, Exogenous, Model, Plant, PlantState};
+use crate::plant::{Algebraic, Exogenous, Model, Operating, Plant, PlantState};
 use crate::sensors::Sensors;
 use crate::shaft::Connection;
 
@@ -390,18 +390,18 @@ impl Model {
         let [p_ic, p_oc, t_3, p_ot, igv_deg, m_f] = unknowns;
         let ctx = self.context(exo, Connection::Grid);
         let m_b = self.combustor.mass(p_oc, t_3);
-        self.algebraic(
+        self.algebraic_exact(
             &ctx,
-            &mut self.power_cache(),
-            true,
-            p_ic,
-            m_b,
-            t_3,
-            p_ot,
-            t_m_k,
-            igv_deg,
-            m_f,
-            exo.grid_speed_pu,
+            &Operating {
+                p_ic_pa: p_ic,
+                m_b_kg: m_b,
+                t_3_k: t_3,
+                p_ot_pa: p_ot,
+                t_m_k,
+                igv_deg,
+                w_f_kg_s: m_f,
+                speed_pu: exo.grid_speed_pu,
+            },
         )
     }
 

@@ -58,25 +58,36 @@ pub fn phi(dp_pa: f64, d2_pa2: f64) -> f64 {
     dp_pa / (dp_pa * dp_pa + d2_pa2).sqrt().sqrt()
 }
 
+/// Derivative of [`phi`]: `phi'(dp) = (dp^2/2 + d^2) / (dp^2 + d^2)^(5/4)` (1/sqrt(Pa)).
+#[inline]
+#[must_use]
+pub fn phi_slope(dp_pa: f64, d2_pa2: f64) -> f64 {
+    let q = dp_pa * dp_pa + d2_pa2;
+    (0.5 * dp_pa * dp_pa + d2_pa2) / (q * q.sqrt().sqrt())
+}
+
 /// Largest relative base change `|b / b_ref - 1|` served by the series of [`PowerNear`].
 pub const MAX_SERIES_STEP: f64 = 0.005;
 
-/// `b^e` for a base that changes little between calls (the RK4 stages of one sub-step): the exact
-/// `exp(e ln b)` when asked to refresh or when `b` is more than [`MAX_SERIES_STEP`] away from the
-/// last exact base `b_ref`, otherwise the binomial series of `(1 + d)^e`, `d = b / b_ref - 1`, to
-/// `d^4` (relative truncation error `|e (e-1)...(e-4)| / 120 d^5`: below 1e-13 for the exponents
-/// of this model, below 1e-12 for `|e| <= 2`). On three of the four RK4 stages this replaces two
-/// transcendental calls by a short polynomial.
+/// `b^e` for a base that changes little between calls (the stages of a sample, and successive
+/// samples): [`PowerNear::exact`] evaluates `exp(e ln b)` and makes `b` the reference `b_ref`;
+/// [`PowerNear::near`] evaluates the binomial series of `(1 + d)^e`, `d = b / b_ref - 1`, to `d^4`
+/// (relative truncation error `|e (e-1)...(e-4)| / 120 d^5`: below 1e-13 for the exponents of
+/// this model, below 1e-12 for `|e| <= 2`) and reports whether `|d| <=` [`MAX_SERIES_STEP`]; if
+/// not (or before any reference), the caller evaluates exactly. The series replaces two
+/// transcendental calls by a short polynomial, and keeps calls out of the right-hand side.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PowerNear {
     exponent: f64,
+    /// `e == -1/2`: the exact value is `1 / sqrt(b)` rather than `exp(-ln(b) / 2)`.
+    inverse_sqrt: bool,
     coefs: [f64; 4],
     inv_base: f64,
     value: f64,
 }
 
 impl PowerNear {
-    /// A power with exponent `exponent` and no reference yet (the first call is exact).
+    /// A power with exponent `exponent` and no reference yet (the series reports "far").
     #[must_use]
     pub fn new(exponent: f64) -> Self {
         let e = exponent;
@@ -85,24 +96,49 @@ impl PowerNear {
         let c4 = c3 * (e - 3.0) / 4.0;
         Self {
             exponent,
+            inverse_sqrt: exponent == -0.5,
             coefs: [e, c2, c3, c4],
             inv_base: f64::NAN,
             value: f64::NAN,
         }
     }
 
-    /// `base^e`; exact (and the new reference) if `refresh` or `base` is far from the reference.
+    /// `base^e = exp(e ln base)` (`1 / sqrt(base)` for `e = -1/2`), which becomes the
+    /// reference.
+    pub fn exact(&mut self, base: f64) -> f64 {
+        let value = if self.inverse_sqrt {
+            1.0 / base.sqrt()
+        } else {
+            (self.exponent * base.ln()).exp()
+        };
+        self.inv_base = 1.0 / base;
+        self.value = value;
+        value
+    }
+
+    /// `base^e` by the series about the reference, and whether `base` is within
+    /// [`MAX_SERIES_STEP`] of it (false for a NaN base or before any reference).
     #[inline]
-    pub fn pow(&mut self, base: f64, refresh: bool) -> f64 {
+    #[must_use]
+    pub fn near(&self, base: f64) -> (f64, bool) {
         let d = base * self.inv_base - 1.0;
-        if refresh || !(d.abs() <= MAX_SERIES_STEP) {
-            let value = (self.exponent * base.ln()).exp();
-            self.inv_base = 1.0 / base;
-            self.value = value;
-            return value;
-        }
         let [c1, c2, c3, c4] = self.coefs;
-        self.value * (1.0 + d * (c1 + d * (c2 + d * (c3 + d * c4))))
+        // Estrin's scheme: a shorter dependency chain than Horner's.
+        let d2 = d * d;
+        let series = (1.0 + c1 * d) + d2 * ((c2 + c3 * d) + d2 * c4);
+        (self.value * series, d.abs() <= MAX_SERIES_STEP)
+    }
+
+    /// [`PowerNear::exact`] if `EXACT`, else [`PowerNear::near`] with `ok &= ` its verdict.
+    #[inline(always)]
+    pub(crate) fn eval<const EXACT: bool>(&mut self, base: f64, ok: &mut bool) -> f64 {
+        if EXACT {
+            self.exact(base)
+        } else {
+            let (value, near) = self.near(base);
+            *ok &= near;
+            value
+        }
     }
 }
 
@@ -112,22 +148,28 @@ mod tests {
 
     #[test]
     fn power_series_matches_exact_power_near_the_reference() {
-        for e in [0.8, 1.0 / 3.0, 0.2856, 0.2572, -0.5, 2.0] {
+        for e in [0.8, 1.0 / 3.0, 0.2856, 0.2572, -0.5, 0.5, 2.0] {
             let mut p = PowerNear::new(e);
+            assert!(!p.near(0.83).1, "no reference yet");
             let reference = 0.83;
-            assert_eq!(p.pow(reference, false), (e * f64::ln(reference)).exp());
+            assert_eq!(p.exact(reference), (e * f64::ln(reference)).exp());
             for d in [-0.005, -1e-3, 1e-6, 1e-3, 0.005] {
                 let b = reference * (1.0 + d);
-                let got = p.pow(b, false);
+                let (got, near) = p.near(b);
                 let exact = b.powf(e);
+                assert!(near);
                 assert!(
                     (got / exact - 1.0).abs() < 1e-11,
                     "e {e} d {d}: {got} vs {exact}"
                 );
             }
-            // Far from the reference: exact again, and the new reference.
-            assert_eq!(p.pow(0.5, false), (e * f64::ln(0.5)).exp());
-            assert!(p.pow(f64::NAN, false).is_nan());
+            // Far from the reference, or NaN: the series says so.
+            assert!(!p.near(0.5).1 && !p.near(f64::NAN).1);
+            let mut ok = true;
+            assert_eq!(p.eval::<false>(0.83, &mut ok), p.near(0.83).0);
+            assert!(ok);
+            p.eval::<false>(0.9, &mut ok);
+            assert!(!ok);
         }
     }
 
@@ -139,6 +181,16 @@ mod tests {
         assert_eq!(phi(0.0, d2), 0.0);
         // Slope at zero is 1/sqrt(d).
         assert!((phi(1e-6, d2) / 1e-6 - 1.0 / 50.0_f64.sqrt()).abs() < 1e-9);
+    }
+
+    #[test]
+    fn phi_slope_is_the_derivative_of_phi() {
+        let d2 = 50.0_f64 * 50.0;
+        for dp in [-3000.0, -10.0, 0.0, 25.0, 1000.0, 2500.0] {
+            let e = 1e-3;
+            let numeric = (phi(dp + e, d2) - phi(dp - e, d2)) / (2.0 * e);
+            assert!((phi_slope(dp, d2) / numeric - 1.0).abs() < 1e-8, "{dp}");
+        }
     }
 
     #[test]

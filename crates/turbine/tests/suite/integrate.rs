@@ -1,5 +1,6 @@
-//! Integrator accuracy: RK4 at h = 0.01 s and the fast setting against RK4 at h = 0.002 s over a
-//! 60 s transient with excitation on both inputs and a load ramp.
+//! Integrator accuracy: RK4 at h = 0.01 s and the fast setting (exponential, h = 0.05 s) against
+//! RK4 at h = 0.002 s over a 60 s transient with excitation on both inputs and a load ramp, for
+//! the nominal plant and, with the sub-steps of `fast_for`, for plants with faster modes.
 
 use turbine::{
     Disturbances, IntegratorSettings, LoadPoint, LoadProgramme, Method, Plant, PlantSpec,
@@ -7,6 +8,13 @@ use turbine::{
 };
 
 fn transient(plant: &Plant, integrator: &IntegratorSettings) -> Trajectory {
+    simulate_transient(plant, integrator).unwrap()
+}
+
+fn simulate_transient(
+    plant: &Plant,
+    integrator: &IntegratorSettings,
+) -> Result<Trajectory, turbine::TurbineError> {
     let load = LoadProgramme::new(vec![
         LoadPoint {
             time_secs: 0.0,
@@ -32,7 +40,7 @@ fn transient(plant: &Plant, integrator: &IntegratorSettings) -> Trajectory {
         e.clock_secs = 0.5;
         e.amplitude = turbine::Amplitude::RelativeToSchedule(0.05);
     }
-    simulate_trajectory(plant, &programme, &Disturbances::none(), &[], integrator).unwrap()
+    simulate_trajectory(plant, &programme, &Disturbances::none(), &[], integrator)
 }
 
 /// Largest relative deviation `|a - b| / |b|` over all samples of every output and actuator column.
@@ -65,14 +73,54 @@ fn rk4_h_001_matches_h_0002_to_1e5() {
 fn fast_setting_matches_fine_reference() {
     let plant = Plant::new(PlantSpec::nominal()).unwrap();
     let fine = transient(&plant, &IntegratorSettings::rk4(50));
-    for sub_steps in [1, 2, 3, 4, 5, 10] {
+    for method in [Method::Rk4ExactActuators, Method::Exponential] {
+        for sub_steps in [1, 2, 3, 4] {
+            let s = IntegratorSettings { method, sub_steps };
+            match simulate_transient(&plant, &s) {
+                Ok(traj) => eprintln!(
+                    "{method:?}, {sub_steps} sub-steps: {:e}",
+                    max_relative_error(&traj, &fine)
+                ),
+                Err(err) => eprintln!("{method:?}, {sub_steps} sub-steps: {err}"),
+            }
+        }
+    }
+    let fast = IntegratorSettings::fast();
+    assert_eq!((fast.method, fast.sub_steps), (Method::Exponential, 2));
+    let err = max_relative_error(&transient(&plant, &fast), &fine);
+    assert!(err < 1e-5, "{err}");
+    // The fourth-order convergence of the exponential method: halving h divides the error by
+    // about 16 (at least 8 allows for the stiff modes).
+    let at = |sub_steps| {
         let s = IntegratorSettings {
-            method: Method::Rk4ExactActuators,
+            method: Method::Exponential,
             sub_steps,
         };
-        let err = max_relative_error(&transient(&plant, &s), &fine);
-        eprintln!("exact actuators, {sub_steps} sub-steps: {err:e}");
+        max_relative_error(&transient(&plant, &s), &fine)
+    };
+    let (coarse, finer) = (at(2), at(4));
+    assert!(coarse / finer > 8.0, "{coarse:e} -> {finer:e}");
+}
+
+#[test]
+fn fast_for_keeps_the_accuracy_for_other_plants() {
+    // Faster plenum, combustor and sensor modes than the nominal plant's: fast_for adds
+    // sub-steps where the mode needs them (the inlet plenum is integrated exactly and needs none).
+    let cases = [
+        ("v_in_m3", 30.0, 2),
+        ("v_ex_m3", 60.0, 9),
+        ("v_b_m3", 3.0, 5),
+        ("tau_p_secs", 0.005, 19),
+    ];
+    for (name, value, min_sub_steps) in cases {
+        let mut spec = PlantSpec::nominal();
+        spec.set(name, value).unwrap();
+        let plant = Plant::new(spec).unwrap();
+        let settings = IntegratorSettings::fast_for(&plant);
+        assert!(settings.sub_steps >= min_sub_steps, "{name}: {settings:?}");
+        let fine = transient(&plant, &IntegratorSettings::rk4(50));
+        let err = max_relative_error(&transient(&plant, &settings), &fine);
+        eprintln!("{name} = {value}: {settings:?}, {err:e}");
+        assert!(err < 1e-5, "{name} = {value}: {err:e}");
     }
-    let err = max_relative_error(&transient(&plant, &IntegratorSettings::fast()), &fine);
-    assert!(err < 1e-5, "{err}");
 }

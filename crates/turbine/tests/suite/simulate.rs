@@ -240,7 +240,7 @@ fn invalid_configurations_are_typed_errors() {
 }
 
 #[test]
-fn fast_setting_scales_with_the_plenum_volumes() {
+fn fast_setting_scales_with_the_plant() {
     let plant = plant();
     assert_eq!(
         IntegratorSettings::fast_for(&plant),
@@ -251,8 +251,9 @@ fn fast_setting_scales_with_the_plenum_volumes() {
         rate > 45.0 && rate < 70.0,
         "inlet plenum about 57 1/s: {rate}"
     );
+    // A five times smaller exhaust plenum has a five times faster mode (-31 -> -157 1/s).
     let mut spec = PlantSpec::nominal();
-    spec.v_in_m3 = 30.0;
+    spec.v_ex_m3 = 60.0;
     let small = Plant::new(spec).unwrap();
-    assert!(IntegratorSettings::fast_for(&small).sub_steps >= 10);
+    assert!(IntegratorSettings::fast_for(&small).sub_steps >= 9);
 }
