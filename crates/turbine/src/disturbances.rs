@@ -168,6 +168,23 @@ impl Disturbances {
         self.process.validate()
     }
 
+    /// Whether every profile is [`Profile::Zero`] (then [`Disturbances::exogenous`] is
+    /// `nominal` at every time).
+    #[must_use]
+    pub fn profiles_are_zero(&self) -> bool {
+        [
+            self.t_amb_offset_k,
+            self.p_amb_offset_pa,
+            self.grid_speed_offset_pu,
+            self.fouling_flow_offset,
+            self.fouling_eta_offset,
+            self.turbine_eta_offset,
+            self.turbine_flow_offset,
+        ]
+        .iter()
+        .all(|p| *p == Profile::Zero)
+    }
+
     /// The exogenous conditions at `t_secs`: `nominal` plus the profile offsets (the process
     /// disturbances are stateful: [`crate::ProcessNoiseStream::apply`] adds them).
     #[must_use]

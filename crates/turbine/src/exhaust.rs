@@ -4,7 +4,7 @@
 
 use crate::calibration::PlantCalibration;
 use crate::params::PlantSpec;
-use crate::thermo::{PowerNear, phi_slope};
+use crate::thermo::phi_slope;
 
 /// The exhaust plenum and stack.
 #[derive(Debug, Clone, PartialEq)]
@@ -31,36 +31,22 @@ impl Exhaust {
         }
     }
 
-    /// Stack flow `W_ex` (kg/s) (§2.6).
+    /// Stack flow `W_ex` (kg/s) (§2.6): the [`Exhaust::pressure_term`] over `sqrt(T_ot)`.
+    #[inline]
     #[must_use]
     pub fn flow(&self, p_ot_pa: f64, t_ot_k: f64, p_amb_pa: f64) -> f64 {
-        self.flow_with::<true>(p_ot_pa, t_ot_k, p_amb_pa, &mut self.power(), &mut true)
+        self.pressure_term(p_ot_pa, p_amb_pa) / t_ot_k.sqrt()
     }
 
-    /// Evaluator of `T_ot^(-1/2)` for [`Exhaust::flow_with`].
+    /// `W_ex sqrt(T_ot) = C_ex dp sqrt(p_ot / (R_g sqrt(dp^2 + d^2)))`, `dp = p_ot - p_amb`
+    /// (kg K^0.5/s): the part of the stack law in the pressures alone
+    /// (`sqrt(rho) phi(dp) = dp sqrt(rho / sqrt(dp^2 + d^2))`).
+    #[inline]
     #[must_use]
-    pub fn power(&self) -> PowerNear {
-        PowerNear::new(-0.5)
-    }
-
-    /// As [`Exhaust::flow`], with `T_ot^(-1/2)` from `power` (as in
-    /// [`crate::compressor::Compressor::evaluate_with`]):
-    /// `sqrt(rho) phi(dp) = dp sqrt(p_ot / (R_g sqrt(dp^2 + d^2))) T_ot^(-1/2)`, whose only term
-    /// in the late `T_ot` is the power.
-    #[inline(always)]
-    #[must_use]
-    pub(crate) fn flow_with<const EXACT: bool>(
-        &self,
-        p_ot_pa: f64,
-        t_ot_k: f64,
-        p_amb_pa: f64,
-        power: &mut PowerNear,
-        ok: &mut bool,
-    ) -> f64 {
+    pub fn pressure_term(&self, p_ot_pa: f64, p_amb_pa: f64) -> f64 {
         let dp = p_ot_pa - p_amb_pa;
         let root = (dp * dp + self.d2_pa2).sqrt();
-        let pressure_term = self.c_ex * dp * (p_ot_pa * self.inv_r_gas / root).sqrt();
-        pressure_term * power.eval::<EXACT>(t_ot_k, ok)
+        self.c_ex * dp * (p_ot_pa * self.inv_r_gas / root).sqrt()
     }
 
     /// Slope of the stack flow `d W_ex / d p_ot` at fixed `T_ot` (kg/(s Pa)):
@@ -84,6 +70,14 @@ impl Exhaust {
     #[must_use]
     pub fn dp_ot_dt(&self, t_ot_k: f64, w_t_kg_s: f64, w_ex_kg_s: f64) -> f64 {
         self.fill_per_k * t_ot_k * (w_t_kg_s - w_ex_kg_s)
+    }
+
+    /// `dp_ot/dt` of eq. 1.3 with the stack flow through its [`Exhaust::pressure_term`]:
+    /// `g (T_ot W_t - W_ex sqrt(T_ot) sqrt(T_ot))`, one square root and no division in `T_ot`.
+    #[inline]
+    #[must_use]
+    pub fn dp_ot_dt_with(&self, t_ot_k: f64, w_t_kg_s: f64, pressure_term: f64) -> f64 {
+        self.fill_per_k * (t_ot_k * w_t_kg_s - pressure_term * t_ot_k.sqrt())
     }
 }
 

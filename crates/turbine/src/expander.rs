@@ -72,7 +72,6 @@ impl Expander {
         ExpanderPowers {
             inlet: PowerNear::new(-self.kappa),
             back: PowerNear::new(self.kappa),
-            velocity: PowerNear::new(-0.5),
         }
     }
 
@@ -102,10 +101,10 @@ impl Expander {
     }
 
     /// As [`Expander::evaluate`], with the power laws from `powers` (as in
-    /// [`crate::compressor::Compressor::evaluate_with`]). Arranged so that no division or square
-    /// root waits for the inlet pressure `p_3` (the end of the compressor chain):
+    /// [`crate::compressor::Compressor::evaluate_with`]). Arranged so that no division waits for
+    /// the inlet pressure `p_3` (the end of the compressor chain):
     /// `PR_t^(-kappa) = p_ot^kappa p_3^(-kappa)`, `W_t = K_t sqrt(p_3^2 - p_ot^2) / sqrt(T_3)` and
-    /// `nu = N sqrt(dh_is0 / (cp_g T_3)) (1 - PR_t^(-kappa))^(-1/2)`, with `PR_t` guarded at
+    /// the expansion drop in terms of `sqrt(1 - PR_t^(-kappa))`, with `PR_t` guarded at
     /// [`PR_T_MIN`].
     #[inline(always)]
     #[must_use]
@@ -134,16 +133,19 @@ impl Expander {
                 .max(MIN_FLOW_FACTOR * p_3_sq)
                 .sqrt();
         let pr_t_kappa = (back * powers.inlet.eval::<EXACT>(p_3_pa, ok)).min(self.max_pr_t_kappa);
+        // u = 1 - PR_t^-kappa = dh_is / (cp_g T_3); nu = S / sqrt(u) with S = N sqrt(dh_is0 /
+        // (cp_g T_3)), so eta_t u = eta_t0 m [u - c_t (S - sqrt(u))^2]: one square root.
         let unexpanded = 1.0 - pr_t_kappa;
-        let nu = speed_scale * powers.velocity.eval::<EXACT>(unexpanded, ok);
-        let eta_t = self.eta_t0 * eta_t_mult * (1.0 - self.c_t * (nu - 1.0) * (nu - 1.0));
-        // eta_t dh_is / cp_g = eta_t T_3 (1 - PR_t^-kappa).
-        let drop_k = eta_t * t_3_k * unexpanded;
+        let sqrt_u = unexpanded.sqrt();
+        let eta_scale = self.eta_t0 * eta_t_mult;
+        let off_design = speed_scale - sqrt_u;
+        let drop_k = t_3_k * eta_scale * (unexpanded - self.c_t * off_design * off_design);
+        let nu = speed_scale / sqrt_u;
         ExpanderPoint {
             w_t_kg_s,
             pr_t: (p_3_pa / p_ot_pa).max(PR_T_MIN),
             dh_is_j_kg: self.cp_gas_j_kgk * t_3_k * unexpanded,
-            eta_t,
+            eta_t: eta_scale * (1.0 - self.c_t * (nu - 1.0) * (nu - 1.0)),
             t_exp_k: t_3_k - drop_k,
             p_t_w: w_t_kg_s * self.cp_gas_j_kgk * drop_k,
         }
@@ -153,13 +155,11 @@ impl Expander {
 /// `1 - PR_T_MIN^-2`: the Stodola flow factor at the guard.
 const MIN_FLOW_FACTOR: f64 = 1.0 - 1.0 / (PR_T_MIN * PR_T_MIN);
 
-/// The three power laws of the turbine: `p_3^-kappa`, `p_ot^kappa` and the velocity-ratio root
-/// `(1 - PR_t^-kappa)^(-1/2)` (see [`PowerNear`]).
+/// The two power laws of the turbine, `p_3^-kappa` and `p_ot^kappa` (see [`PowerNear`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ExpanderPowers {
     inlet: PowerNear,
     back: PowerNear,
-    velocity: PowerNear,
 }
 
 impl ExpanderPoint {

@@ -107,10 +107,19 @@ impl EtdWeights {
 pub(crate) struct StepCache {
     pub(crate) powers: PowerCache,
     pub(crate) weights: EtdWeights,
+    /// Samples since the diagonal Jacobian was last evaluated (0: evaluate at this sample).
+    pub(crate) rates_age: u32,
+    /// The last sample's exogenous conditions (validated) and their context.
+    pub(crate) context: Option<Context>,
 }
 
 /// Relative change of a linear coefficient that triggers new weights.
 pub(crate) const RATE_TOLERANCE: f64 = 0.01;
+
+/// The diagonal Jacobian is evaluated every this many samples (1 s): it moves with the
+/// operating point, by much less than [`RATE_TOLERANCE`] over a second in the load programmes
+/// of the benchmark, and any `L` keeps the method fourth-order.
+pub(crate) const RATES_EVERY: u32 = 10;
 
 /// Integrates one sample of `sub_steps` ETD steps of `h_secs` from `x` (left at the sample end)
 /// and returns the algebraic point at the sample start. `cache.weights` holds the sensor lags
@@ -134,55 +143,50 @@ pub(crate) fn exponential_sample(
     let mut start = sampler.next_point();
     let powers = &mut cache.powers;
     let (mut k1, first) = model.rhs_near(ctx, powers, x, [start[0], start[2]], targets);
-    let diagonal = model.diagonal_rates(ctx, &first, x[idx::M_B]);
     let w = &mut cache.weights;
-    for (i, l) in [
-        (idx::P_IC, diagonal.p_ic),
-        (idx::M_B, diagonal.m_b),
-        (idx::T_3, diagonal.t_3),
-        (idx::P_OT, diagonal.p_ot),
-    ] {
-        if !((l - w.rate[i]).abs() <= RATE_TOLERANCE * w.rate[i].abs()) {
-            w.set(i, l, h_secs);
+    if cache.rates_age == 0 {
+        let diagonal = model.diagonal_rates(ctx, &first, x[idx::M_B]);
+        for (i, l) in [
+            (idx::P_IC, diagonal.p_ic),
+            (idx::M_B, diagonal.m_b),
+            (idx::T_3, diagonal.t_3),
+            (idx::P_OT, diagonal.p_ot),
+        ] {
+            if !((l - w.rate[i]).abs() <= RATE_TOLERANCE * w.rate[i].abs()) {
+                w.set(i, l, h_secs);
+            }
         }
     }
+    cache.rates_age = (cache.rates_age + 1) % RATES_EVERY;
     for sub_step in 0..sub_steps {
         if sub_step > 0 {
             k1 = model.rates(ctx, powers, x, [start[0], start[2]], None);
         }
         let mid = sampler.next_point();
         let end = sampler.next_point();
-        let n1 = nonlinear(&k1, &w.rate, x);
-        let mut a = [0.0; N_STATES];
+        // The stages, each fused with the non-linear part N = f - L x of its input.
+        let (mut n1, mut a) = ([0.0; N_STATES], [0.0; N_STATES]);
         for i in 0..N_STATES {
+            n1[i] = k1[i] - w.rate[i] * x[i];
             a[i] = w.half_decay[i] * x[i] + w.half_gain[i] * n1[i];
         }
-        let n2 = nonlinear(
-            &model.rates(ctx, powers, &a, [mid[0], mid[2]], None),
-            &w.rate,
-            &a,
-        );
-        let mut b = [0.0; N_STATES];
+        let k2 = model.rates(ctx, powers, &a, [mid[0], mid[2]], None);
+        let (mut n2, mut b) = ([0.0; N_STATES], [0.0; N_STATES]);
         for i in 0..N_STATES {
+            n2[i] = k2[i] - w.rate[i] * a[i];
             b[i] = w.half_decay[i] * x[i] + w.half_gain[i] * n2[i];
         }
-        let n3 = nonlinear(
-            &model.rates(ctx, powers, &b, [mid[0], mid[2]], None),
-            &w.rate,
-            &b,
-        );
-        let mut c = [0.0; N_STATES];
+        let k3 = model.rates(ctx, powers, &b, [mid[0], mid[2]], None);
+        let (mut n23, mut c) = ([0.0; N_STATES], [0.0; N_STATES]);
         for i in 0..N_STATES {
-            c[i] = w.half_decay[i] * a[i] + w.half_gain[i] * (2.0 * n3[i] - n1[i]);
+            let n3 = k3[i] - w.rate[i] * b[i];
+            n23[i] = n2[i] + n3;
+            c[i] = w.half_decay[i] * a[i] + w.half_gain[i] * (2.0 * n3 - n1[i]);
         }
-        let n4 = nonlinear(
-            &model.rates(ctx, powers, &c, [end[0], end[2]], None),
-            &w.rate,
-            &c,
-        );
+        let k4 = model.rates(ctx, powers, &c, [end[0], end[2]], None);
         for i in 0..N_STATES {
-            x[i] =
-                w.decay[i] * x[i] + w.w1[i] * n1[i] + w.w23[i] * (n2[i] + n3[i]) + w.w4[i] * n4[i];
+            let n4 = k4[i] - w.rate[i] * c[i];
+            x[i] = w.decay[i] * x[i] + w.w1[i] * n1[i] + w.w23[i] * n23[i] + w.w4[i] * n4;
         }
         x[idx::IGV] = end[0];
         x[idx::Z_V] = end[1];
@@ -190,16 +194,6 @@ pub(crate) fn exponential_sample(
         start = end;
     }
     first
-}
-
-/// The non-linear part `N = f - L x` of the split `dx/dt = L x + N`.
-#[inline]
-fn nonlinear(k: &[f64; N_STATES], rates: &[f64; N_STATES], x: &[f64; N_STATES]) -> [f64; N_STATES] {
-    let mut out = [0.0; N_STATES];
-    for i in 0..N_STATES {
-        out[i] = k[i] - rates[i] * x[i];
-    }
-    out
 }
 
 /// `[e^z, phi_1(z), phi_2(z), phi_3(z)]`; `exp_z`, if given, is `e^z` (e.g. the square of

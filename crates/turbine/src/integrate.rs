@@ -284,6 +284,8 @@ impl<'a> Stepper<'a> {
         StepCache {
             powers: self.plant.model().power_cache(),
             weights: self.weights,
+            rates_age: 0,
+            context: None,
         }
     }
 
@@ -299,10 +301,18 @@ impl<'a> Stepper<'a> {
         exo: &Exogenous,
     ) -> Result<Sample> {
         self.check_targets(targets)?;
-        exo.validate()?;
         let t_secs = state.time_secs();
         let model = self.plant.model();
-        let ctx = model.context(exo, self.connection);
+        // The conditions of the last sample, if unchanged (validated then).
+        let ctx = match cache.context {
+            Some(ctx) if ctx.exo == *exo && ctx.connection == self.connection => ctx,
+            _ => {
+                exo.validate()?;
+                let ctx = model.context(exo, self.connection);
+                cache.context = Some(ctx);
+                ctx
+            }
+        };
         let mut x = state.plant.to_array();
         if self.connection == Connection::Grid {
             x[idx::SPEED] = exo.grid_speed_pu;

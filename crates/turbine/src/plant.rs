@@ -266,7 +266,6 @@ pub(crate) struct PowerCache {
     compressor: CompressorPowers,
     expander: ExpanderPowers,
     heat_soak: PowerNear,
-    exhaust: PowerNear,
 }
 
 /// The operating point the algebraic relations of §2 are evaluated at: the process states,
@@ -431,7 +430,6 @@ impl Model {
             compressor: self.compressor.powers(),
             expander: self.expander.powers(),
             heat_soak: self.heat_soak.power(),
-            exhaust: self.exhaust.power(),
         }
     }
 
@@ -535,13 +533,7 @@ impl Model {
             },
         };
         // 2.6 exhaust, 2.7 shaft.
-        let w_ex_kg_s = self.exhaust.flow_with::<EXACT>(
-            p_ot_pa,
-            heat_soak.t_ot_k,
-            exo.p_amb_pa,
-            &mut powers.exhaust,
-            ok,
-        );
+        let w_ex_kg_s = self.exhaust.flow(p_ot_pa, heat_soak.t_ot_k, exo.p_amb_pa);
         let shaft = self.shaft.evaluate(expander.p_t_w, compressor.p_c_w);
         let p_e_sensed_w = match ctx.connection {
             Connection::Grid => shaft.p_e_w,
@@ -723,9 +715,12 @@ impl Model {
         );
         dx[idx::M_B] = rates.dm_b_dt;
         dx[idx::T_3] = rates.dt_3_dt;
-        dx[idx::P_OT] =
-            self.exhaust
-                .dp_ot_dt(alg.heat_soak.t_ot_k, alg.expander.w_t_kg_s, alg.w_ex_kg_s);
+        // The stack flow's T_ot^(-1/2) folded into dp_ot/dt (no division on the critical path).
+        dx[idx::P_OT] = self.exhaust.dp_ot_dt_with(
+            alg.heat_soak.t_ot_k,
+            alg.expander.w_t_kg_s,
+            self.exhaust.pressure_term(alg.p_ot_pa, ctx.exo.p_amb_pa),
+        );
         dx[idx::T_M] = self.heat_soak.dt_m_dt(alg.heat_soak.q_m_w);
         if let Some(targets) = targets {
             dx[idx::IGV] = self.actuators.igv_rate(targets.igv_deg, x[idx::IGV]);

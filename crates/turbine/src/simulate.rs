@@ -81,14 +81,24 @@ pub fn measure(
     noise: &NoiseSigmas,
     seed: u64,
 ) -> Result<Record> {
-    let [a, m, y1, y2, y3, y4, y5, y6] = measure_signals(trajectory, sensor_faults, noise, seed)?;
+    measure_owned(trajectory.clone(), sensor_faults, noise, seed)
+}
+
+/// [`measure`] consuming the trajectory (no copy of its columns).
+fn measure_owned(
+    trajectory: Trajectory,
+    sensor_faults: &[ResolvedFault],
+    noise: &NoiseSigmas,
+    seed: u64,
+) -> Result<Record> {
+    let [a, m, y1, y2, y3, y4, y5, y6] = measure_signals(&trajectory, sensor_faults, noise, seed)?;
     let measured = Measured {
         inputs: [a, m],
         outputs: [y1, y2, y3, y4, y5, y6],
     };
     let mut all_faults = trajectory.actuator_faults.clone();
     all_faults.extend_from_slice(sensor_faults);
-    Ok(measured.into_record(trajectory.clone(), all_faults))
+    Ok(measured.into_record(trajectory, all_faults))
 }
 
 /// Stage 2 without copying the trajectory: only the eight measured columns, in
@@ -163,7 +173,7 @@ pub fn simulate(
                 .collect();
             let trajectory =
                 simulate_trajectory(plant, programme, disturbances, &actuator, integrator)?;
-            let mut record = measure(&trajectory, &sensor, noise, seed)?;
+            let mut record = measure_owned(trajectory, &sensor, noise, seed)?;
             record.fault_active = fault_flags(faults, &record.time_secs);
             record.faults = faults.to_vec();
             Ok(record)
@@ -321,7 +331,12 @@ impl<'a> Run<'a> {
         t_secs: f64,
         process: &Option<ProcessNoiseStream>,
     ) -> Exogenous {
-        let mut exo = disturbances.exogenous(nominal, t_secs);
+        // With every profile zero the profile sum is `nominal` bit for bit: skip it.
+        let mut exo = if disturbances.profiles_are_zero() {
+            *nominal
+        } else {
+            disturbances.exogenous(nominal, t_secs)
+        };
         if let Some(stream) = process {
             exo = stream.apply(&exo);
         }
