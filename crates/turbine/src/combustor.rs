@@ -23,6 +23,10 @@ pub struct Combustor {
     pub eps0: f64,
     /// `1 / G0^2`.
     pub inv_g0_sq: f64,
+    /// `eps0 / G0^2`.
+    pub loss_coef: f64,
+    /// `1 / cv_g` (kg K/J).
+    pub inv_cv_gas: f64,
 }
 
 /// Mass and temperature derivatives of the combustor volume.
@@ -52,6 +56,8 @@ impl Combustor {
             eta_burner: spec.eta_burner,
             eps0: spec.combustor_dp_frac,
             inv_g0_sq: 1.0 / (calibration.g0 * calibration.g0),
+            loss_coef: spec.combustor_dp_frac / (calibration.g0 * calibration.g0),
+            inv_cv_gas: 1.0 / (calibration.cp_gas_j_kgk - spec.r_gas_j_kgk),
         }
     }
 
@@ -73,10 +79,10 @@ impl Combustor {
     #[inline]
     #[must_use]
     pub fn exit_pressure(&self, w_c_kg_s: f64, t_oc_k: f64, p_oc_pa: f64) -> f64 {
-        // G^2 = W_c^2 T_oc / p_oc^2, so no square root is needed (the reciprocal of p_oc^2 does
-        // not wait for the compressor).
-        let g_sq = w_c_kg_s * w_c_kg_s * t_oc_k * (1.0 / (p_oc_pa * p_oc_pa));
-        p_oc_pa * (1.0 - self.eps0 * g_sq * self.inv_g0_sq)
+        // p_oc eps0 G^2 / G0^2 = (eps0 / (G0^2 p_oc)) W_c^2 T_oc: no square root, and the factor in
+        // p_oc does not wait for the compressor.
+        let loss_per_flow = self.loss_coef / p_oc_pa;
+        p_oc_pa - loss_per_flow * (w_c_kg_s * w_c_kg_s) * t_oc_k
     }
 
     /// Combustion efficiency `min(eta_b m, 1)` with the unknown-input multiplier `m = 1 + x`
@@ -116,7 +122,7 @@ impl Combustor {
             - self.gas.internal_energy(t_3_k) * dm_b_dt;
         CombustorRates {
             dm_b_dt,
-            dt_3_dt: energy * (1.0 / (m_b_kg * self.gas.cv())),
+            dt_3_dt: energy * (self.inv_cv_gas / m_b_kg),
         }
     }
 }

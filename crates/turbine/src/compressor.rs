@@ -5,7 +5,7 @@
 
 use crate::calibration::PlantCalibration;
 use crate::params::PlantSpec;
-use crate::thermo::{P_STD_PA, PowerNear, T_STD_K};
+use crate::thermo::{P_STD_PA, PowerNear, T_STD_K, guard};
 
 /// Largest speed-line coordinate `x = (PR - 1)/(PR_s - 1)`: the surge guard of §5.
 pub const X_MAX: f64 = 1.0 - 1e-9;
@@ -212,8 +212,8 @@ impl Compressor {
     ) -> CompressorPoint {
         let closing_deg = self.igv_open_deg - igv_deg;
         let f_a = 1.0 - self.k_a_per_deg * closing_deg;
-        // Reciprocals of what is known at the start of the evaluation (the inlet pressure, the
-        // IGV angle), so that no division waits for the delivery pressure.
+        // Reciprocals and products of what is known at the start of the evaluation (the inlet
+        // pressure, the IGV angle), so that no division waits for the delivery pressure.
         let pr = p_oc_pa * (1.0 / p_ic_pa);
         let f_a_pow = if self.c_a_is_one {
             f_a
@@ -221,20 +221,22 @@ impl Compressor {
             self.capacity_power(f_a)
         };
         let pr_s = 1.0 + cond.pr_s_scale * f_a_pow;
-        // 1 - x = (PR_s - PR) / (PR_s - 1), x clamped to [0, X_MAX].
-        let one_minus_x = ((pr_s - pr) * (1.0 / (pr_s - 1.0))).clamp(1.0 - X_MAX, 1.0);
+        // 1 - x = (PR_s - PR) / (PR_s - 1), x kept in [0, X_MAX].
+        let one_minus_x = guard::<EXACT>((pr_s - pr) * (1.0 / (pr_s - 1.0)), 1.0 - X_MAX, 1.0, ok);
         let w = self.s + (1.0 - self.s) * powers.root.eval::<EXACT>(one_minus_x, ok);
-        let w_c_kg_s = cond.flow_scale * f_a * w * p_ic_pa;
+        let w_c_kg_s = cond.flow_scale * f_a * p_ic_pa * w;
         let dw = w - self.w_pk;
-        let eta_c = cond.eta_scale
-            * (1.0 - self.c_w * dw * dw)
-            * (1.0 - self.c_ig_per_deg2 * closing_deg * closing_deg);
-        let pr_kappa = powers.pressure_ratio.eval::<EXACT>(pr.max(1.0), ok);
-        let t_oc_k = cond.t_amb_k * (1.0 + (pr_kappa - 1.0) / eta_c);
+        let igv_eta = cond.eta_scale * (1.0 - self.c_ig_per_deg2 * closing_deg * closing_deg);
+        let eta_c = (1.0 - self.c_w * dw * dw) * igv_eta;
+        let pr_kappa = powers
+            .pressure_ratio
+            .eval::<EXACT>(guard::<EXACT>(pr, 1.0, f64::INFINITY, ok), ok);
+        let rise_k = cond.t_amb_k * (pr_kappa - 1.0) / eta_c;
+        let t_oc_k = cond.t_amb_k + rise_k;
         CompressorPoint {
             w_c_kg_s,
             t_oc_k,
-            p_c_w: w_c_kg_s * self.cp_air_j_kgk * (t_oc_k - cond.t_amb_k),
+            p_c_w: w_c_kg_s * self.cp_air_j_kgk * rise_k,
             pr,
             pr_s,
             w,

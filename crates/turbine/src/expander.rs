@@ -7,7 +7,7 @@
 
 use crate::calibration::PlantCalibration;
 use crate::params::PlantSpec;
-use crate::thermo::PowerNear;
+use crate::thermo::{PowerNear, guard};
 
 /// Lowest turbine pressure ratio used in the flow law (guard of §5).
 pub const PR_T_MIN: f64 = 1.0001;
@@ -31,6 +31,8 @@ pub struct Expander {
     pub c_t: f64,
     /// `PR_T_MIN^-kappa`, the largest `PR_t^-kappa` (the guard of §5).
     pub max_pr_t_kappa: f64,
+    /// `sqrt(dh_is0 / cp_g)` (K^0.5).
+    pub sqrt_dh_is0_over_cp: f64,
 }
 
 /// The turbine operating point.
@@ -63,6 +65,7 @@ impl Expander {
             eta_t0: calibration.eta_t0,
             c_t: spec.eff_turbine_curv,
             max_pr_t_kappa: PR_T_MIN.powf(-spec.r_gas_j_kgk / calibration.cp_gas_j_kgk),
+            sqrt_dh_is0_over_cp: (calibration.dh_is0_j_kg / calibration.cp_gas_j_kgk).sqrt(),
         }
     }
 
@@ -122,17 +125,23 @@ impl Expander {
     ) -> ExpanderPoint {
         // Terms of the inlet temperature and back pressure alone (known early).
         let inv_sqrt_t_3 = 1.0 / t_3_k.sqrt();
-        let speed_scale = speed_pu * (self.dh_is0_j_kg * self.inv_cp_gas).sqrt() * inv_sqrt_t_3;
+        let speed_scale = speed_pu * self.sqrt_dh_is0_over_cp * inv_sqrt_t_3;
         let back = powers.back.eval::<EXACT>(p_ot_pa, ok);
         // PR_t >= PR_T_MIN, i.e. p_ot <= p_3 / PR_T_MIN.
         let p_3_sq = p_3_pa * p_3_pa;
-        let w_t_kg_s = self.k_t
-            * k_t_mult
-            * inv_sqrt_t_3
-            * (p_3_sq - p_ot_pa * p_ot_pa)
-                .max(MIN_FLOW_FACTOR * p_3_sq)
-                .sqrt();
-        let pr_t_kappa = (back * powers.inlet.eval::<EXACT>(p_3_pa, ok)).min(self.max_pr_t_kappa);
+        let flow_sq = guard::<EXACT>(
+            p_3_sq - p_ot_pa * p_ot_pa,
+            MIN_FLOW_FACTOR * p_3_sq,
+            f64::INFINITY,
+            ok,
+        );
+        let w_t_kg_s = self.k_t * k_t_mult * inv_sqrt_t_3 * flow_sq.sqrt();
+        let pr_t_kappa = guard::<EXACT>(
+            back * powers.inlet.eval::<EXACT>(p_3_pa, ok),
+            0.0,
+            self.max_pr_t_kappa,
+            ok,
+        );
         // u = 1 - PR_t^-kappa = dh_is / (cp_g T_3); nu = S / sqrt(u) with S = N sqrt(dh_is0 /
         // (cp_g T_3)), so eta_t u = eta_t0 m [u - c_t (S - sqrt(u))^2]: one square root.
         let unexpanded = 1.0 - pr_t_kappa;

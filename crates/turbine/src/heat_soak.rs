@@ -4,7 +4,7 @@
 
 use crate::calibration::PlantCalibration;
 use crate::params::PlantSpec;
-use crate::thermo::PowerNear;
+use crate::thermo::{PowerNear, guard};
 
 /// The lumped hot-section metal.
 #[derive(Debug, Clone, PartialEq)]
@@ -67,12 +67,15 @@ impl HeatSoak {
         power: &mut PowerNear,
         ok: &mut bool,
     ) -> HeatSoakPoint {
-        let w_t = w_t_kg_s.max(1e-6);
+        let w_t = guard::<EXACT>(w_t_kg_s, 1e-6, f64::INFINITY, ok);
         let ha = self.ha0_w_k * power.eval::<EXACT>(w_t * self.inv_w_t0, ok);
         let q_m_w = ha * (t_exp_k - t_m_k);
+        // T_ot = t_exp - Q_m / (W_t cp_g) = (1 - c) t_exp + c T_m, c = hA / (W_t cp_g): affine in
+        // the late t_exp.
+        let c = ha * (self.inv_cp_gas / w_t);
         HeatSoakPoint {
             q_m_w,
-            t_ot_k: t_exp_k - q_m_w * (self.inv_cp_gas / w_t),
+            t_ot_k: (1.0 - c) * t_exp_k + c * t_m_k,
         }
     }
 

@@ -17,6 +17,7 @@ use crate::plant::{Exogenous, Plant};
 use crate::process_noise::{ProcessNoiseStream, unknown_inputs};
 use crate::programme::{ExcitationGenerator, Operation, Programme, Supervisor, SupervisorState};
 use crate::record::{Record, Trajectory};
+use crate::schedule::ScheduledInputs;
 use crate::signal::{N_INPUTS, N_OUTPUTS, N_SIGNALS};
 
 /// Stage 1: the noise-free trajectory of an open-loop programme with the given actuator faults.
@@ -125,6 +126,9 @@ pub fn measure_signals(
     }
     let n = trajectory.len();
     let mut stream = NoiseStream::new(noise, seed);
+    if sensor_faults.is_empty() {
+        return noise_only(trajectory, &mut stream);
+    }
     let mut faults = SensorFaults::new(sensor_faults);
     let mut columns: [Vec<f64>; N_SIGNALS] = std::array::from_fn(|_| Vec::with_capacity(n));
     for (k, t) in trajectory.time_secs.iter().copied().enumerate() {
@@ -139,6 +143,36 @@ pub fn measure_signals(
         faults.measure(t, &mut values, &draws, 0..N_SIGNALS);
         for (col, v) in columns.iter_mut().zip(values) {
             col.push(v);
+        }
+    }
+    Ok(columns)
+}
+
+/// [`measure_signals`] without sensor faults: the noise-free columns plus the noise, drawn in the
+/// same order (eight per sample, signal order) and added the same way, so bit for bit the same.
+fn noise_only(trajectory: &Trajectory, stream: &mut NoiseStream) -> Result<[Vec<f64>; N_SIGNALS]> {
+    let n = trajectory.len();
+    let sources = trajectory
+        .commanded_inputs
+        .iter()
+        .chain(&trajectory.true_outputs);
+    let mut columns: [Vec<f64>; N_SIGNALS] = std::array::from_fn(|_| Vec::new());
+    for (col, source) in columns.iter_mut().zip(sources) {
+        let Some(values) = source.get(..n) else {
+            return Err(TurbineError::InvalidConfig {
+                name: "trajectory",
+                value: source.len() as f64,
+                reason: "columns shorter than the time column",
+            });
+        };
+        *col = values.to_vec();
+    }
+    for k in 0..n {
+        let draws = stream.next_sample();
+        for (col, draw) in columns.iter_mut().zip(draws) {
+            if let Some(v) = col.get_mut(k) {
+                *v += draw;
+            }
         }
     }
     Ok(columns)
@@ -261,6 +295,7 @@ struct Run<'a> {
     sensor_faults: SensorFaults,
     noise: Option<NoiseStream>,
     supervisor: Option<SupervisorState>,
+    last_schedule: Option<(f64, ScheduledInputs)>,
     trajectory: Trajectory,
 }
 
@@ -317,6 +352,7 @@ impl<'a> Run<'a> {
             sensor_faults: SensorFaults::new(faults),
             noise,
             supervisor,
+            last_schedule: None,
             trajectory,
         })
     }
@@ -391,8 +427,21 @@ impl<'a> Run<'a> {
     fn open_loop_sample(&mut self, k: usize) -> Result<()> {
         let t = k as f64 * SAMPLE_TIME_SECS;
         let load = self.programme.load.load_at(t);
-        let s = self.plant.schedule().inputs(load);
+        let s = self.scheduled(load);
         self.apply(k, t, load, [s.igv_deg, s.m_f_kg_s], [s.igv_deg, s.m_f_kg_s])
+    }
+
+    /// The scheduled inputs at `load_pu`, reused while the load set-point does not change (the
+    /// dwells of a load programme).
+    fn scheduled(&mut self, load_pu: f64) -> ScheduledInputs {
+        match self.last_schedule {
+            Some((load, inputs)) if load == load_pu => inputs,
+            _ => {
+                let inputs = self.plant.schedule().inputs(load_pu);
+                self.last_schedule = Some((load_pu, inputs));
+                inputs
+            }
+        }
     }
 
     /// Measures, controls, steps; returns the measured signals of sample `k`.
@@ -403,7 +452,7 @@ impl<'a> Run<'a> {
     ) -> Result<[f64; N_SIGNALS]> {
         let t = k as f64 * SAMPLE_TIME_SECS;
         let load = self.programme.load.load_at(t);
-        let s = self.plant.schedule().inputs(load);
+        let s = self.scheduled(load);
         let draws = self
             .noise
             .as_mut()

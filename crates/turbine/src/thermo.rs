@@ -66,14 +66,29 @@ pub fn phi_slope(dp_pa: f64, d2_pa2: f64) -> f64 {
     (0.5 * dp_pa * dp_pa + d2_pa2) / (q * q.sqrt().sqrt())
 }
 
+/// `value` kept in `[lo, hi]`: clamped if `EXACT`; otherwise returned as is, `ok` turning false
+/// when it is outside (or NaN), so that the caller re-evaluates exactly. The series path thus
+/// has no clamp on its dependency chain; the guards bind only in unphysical states.
+#[inline(always)]
+pub(crate) fn guard<const EXACT: bool>(value: f64, lo: f64, hi: f64, ok: &mut bool) -> f64 {
+    if EXACT {
+        value.clamp(lo, hi)
+    } else {
+        *ok &= value >= lo && value <= hi;
+        value
+    }
+}
+
 /// Largest relative base change `|b / b_ref - 1|` served by the series of [`PowerNear`].
-pub const MAX_SERIES_STEP: f64 = 0.005;
+pub const MAX_SERIES_STEP: f64 = 0.01;
 
 /// `b^e` for a base that changes little between calls (the stages of a sample, and successive
 /// samples): [`PowerNear::exact`] evaluates `exp(e ln b)` and makes `b` the reference `b_ref`;
-/// [`PowerNear::near`] evaluates the binomial series of `(1 + d)^e`, `d = b / b_ref - 1`, to `d^4`
-/// (relative truncation error `|e (e-1)...(e-4)| / 120 d^5`: below 1e-13 for the exponents of
-/// this model, below 1e-12 for `|e| <= 2`) and reports whether `|d| <=` [`MAX_SERIES_STEP`]; if
+/// [`PowerNear::near`] evaluates the binomial series of `(1 + d)^e`, `d = b / b_ref - 1`, to `d^5`
+/// (relative truncation error `|e (e-1)...(e-5)| / 720 d^6` at `|d| <= 0.01`: below 3e-13 for
+/// `|e| <= 1`, which holds the exponents of this model, below 2e-12 for `|e| <= 2`) and reports
+/// whether `|d| <=`
+/// [`MAX_SERIES_STEP`]; if
 /// not (or before any reference), the caller evaluates exactly. The series replaces two
 /// transcendental calls by a short polynomial, and keeps calls out of the right-hand side.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -81,7 +96,7 @@ pub struct PowerNear {
     exponent: f64,
     /// `e == -1/2`: the exact value is `1 / sqrt(b)` rather than `exp(-ln(b) / 2)`.
     inverse_sqrt: bool,
-    coefs: [f64; 4],
+    coefs: [f64; 5],
     inv_base: f64,
     value: f64,
 }
@@ -94,10 +109,11 @@ impl PowerNear {
         let c2 = e * (e - 1.0) / 2.0;
         let c3 = c2 * (e - 2.0) / 3.0;
         let c4 = c3 * (e - 3.0) / 4.0;
+        let c5 = c4 * (e - 4.0) / 5.0;
         Self {
             exponent,
             inverse_sqrt: exponent == -0.5,
-            coefs: [e, c2, c3, c4],
+            coefs: [e, c2, c3, c4, c5],
             inv_base: f64::NAN,
             value: f64::NAN,
         }
@@ -122,10 +138,10 @@ impl PowerNear {
     #[must_use]
     pub fn near(&self, base: f64) -> (f64, bool) {
         let d = base * self.inv_base - 1.0;
-        let [c1, c2, c3, c4] = self.coefs;
+        let [c1, c2, c3, c4, c5] = self.coefs;
         // Estrin's scheme: a shorter dependency chain than Horner's.
         let d2 = d * d;
-        let series = (1.0 + c1 * d) + d2 * ((c2 + c3 * d) + d2 * c4);
+        let series = (1.0 + c1 * d) + d2 * ((c2 + c3 * d) + d2 * (c4 + c5 * d));
         (self.value * series, d.abs() <= MAX_SERIES_STEP)
     }
 
@@ -153,18 +169,18 @@ mod tests {
             assert!(!p.near(0.83).1, "no reference yet");
             let reference = 0.83;
             assert_eq!(p.exact(reference), (e * f64::ln(reference)).exp());
-            for d in [-0.005, -1e-3, 1e-6, 1e-3, 0.005] {
+            for d in [-0.0099, -0.005, -1e-3, 1e-6, 1e-3, 0.005, 0.0099] {
                 let b = reference * (1.0 + d);
                 let (got, near) = p.near(b);
                 let exact = b.powf(e);
                 assert!(near);
                 assert!(
-                    (got / exact - 1.0).abs() < 1e-11,
+                    (got / exact - 1.0).abs() < 2e-12,
                     "e {e} d {d}: {got} vs {exact}"
                 );
             }
             // Far from the reference, or NaN: the series says so.
-            assert!(!p.near(0.5).1 && !p.near(f64::NAN).1);
+            assert!(!p.near(reference * 1.011).1 && !p.near(0.5).1 && !p.near(f64::NAN).1);
             let mut ok = true;
             assert_eq!(p.eval::<false>(0.83, &mut ok), p.near(0.83).0);
             assert!(ok);
