@@ -18,9 +18,8 @@
 //!
 //! [`exponential_sample`] applies it to the plant ([`crate::Method::Exponential`]): the sensor
 //! lags of eq. 1.7 with their exact `L = -1/tau`, the plenum pressures and the combustor mass and
-//! temperature with the diagonal Jacobian of `linearise.rs` at the sample start, every other
-//! state with `L = 0`; the actuator positions come from their exact path, as with
-//! [`crate::Method::Rk4ExactActuators`].
+//! temperature with the diagonal Jacobian of `linearise.rs`, every other state with `L = 0`; the
+//! actuator positions come from their exact path, as with [`crate::Method::Rk4ExactActuators`].
 
 use crate::actuators::{ActuatorTargets, SamplerGrid};
 use crate::plant::{Algebraic, Context, Model, N_STATES, PowerCache, idx};
@@ -123,8 +122,9 @@ pub(crate) const RATES_EVERY: u32 = 10;
 
 /// Integrates one sample of `sub_steps` ETD steps of `h_secs` from `x` (left at the sample end)
 /// and returns the algebraic point at the sample start. `cache.weights` holds the sensor lags
-/// (and RK4 elsewhere); its process entries follow the diagonal Jacobian at the sample start.
-/// `grid` is the half-step grid of the exact actuator path.
+/// (and RK4 elsewhere); its process entries follow the diagonal Jacobian at the sample start,
+/// evaluated every [`RATES_EVERY`] samples. `grid` is the half-step grid of the exact actuator
+/// path.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn exponential_sample(
     model: &Model,

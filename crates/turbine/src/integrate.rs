@@ -1,9 +1,9 @@
-//! Fixed-step integration (turbine-model.md §5): classical RK4 with `n` sub-steps per 0.1 s
-//! sample (h = 0.01 s by default), actuator targets and exogenous conditions held over the
-//! sample, and the [`Stepper`] that advances a [`SimState`] by one sample and reports the
-//! sample at its start. Noise and faults are applied at the sample instants by the callers, never
-//! inside RK4 stages. Physical failures (surge, flame-out, NaN, `m_b <= 0`) come back as
-//! [`TurbineError::Unphysical`].
+//! Fixed-step integration (turbine-model.md §5): `n` sub-steps per 0.1 s sample of classical
+//! RK4 (the reference, h = 0.01 s by default) or of exponential RK4 (the fast setting, h =
+//! 0.05 s), actuator targets and exogenous conditions held over the sample, and the [`Stepper`]
+//! that advances a [`SimState`] by one sample and reports the sample at its start. Noise and
+//! faults are applied at the sample instants by the callers, never inside the stages. Physical
+//! failures (surge, flame-out, NaN, `m_b <= 0`) come back as [`TurbineError::Unphysical`].
 
 use crate::actuators::{ActuatorTargets, SamplerGrid};
 use crate::error::{Result, TurbineError, Unphysical, check_finite_input};
@@ -41,8 +41,10 @@ pub enum Method {
     /// Exponential RK4 (Cox & Matthews 2002, see `exponential.rs`) with the actuators exact as
     /// in [`Method::Rk4ExactActuators`]: the linear sensor lags of eq. 1.7 are integrated exactly,
     /// the plenum pressures and the combustor mass and temperature exactly in their linear part
-    /// (the diagonal Jacobian of `linearise.rs`, set once per sample), the rest by RK4. The fast
-    /// plenum (-57, -31 1/s) and sensor (-20 1/s) modes of §5 then no longer bound the step.
+    /// (the diagonal Jacobian of `linearise.rs` at the sample start; a whole-programme run
+    /// re-evaluates it every second and renews the weights when a rate has moved by 1 %), the
+    /// rest by RK4. The fast plenum (-57, -31 1/s) and sensor (-20 1/s) modes of §5 then no
+    /// longer bound the step.
     Exponential,
 }
 

@@ -7,18 +7,21 @@
 //!
 //! # Code map
 //! - Parameters and calibration: [`params`] ([`PlantSpec`], keyed by name with units),
-//!   [`calibration`] (the §3.2 derived constants).
+//!   [`calibration`] ([`PlantCalibration`], the §3.2 derived constants).
 //! - Components (§2), one per file: [`inlet`], [`compressor`], [`combustor`], [`expander`] (the
 //!   turbine), [`heat_soak`], [`exhaust`], [`shaft`] (generator, losses, islanded speed),
 //!   [`actuators`], [`sensors`]; gas properties in [`thermo`].
 //! - Assembly: [`plant`] ([`Plant`], [`PlantState`], [`Exogenous`], the right-hand side).
 //! - Steady state: [`steady_state`] (Newton trim, [`Plant::trim_load`] with the isotherm logic),
 //!   [`schedule`] (the open-loop `a*(L)`, `M_f*(L)` of table 3.3).
-//! - Time stepping: [`integrate`] ([`Stepper::step`], RK4 at 0.1 s samples).
+//! - Time stepping: [`integrate`] ([`Stepper::step`], [`IntegratorSettings`] at 0.1 s samples)
+//!   with the schemes in `rk4.rs` (RK4, the §5 reference) and `exponential.rs` (exponential RK4,
+//!   the fast setting), the diagonal Jacobian they use in `linearise.rs`.
 //! - Experiments: [`programme`] (load programme, PRBS/multilevel excitation, supervisory PI
-//!   control), [`disturbances`] (with the stochastic [`process_noise`]), [`faults`], [`noise`], [`signal`] (the measured signals and their means),
-//!   [`record`] and [`mod@simulate`] (stage 1
-//!   [`simulate_trajectory`], stage 2 [`measure`], one call [`simulate()`]).
+//!   control), [`disturbances`] (deterministic profiles) and [`process_noise`] (the stochastic
+//!   unknown inputs of §4.1), [`faults`], [`noise`], [`signal`] (the measured signals and their
+//!   means), [`record`] and [`mod@simulate`] (stage 1 [`simulate_trajectory`], stage 2
+//!   [`measure`], one call [`simulate()`]).
 //!
 //! # Example
 //! ```
