@@ -15,8 +15,7 @@ use crate::scenario::{
 
 /// Checks one parameter override against the plant's parameter table (used by validation).
 pub fn check_param(name: &str, value: f64) -> Result<(), String> {
-    let mut spec = PlantSpec::nominal();
-    spec.set(name, value).map_err(|err| match err {
+    PlantSpec::check(name, value).map_err(|err| match err {
         turbine::TurbineError::UnknownParameter { .. } => {
             format!("unknown plant parameter `{name}` (`gtfdd params` lists them)")
         }

@@ -3,8 +3,9 @@
 //! the nominal plant and, with the sub-steps of `fast_for`, for plants with faster modes.
 
 use turbine::{
-    Disturbances, IntegratorSettings, LoadPoint, LoadProgramme, Method, Plant, PlantSpec,
-    Programme, Trajectory, simulate_trajectory,
+    ActuatorTargets, Connection, Disturbances, Exogenous, IntegratorSettings, LoadPoint,
+    LoadProgramme, Method, Plant, PlantSpec, Programme, SAMPLE_TIME_SECS, SimState, Stepper,
+    Trajectory, simulate_trajectory,
 };
 
 fn transient(plant: &Plant, integrator: &IntegratorSettings) -> Trajectory {
@@ -123,4 +124,40 @@ fn fast_for_keeps_the_accuracy_for_other_plants() {
         eprintln!("{name} = {value}: {settings:?}, {err:e}");
         assert!(err < 1e-5, "{name} = {value}: {err:e}");
     }
+}
+
+#[test]
+fn carrying_the_step_cache_changes_a_run_far_less_than_the_method_error() {
+    // A load staircase without excitation, once through simulate_trajectory (which carries the
+    // series references and exponential weights from sample to sample) and once through
+    // Stepper::step (which starts afresh at every sample) with the same targets.
+    let plant = Plant::new(PlantSpec::nominal()).unwrap();
+    let load = LoadProgramme::staircase(&[1.0, 0.75, 0.9], 15.0, 5.0).unwrap();
+    let programme = Programme::open_loop(load.clone(), 60.0);
+    let settings = IntegratorSettings::fast();
+    let carried =
+        simulate_trajectory(&plant, &programme, &Disturbances::none(), &[], &settings).unwrap();
+    let mut exo = Exogenous::nominal(plant.spec());
+    let first = plant.schedule().inputs(load.load_at(0.0));
+    let steady = plant.trim(first.igv_deg, first.m_f_kg_s, &exo).unwrap();
+    let stepper = Stepper::new(&plant, settings, Connection::Grid).unwrap();
+    let mut state = SimState::new(steady.state);
+    let mut worst = 0.0_f64;
+    for k in 0..carried.len() {
+        let t = k as f64 * SAMPLE_TIME_SECS;
+        let s = plant.schedule().inputs(load.load_at(t));
+        exo.load_w = load.load_at(t) * plant.base_power_w();
+        let targets = ActuatorTargets {
+            igv_deg: s.igv_deg,
+            fuel_kg_s: s.m_f_kg_s,
+        };
+        let sample = stepper.step(&mut state, &targets, &exo).unwrap();
+        for (i, reading) in sample.readings.iter().enumerate() {
+            let logged = carried.true_outputs[i][k];
+            worst = worst.max((reading - logged).abs() / logged.abs());
+        }
+    }
+    eprintln!("carried vs fresh: {worst:e}");
+    // The fast setting's error bound is 1e-5; the cache must stay an order below it.
+    assert!(worst < 1e-6, "{worst:e}");
 }
