@@ -168,7 +168,7 @@ impl Compressor {
         }
     }
 
-    /// Power evaluators for [`Compressor::evaluate_with`].
+    /// Power evaluators of the compressor right-hand side (`evaluate_with`).
     #[must_use]
     pub fn powers(&self) -> CompressorPowers {
         CompressorPowers {

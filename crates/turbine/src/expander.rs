@@ -69,7 +69,7 @@ impl Expander {
         }
     }
 
-    /// The power laws of [`Expander::evaluate_with`].
+    /// The power laws of the turbine right-hand side (`evaluate_with`).
     #[must_use]
     pub fn powers(&self) -> ExpanderPowers {
         ExpanderPowers {

@@ -43,7 +43,7 @@ impl HeatSoak {
         }
     }
 
-    /// Evaluator of `(W_t / W_t0)^0.8` for [`HeatSoak::evaluate_with`].
+    /// Evaluator of `(W_t / W_t0)^0.8` for the heat-soak right-hand side (`evaluate_with`).
     #[must_use]
     pub fn power(&self) -> PowerNear {
         PowerNear::new(self.flow_exp)

@@ -267,7 +267,7 @@ impl<'a> Stepper<'a> {
     /// Integrates one sample: returns the [`Sample`] at `t_k` and leaves `state` at `t_{k+1}`.
     /// The actuator `targets` and the exogenous conditions `exo` are held over the sample. Each
     /// call starts afresh (exact power laws at the sample start, the diagonal Jacobian of the
-    /// exponential method evaluated there); the whole-programme functions ([`crate::simulate`],
+    /// exponential method evaluated there); the whole-programme functions ([`crate::simulate()`],
     /// [`crate::simulate_trajectory`]) carry these from sample to sample instead, which changes a
     /// trajectory by far less than the method's own error.
     ///
