@@ -83,6 +83,14 @@ pub struct CompressorPoint {
     pub eta_c: f64,
 }
 
+/// The corrected-speed powers `N_c^a_N` (choke flow) and `N_c^b_N` (surge line) of
+/// [`Compressor::conditions_near`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedPowers {
+    choke: PowerNear,
+    surge: PowerNear,
+}
+
 /// The two pressure-ratio powers of the compressor, `(1 - x)^(1/k)` and `PR^(R_a/cp_a)`, reused
 /// across the stages of a sample (see [`PowerNear`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -159,11 +167,68 @@ impl Compressor {
         let n_c = speed_pu / sqrt_theta;
         // At exactly design corrected speed the powers are one: skip the power function.
         let pow = |e: f64| if n_c == 1.0 { 1.0 } else { n_c.powf(e) };
+        self.conditions_from(
+            t_amb_k,
+            sqrt_theta,
+            n_c,
+            [pow(self.a_n), pow(self.b_n)],
+            flow_mult,
+            eta_mult,
+        )
+    }
+
+    /// [`Compressor::conditions`] with `N_c^a_N`, `N_c^b_N` by the series of `powers` about
+    /// their last exact values (exact where out of range, see [`PowerNear`]): for runs whose
+    /// corrected speed moves a little every sample (ambient temperature and grid frequency
+    /// disturbances).
+    #[must_use]
+    #[inline(never)]
+    pub fn conditions_near(
+        &self,
+        t_amb_k: f64,
+        speed_pu: f64,
+        flow_mult: f64,
+        eta_mult: f64,
+        powers: &mut SpeedPowers,
+    ) -> CompressorConditions {
+        let sqrt_theta = (t_amb_k / T_STD_K).sqrt();
+        let n_c = speed_pu / sqrt_theta;
+        let near = |p: &mut PowerNear| {
+            if n_c == 1.0 {
+                return 1.0;
+            }
+            match p.near(n_c) {
+                (value, true) => value,
+                (_, false) => p.exact(n_c),
+            }
+        };
+        let speed = [near(&mut powers.choke), near(&mut powers.surge)];
+        self.conditions_from(t_amb_k, sqrt_theta, n_c, speed, flow_mult, eta_mult)
+    }
+
+    /// The evaluators of [`Compressor::conditions_near`].
+    #[must_use]
+    pub fn speed_powers(&self) -> SpeedPowers {
+        SpeedPowers {
+            choke: PowerNear::new(self.a_n),
+            surge: PowerNear::new(self.b_n),
+        }
+    }
+
+    fn conditions_from(
+        &self,
+        t_amb_k: f64,
+        sqrt_theta: f64,
+        n_c: f64,
+        [choke, surge]: [f64; 2],
+        flow_mult: f64,
+        eta_mult: f64,
+    ) -> CompressorConditions {
         CompressorConditions {
             t_amb_k,
             n_c,
-            flow_scale: self.w_ch0_kg_s * pow(self.a_n) * flow_mult / (sqrt_theta * P_STD_PA),
-            pr_s_scale: self.pr_s0_minus_one * pow(self.b_n),
+            flow_scale: self.w_ch0_kg_s * choke * flow_mult / (sqrt_theta * P_STD_PA),
+            pr_s_scale: self.pr_s0_minus_one * surge,
             eta_scale: self.eta_c0 * eta_mult * (1.0 - self.c_n * (n_c - 1.0) * (n_c - 1.0)),
         }
     }

@@ -22,6 +22,7 @@
 //! actuator positions come from their exact path, as with [`crate::Method::Rk4ExactActuators`].
 
 use crate::actuators::{ActuatorTargets, SamplerGrid};
+use crate::compressor::SpeedPowers;
 use crate::plant::{Algebraic, Context, Model, N_STATES, PowerCache, idx};
 
 /// The step weights of every state for one step `h`, structure of arrays (state order).
@@ -110,6 +111,8 @@ pub(crate) struct StepCache {
     pub(crate) rates_age: u32,
     /// The last sample's exogenous conditions (validated) and their context.
     pub(crate) context: Option<Context>,
+    /// The corrected-speed powers of the contexts.
+    pub(crate) speed_powers: SpeedPowers,
 }
 
 /// Relative change of a linear coefficient that triggers new weights.

@@ -292,6 +292,7 @@ impl<'a> Stepper<'a> {
             weights: self.weights,
             rates_age: 0,
             context: None,
+            speed_powers: self.plant.model().compressor.speed_powers(),
         }
     }
 
@@ -314,7 +315,7 @@ impl<'a> Stepper<'a> {
             Some(ctx) if ctx.exo == *exo && ctx.connection == self.connection => ctx,
             _ => {
                 exo.validate()?;
-                let ctx = model.context(exo, self.connection);
+                let ctx = model.context_near(exo, self.connection, &mut cache.speed_powers);
                 cache.context = Some(ctx);
                 ctx
             }

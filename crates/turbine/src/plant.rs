@@ -6,7 +6,9 @@
 use crate::actuators::{ActuatorTargets, Actuators};
 use crate::calibration::PlantCalibration;
 use crate::combustor::Combustor;
-use crate::compressor::{Compressor, CompressorConditions, CompressorPoint, CompressorPowers};
+use crate::compressor::{
+    Compressor, CompressorConditions, CompressorPoint, CompressorPowers, SpeedPowers,
+};
 use crate::error::{Result, TurbineError, check_finite_input};
 use crate::exhaust::Exhaust;
 use crate::expander::{Expander, ExpanderPoint, ExpanderPowers};
@@ -434,16 +436,44 @@ impl Model {
     }
 
     pub(crate) fn context(&self, exo: &Exogenous, connection: Connection) -> Context {
+        let compressor = self.compressor.conditions(
+            exo.t_amb_k,
+            exo.grid_speed_pu,
+            exo.flow_mult,
+            exo.eta_c_mult,
+        );
+        self.context_with(exo, connection, compressor)
+    }
+
+    /// [`Model::context`] with the corrected-speed powers by their series
+    /// ([`Compressor::conditions_near`]), for the sample-to-sample path of a run.
+    pub(crate) fn context_near(
+        &self,
+        exo: &Exogenous,
+        connection: Connection,
+        powers: &mut SpeedPowers,
+    ) -> Context {
+        let compressor = self.compressor.conditions_near(
+            exo.t_amb_k,
+            exo.grid_speed_pu,
+            exo.flow_mult,
+            exo.eta_c_mult,
+            powers,
+        );
+        self.context_with(exo, connection, compressor)
+    }
+
+    fn context_with(
+        &self,
+        exo: &Exogenous,
+        connection: Connection,
+        compressor: CompressorConditions,
+    ) -> Context {
         Context {
             exo: *exo,
             connection,
             inlet_coef: self.inlet.ambient_coefficient(exo.p_amb_pa, exo.t_amb_k),
-            compressor: self.compressor.conditions(
-                exo.t_amb_k,
-                exo.grid_speed_pu,
-                exo.flow_mult,
-                exo.eta_c_mult,
-            ),
+            compressor,
             heat_per_kg_fuel: self
                 .combustor
                 .heat_per_kg_fuel(exo.lhv_mult, exo.eta_b_mult),
