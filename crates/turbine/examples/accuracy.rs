@@ -36,7 +36,11 @@ fn main() -> Result<(), TurbineError> {
     println!("fast_for: {:?}", IntegratorSettings::fast_for(&plant));
     let fine = transient(&plant, &IntegratorSettings::rk4(50))?;
     let names = ["p_ic", "p_oc", "p_ot", "t_oc", "t_ot", "p_e", "igv", "w_f"];
-    for method in [Method::Rk4ExactActuators, Method::Exponential] {
+    for method in [
+        Method::Rk4ExactActuators,
+        Method::Exponential,
+        Method::ExponentialSettled,
+    ] {
         for sub_steps in [1, 2, 3, 4, 6, 10] {
             let settings = IntegratorSettings { method, sub_steps };
             let traj = match transient(&plant, &settings) {

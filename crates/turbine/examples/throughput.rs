@@ -1,7 +1,8 @@
 //! Throughput probe: simulates the identification programme with noise and prints samples per
 //! second of wall time. Run under `perf stat -e task-clock` to get CPU time on a loaded machine:
 //! `cargo run --release -p turbine --example throughput -- <sub_steps> <method> <seconds>` with
-//! method 0 = RK4, 1 = RK4 with exact actuators, 2 = exponential (the default, 2 sub-steps), and
+//! method 0 = RK4, 1 = RK4 with exact actuators, 2 = exponential, 3 = exponential with one
+//! step over settled samples (the default: the fast setting with 2 sub-steps), and
 //! an optional fourth argument, the scale of the process disturbances of §4.1 (default 0: off).
 
 use std::time::Instant;
@@ -15,9 +16,10 @@ fn main() -> Result<(), turbine::TurbineError> {
     let args: Vec<String> = std::env::args().collect();
     let arg = |i: usize, default: f64| args.get(i).and_then(|a| a.parse().ok()).unwrap_or(default);
     let sub_steps = arg(1, 2.0) as usize;
-    let method = match arg(2, 2.0) as u32 {
+    let method = match arg(2, 3.0) as u32 {
         0 => Method::Rk4,
         1 => Method::Rk4ExactActuators,
+        3 => Method::ExponentialSettled,
         _ => Method::Exponential,
     };
     let duration_secs = arg(3, 6000.0);

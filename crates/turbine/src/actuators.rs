@@ -49,6 +49,24 @@ pub struct ActuatorPath {
     /// Coefficient of `exp(-t/tau_fs)` in `W_f` (or of `t exp(-t/tau)` for equal lags).
     flow_own_coef: f64,
     equal_lags: bool,
+    /// `W_f - u` at the start of the sample (kg/s).
+    flow_offset: f64,
+}
+
+impl ActuatorPath {
+    /// Whether the actuators are close to their targets over the whole sample, so that the
+    /// forcing they give the process is smooth: no rate-limited IGV ramp, the IGV within
+    /// `igv_tol_deg` of its target, and the valve position and the fuel flow within
+    /// `fuel_tol` (relative) of the fuel target. (Every deviation then decays exponentially from
+    /// these bounds.)
+    #[must_use]
+    pub fn is_settled(&self, igv_tol_deg: f64, fuel_tol: f64) -> bool {
+        let fuel_band = fuel_tol * self.fuel_target.abs();
+        self.ramp_sign == 0.0
+            && (self.igv_target_deg - self.igv_start_deg).abs() <= igv_tol_deg
+            && self.valve_coef.abs() <= fuel_band
+            && self.flow_offset.abs() <= fuel_band
+    }
 }
 
 impl Actuators {
@@ -126,6 +144,7 @@ impl Actuators {
             flow_valve_coef,
             flow_own_coef,
             equal_lags,
+            flow_offset: w_f_kg_s - u,
         }
     }
 
@@ -290,6 +309,22 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn settled_paths_are_those_near_their_targets() {
+        let act = Actuators::new(&PlantSpec::nominal());
+        let targets = ActuatorTargets {
+            igv_deg: 80.0,
+            fuel_kg_s: 2.0,
+        };
+        let settled = |igv, z_v, w_f| act.path(igv, z_v, w_f, &targets).is_settled(0.3, 0.005);
+        assert!(settled(80.0, 2.0, 2.0));
+        assert!(settled(80.29, 2.009, 1.991));
+        assert!(!settled(80.31, 2.0, 2.0), "IGV too far");
+        assert!(!settled(70.0, 2.0, 2.0), "rate-limited ramp");
+        assert!(!settled(80.0, 2.011, 2.0), "valve too far");
+        assert!(!settled(80.0, 2.0, 1.989), "fuel flow too far");
     }
 
     #[test]

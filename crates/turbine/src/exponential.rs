@@ -23,6 +23,8 @@
 
 use crate::actuators::{ActuatorTargets, SamplerGrid};
 use crate::compressor::SpeedPowers;
+use crate::integrate::SAMPLE_TIME_SECS;
+use crate::linearise::DiagonalRates;
 use crate::plant::{Algebraic, Context, Model, N_STATES, PowerCache, idx};
 
 /// The step weights of every state for one step `h`, structure of arrays (state order).
@@ -99,6 +101,45 @@ impl EtdWeights {
     }
 }
 
+/// One step size of the exponential method: sub-steps per sample, the sub-step, its weights
+/// and the half-step grid of the exact actuator path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct EtdStep {
+    pub(crate) sub_steps: usize,
+    pub(crate) h_secs: f64,
+    pub(crate) weights: EtdWeights,
+    pub(crate) grid: SamplerGrid,
+}
+
+impl EtdStep {
+    /// `sub_steps` per sample, the weights of `rates` (the sensor lags; 0 elsewhere).
+    pub(crate) fn new(model: &Model, sub_steps: usize, rates: &[f64; N_STATES]) -> Self {
+        let h_secs = SAMPLE_TIME_SECS / sub_steps as f64;
+        Self {
+            sub_steps,
+            h_secs,
+            weights: EtdWeights::new(rates, h_secs),
+            grid: model.actuators.grid(0.5 * h_secs),
+        }
+    }
+
+    /// Renews the process entries whose linear coefficient moved by more than
+    /// [`RATE_TOLERANCE`].
+    fn follow(&mut self, diagonal: &DiagonalRates) {
+        let w = &mut self.weights;
+        for (i, l) in [
+            (idx::P_IC, diagonal.p_ic),
+            (idx::M_B, diagonal.m_b),
+            (idx::T_3, diagonal.t_3),
+            (idx::P_OT, diagonal.p_ot),
+        ] {
+            if !((l - w.rate[i]).abs() <= RATE_TOLERANCE * w.rate[i].abs()) {
+                w.set(i, l, self.h_secs);
+            }
+        }
+    }
+}
+
 /// What [`exponential_sample`] carries from one sample to the next: the references of the
 /// power-law series and the step weights, whose process entries are recomputed only when their
 /// linear coefficient has moved by more than [`RATE_TOLERANCE`] (any `L` gives a fourth-order
@@ -106,7 +147,11 @@ impl EtdWeights {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct StepCache {
     pub(crate) powers: PowerCache,
-    pub(crate) weights: EtdWeights,
+    /// The step of the settings.
+    pub(crate) fine: EtdStep,
+    /// [`crate::Method::ExponentialSettled`]: one sub-step, for samples whose actuators have
+    /// settled.
+    pub(crate) settled: Option<EtdStep>,
     /// Samples since the diagonal Jacobian was last evaluated (0: evaluate at this sample).
     pub(crate) rates_age: u32,
     /// The last sample's exogenous conditions (validated) and their context.
@@ -123,45 +168,54 @@ pub(crate) const RATE_TOLERANCE: f64 = 0.01;
 /// of the benchmark, and any `L` keeps the method fourth-order.
 pub(crate) const RATES_EVERY: u32 = 10;
 
-/// Integrates one sample of `sub_steps` ETD steps of `h_secs` from `x` (left at the sample end)
-/// and returns the algebraic point at the sample start. `cache.weights` holds the sensor lags
-/// (and RK4 elsewhere); its process entries follow the diagonal Jacobian at the sample start,
-/// evaluated every [`RATES_EVERY`] samples. `grid` is the half-step grid of the exact actuator
-/// path.
-#[allow(clippy::too_many_arguments)]
+/// [`crate::Method::ExponentialSettled`] takes one sub-step over a sample whose IGV is within
+/// this of its target (deg)...
+pub(crate) const SETTLED_IGV_DEG: f64 = 0.3;
+/// ... and whose valve and fuel flow are within this fraction of the fuel target. (With 0.3 deg
+/// and 0.5 %, 69 % of the samples of the benchmark programme take one sub-step and its largest
+/// deviation from the h = 0.002 s reference grows from 1.4e-6 to 1.6e-6; one sub-step
+/// everywhere would give 2.3e-5.)
+pub(crate) const SETTLED_FUEL_FRACTION: f64 = 0.005;
+
+/// Integrates one sample from `x` (left at the sample end) and returns the algebraic point at
+/// the sample start: `cache.fine.sub_steps` ETD steps, or one if `cache.settled` is given and
+/// the actuators have settled ([`crate::actuators::ActuatorPath::is_settled`]). The weights hold
+/// the sensor lags (and RK4 elsewhere); their process entries follow the diagonal Jacobian at
+/// the sample start, evaluated every [`RATES_EVERY`] samples.
 pub(crate) fn exponential_sample(
     model: &Model,
     ctx: &Context,
     x: &mut [f64; N_STATES],
     targets: &ActuatorTargets,
-    sub_steps: usize,
-    h_secs: f64,
     cache: &mut StepCache,
-    grid: &SamplerGrid,
 ) -> Algebraic {
     let path = model
         .actuators
         .path(x[idx::IGV], x[idx::Z_V], x[idx::W_F], targets);
-    let mut sampler = model.actuators.sampler_on(&path, grid);
+    let use_settled =
+        cache.settled.is_some() && path.is_settled(SETTLED_IGV_DEG, SETTLED_FUEL_FRACTION);
+    let grid = match (&cache.settled, use_settled) {
+        (Some(settled), true) => settled.grid,
+        _ => cache.fine.grid,
+    };
+    let mut sampler = model.actuators.sampler_on(&path, &grid);
     let mut start = sampler.next_point();
-    let powers = &mut cache.powers;
-    let (mut k1, first) = model.rhs_near(ctx, powers, x, [start[0], start[2]], targets);
-    let w = &mut cache.weights;
+    let (mut k1, first) = model.rhs_near(ctx, &mut cache.powers, x, [start[0], start[2]], targets);
     if cache.rates_age == 0 {
         let diagonal = model.diagonal_rates(ctx, &first, x[idx::M_B]);
-        for (i, l) in [
-            (idx::P_IC, diagonal.p_ic),
-            (idx::M_B, diagonal.m_b),
-            (idx::T_3, diagonal.t_3),
-            (idx::P_OT, diagonal.p_ot),
-        ] {
-            if !((l - w.rate[i]).abs() <= RATE_TOLERANCE * w.rate[i].abs()) {
-                w.set(i, l, h_secs);
-            }
+        cache.fine.follow(&diagonal);
+        if let Some(settled) = cache.settled.as_mut() {
+            settled.follow(&diagonal);
         }
     }
     cache.rates_age = (cache.rates_age + 1) % RATES_EVERY;
-    for sub_step in 0..sub_steps {
+    let step = match (&cache.settled, use_settled) {
+        (Some(settled), true) => settled,
+        _ => &cache.fine,
+    };
+    let w = &step.weights;
+    let powers = &mut cache.powers;
+    for sub_step in 0..step.sub_steps {
         if sub_step > 0 {
             k1 = model.rates(ctx, powers, x, [start[0], start[2]], None);
         }

@@ -1,6 +1,6 @@
 //! Fixed-step integration (turbine-model.md §5): `n` sub-steps per 0.1 s sample of classical
-//! RK4 (the reference, h = 0.01 s by default) or of exponential RK4 (the fast setting, h =
-//! 0.05 s), actuator targets and exogenous conditions held over the sample, and the [`Stepper`]
+//! RK4 (the reference, h = 0.01 s by default) or of exponential RK4 (the fast setting: h =
+//! 0.05 s, one step over the samples whose actuators have settled), actuator targets and exogenous conditions held over the sample, and the [`Stepper`]
 //! that advances a [`SimState`] by one sample and reports the sample at its start. Noise and
 //! faults are applied at the sample instants by the callers, never inside the stages. Physical
 //! failures (surge, flame-out, NaN, `m_b <= 0`) come back as [`TurbineError::Unphysical`].
@@ -8,7 +8,7 @@
 use crate::actuators::{ActuatorTargets, SamplerGrid};
 use crate::error::{Result, TurbineError, Unphysical, check_finite_input};
 use crate::expander::PR_T_MIN;
-use crate::exponential::{EtdWeights, StepCache, exponential_sample};
+use crate::exponential::{EtdStep, StepCache, exponential_sample};
 use crate::plant::{Algebraic, Exogenous, N_STATES, Plant, PlantState, idx};
 use crate::rk4::rk4_sample;
 use crate::shaft::Connection;
@@ -29,6 +29,11 @@ const FAST_SUB_STEPS: usize = 2;
 /// 30 m^3, integration test `fast_for_keeps_the_accuracy_for_other_plants`).
 pub const FAST_MODE_LIMITS: [f64; 6] = [15.0, 0.4, 0.4, 1.8, 1.05, 0.3];
 
+/// Largest `|lambda Ts|` (one step over the sample) of the same modes for which
+/// [`IntegratorSettings::fast_for`] keeps [`Method::ExponentialSettled`]: the single-step values
+/// of the nominal plant (5.7, 0.54, 0.62, 3.1, 2.0, 0.5) with a little room.
+pub const SETTLED_MODE_LIMITS: [f64; 6] = [6.0, 0.6, 0.7, 3.3, 2.1, 0.55];
+
 /// How the states are advanced inside a sample.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
@@ -46,6 +51,13 @@ pub enum Method {
     /// rest by RK4. The fast plenum (-57, -31 1/s) and sensor (-20 1/s) modes of §5 then no
     /// longer bound the step.
     Exponential,
+    /// [`Method::Exponential`] with one sub-step over the samples whose actuators have settled
+    /// ([`crate::actuators::ActuatorPath::is_settled`]: the IGV within 0.3 deg of its target
+    /// without rate limit, the valve and the fuel flow within 0.5 % of the fuel target), and
+    /// `sub_steps` over the others. The fast forcing of the actuator lags after a command
+    /// change, which bounds the step of the exponential method, is resolved where it occurs;
+    /// between command changes the forcing is smooth and one step of h = 0.1 s suffices.
+    ExponentialSettled,
 }
 
 /// Integrator settings.
@@ -74,15 +86,16 @@ impl IntegratorSettings {
     }
 
     /// The fast setting for the default (§3.1) parameters, used by the benchmark: the
-    /// exponential method ([`Method::Exponential`]) with h = 0.05 s (2 sub-steps). It agrees with
-    /// RK4 at h = 0.002 s to better than 1e-5 relative on every recorded signal (3.1e-6 on the
-    /// stress transient of the integration test `integrate::fast_setting_matches_fine_reference`,
-    /// against 3.9e-6 for the earlier RK4 with h = 1/30 s). For other parameters use
-    /// [`IntegratorSettings::fast_for`].
+    /// exponential method with h = 0.05 s (2 sub-steps) where the actuators move and one step
+    /// of 0.1 s where they have settled ([`Method::ExponentialSettled`]). It agrees with RK4 at
+    /// h = 0.002 s to better than 1e-5 relative on every recorded signal: 3.2e-6 on the stress
+    /// transient of the integration test `integrate::fast_setting_matches_fine_reference`
+    /// (against 3.9e-6 for the earlier RK4 with h = 1/30 s), 1.6e-6 on the benchmark programme.
+    /// For other parameters use [`IntegratorSettings::fast_for`].
     #[must_use]
     pub fn fast() -> Self {
         Self {
-            method: Method::Exponential,
+            method: Method::ExponentialSettled,
             sub_steps: FAST_SUB_STEPS,
         }
     }
@@ -91,36 +104,51 @@ impl IntegratorSettings {
     /// least 2) that keep every mode within the `|lambda h|` validated for the nominal plant at
     /// [`IntegratorSettings::fast`] ([`FAST_MODE_LIMITS`]): the diagonal rates of the inlet and
     /// exhaust plenums and of the combustor mass and temperature at base load, and the pressure
-    /// and power transducer lags. Smaller volumes or faster sensors give faster modes and more
-    /// sub-steps (§5); a base point that cannot be trimmed gives [`MAX_SUB_STEPS`].
+    /// and power transducer lags. One step over the settled samples
+    /// ([`Method::ExponentialSettled`]) is kept only while every mode also stays within the
+    /// single-step values of the nominal plant ([`SETTLED_MODE_LIMITS`]). Smaller volumes or
+    /// faster sensors give faster modes and more sub-steps (§5); a base point that cannot be
+    /// trimmed gives [`MAX_SUB_STEPS`].
     #[must_use]
     pub fn fast_for(plant: &Plant) -> Self {
-        let sub_steps = match plant.model().base_diagonal_rates() {
-            Some(d) => {
-                let sensors = &plant.model().sensors;
-                let rates = [
-                    d.p_ic,
-                    d.m_b,
-                    d.t_3,
-                    d.p_ot,
-                    sensors.inv_tau_p,
-                    sensors.inv_tau_pe,
-                ];
-                rates
-                    .iter()
-                    .zip(FAST_MODE_LIMITS)
-                    .map(|(rate, limit)| (SAMPLE_TIME_SECS * rate.abs() / limit).ceil())
-                    .fold(FAST_SUB_STEPS as f64, f64::max)
-            }
-            None => f64::INFINITY,
+        let Some(d) = plant.model().base_diagonal_rates() else {
+            return Self {
+                method: Method::Exponential,
+                sub_steps: MAX_SUB_STEPS,
+            };
         };
+        let sensors = &plant.model().sensors;
+        let rates = [
+            d.p_ic,
+            d.m_b,
+            d.t_3,
+            d.p_ot,
+            sensors.inv_tau_p,
+            sensors.inv_tau_pe,
+        ]
+        .map(|rate| SAMPLE_TIME_SECS * rate.abs());
+        let needed = rates
+            .iter()
+            .zip(FAST_MODE_LIMITS)
+            .map(|(z, limit)| (z / limit).ceil())
+            .fold(FAST_SUB_STEPS as f64, f64::max);
+        let sub_steps = if needed.is_finite() {
+            (needed as usize).min(MAX_SUB_STEPS)
+        } else {
+            MAX_SUB_STEPS
+        };
+        let settled = sub_steps == FAST_SUB_STEPS
+            && rates
+                .iter()
+                .zip(SETTLED_MODE_LIMITS)
+                .all(|(z, limit)| *z <= limit);
         Self {
-            method: Method::Exponential,
-            sub_steps: if sub_steps.is_finite() {
-                (sub_steps as usize).min(MAX_SUB_STEPS)
+            method: if settled {
+                Method::ExponentialSettled
             } else {
-                MAX_SUB_STEPS
+                Method::Exponential
             },
+            sub_steps,
         }
     }
 
@@ -223,9 +251,11 @@ pub struct Stepper<'a> {
     connection: Connection,
     /// The half-step grid of the exact actuator paths.
     grid: SamplerGrid,
-    /// [`Method::Exponential`]: the weights of the exact sensor lags (RK4 elsewhere); the
-    /// process entries are set per sample.
-    weights: EtdWeights,
+    /// The exponential methods: the step of the settings, with the weights of the exact sensor
+    /// lags (RK4 elsewhere; the process entries are set per sample)...
+    fine: EtdStep,
+    /// ... and, for [`Method::ExponentialSettled`], one sub-step per sample.
+    settled: Option<EtdStep>,
 }
 
 impl<'a> Stepper<'a> {
@@ -248,7 +278,9 @@ impl<'a> Stepper<'a> {
             settings,
             connection,
             grid: model.actuators.grid(0.5 * h),
-            weights: EtdWeights::new(&rates, h),
+            fine: EtdStep::new(model, settings.sub_steps, &rates),
+            settled: (settings.method == Method::ExponentialSettled)
+                .then(|| EtdStep::new(model, 1, &rates)),
         })
     }
 
@@ -289,7 +321,8 @@ impl<'a> Stepper<'a> {
     pub(crate) fn cache(&self) -> StepCache {
         StepCache {
             powers: self.plant.model().power_cache(),
-            weights: self.weights,
+            fine: self.fine,
+            settled: self.settled,
             rates_age: 0,
             context: None,
             speed_powers: self.plant.model().compressor.speed_powers(),
@@ -327,8 +360,8 @@ impl<'a> Stepper<'a> {
         check_state(&x, t_secs)?;
         let (n, h) = (self.settings.sub_steps, self.settings.step_secs());
         let point = match self.settings.method {
-            Method::Exponential => {
-                exponential_sample(model, &ctx, &mut x, targets, n, h, cache, &self.grid)
+            Method::Exponential | Method::ExponentialSettled => {
+                exponential_sample(model, &ctx, &mut x, targets, cache)
             }
             Method::Rk4ExactActuators => {
                 rk4_sample(model, &ctx, &mut x, targets, n, h, Some(&self.grid))

@@ -16,7 +16,7 @@
 //!   [`schedule`] (the open-loop `a*(L)`, `M_f*(L)` of table 3.3).
 //! - Time stepping: [`integrate`] ([`Stepper::step`], [`IntegratorSettings`] at 0.1 s samples)
 //!   with the schemes in `rk4.rs` (RK4, the §5 reference) and `exponential.rs` (exponential RK4,
-//!   the fast setting), the diagonal Jacobian they use in `linearise.rs`.
+//!   the fast setting), the diagonal Jacobian it uses in `linearise.rs`.
 //! - Experiments: [`programme`] (load programme, PRBS/multilevel excitation, supervisory PI
 //!   control), [`disturbances`] (deterministic profiles) and [`process_noise`] (the stochastic
 //!   unknown inputs of §4.1), [`faults`], [`noise`], [`signal`] (the measured signals and their

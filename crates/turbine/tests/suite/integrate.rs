@@ -74,7 +74,11 @@ fn rk4_h_001_matches_h_0002_to_1e5() {
 fn fast_setting_matches_fine_reference() {
     let plant = Plant::new(PlantSpec::nominal()).unwrap();
     let fine = transient(&plant, &IntegratorSettings::rk4(50));
-    for method in [Method::Rk4ExactActuators, Method::Exponential] {
+    for method in [
+        Method::Rk4ExactActuators,
+        Method::Exponential,
+        Method::ExponentialSettled,
+    ] {
         for sub_steps in [1, 2, 3, 4] {
             let s = IntegratorSettings { method, sub_steps };
             match simulate_transient(&plant, &s) {
@@ -87,8 +91,22 @@ fn fast_setting_matches_fine_reference() {
         }
     }
     let fast = IntegratorSettings::fast();
-    assert_eq!((fast.method, fast.sub_steps), (Method::Exponential, 2));
+    assert_eq!(
+        (fast.method, fast.sub_steps),
+        (Method::ExponentialSettled, 2)
+    );
     let err = max_relative_error(&transient(&plant, &fast), &fine);
+    assert!(err < 1e-5, "{err}");
+    // The benchmark programme (identification excitation of §3.4 over a load staircase), where
+    // most samples take the single step.
+    let load = LoadProgramme::staircase(&[1.0, 0.8, 0.6], 180.0, 10.0).unwrap();
+    let bench = Programme::identification(load, 600.0, 1);
+    let run = |s: &IntegratorSettings| {
+        simulate_trajectory(&plant, &bench, &Disturbances::none(), &[], s).unwrap()
+    };
+    let fine_bench = run(&IntegratorSettings::rk4(50));
+    let err = max_relative_error(&run(&fast), &fine_bench);
+    eprintln!("fast setting on the benchmark programme: {err:e}");
     assert!(err < 1e-5, "{err}");
     // The fourth-order convergence of the exponential method: halving h divides the error by
     // about 16 (at least 8 allows for the stiff modes).
@@ -113,12 +131,14 @@ fn fast_for_keeps_the_accuracy_for_other_plants() {
         ("v_b_m3", 3.0, 5),
         ("tau_p_secs", 0.005, 19),
     ];
+    // Modes beyond the nominal single-step values also give up the single step.
     for (name, value, min_sub_steps) in cases {
         let mut spec = PlantSpec::nominal();
         spec.set(name, value).unwrap();
         let plant = Plant::new(spec).unwrap();
         let settings = IntegratorSettings::fast_for(&plant);
         assert!(settings.sub_steps >= min_sub_steps, "{name}: {settings:?}");
+        assert_eq!(settings.method, Method::Exponential, "{name}");
         let fine = transient(&plant, &IntegratorSettings::rk4(50));
         let err = max_relative_error(&transient(&plant, &settings), &fine);
         eprintln!("{name} = {value}: {settings:?}, {err:e}");
