@@ -85,9 +85,9 @@ pub const MAX_SERIES_STEP: f64 = 0.01;
 /// `b^e` for a base that changes little between calls (the stages of a sample, and successive
 /// samples): [`PowerNear::exact`] evaluates `exp(e ln b)` and makes `b` the reference `b_ref`;
 /// [`PowerNear::near`] evaluates the binomial series of `(1 + d)^e`, `d = b / b_ref - 1`, to `d^5`
-/// (relative truncation error `|e (e-1)...(e-5)| / 720 d^6` at `|d| <= 0.01`: below 3e-13 for
-/// `|e| <= 1`, which holds the exponents of this model, below 2e-12 for `|e| <= 2`) and reports
-/// whether `|d| <=`
+/// (relative truncation error about `|C(e, 6)| d^6`, `C(e, 6) = e (e-1)...(e-5) / 6!`: at
+/// `|d| <= 0.01` at most 1e-12 for `-1 <= e <= 2`, and below 3e-13 for the exponents of this
+/// model, -0.26 to 2) and reports whether `|d| <=`
 /// [`MAX_SERIES_STEP`]; if
 /// not (or before any reference), the caller evaluates exactly. The series replaces two
 /// transcendental calls by a short polynomial, and keeps calls out of the right-hand side.
@@ -161,6 +161,34 @@ impl PowerNear {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    /// `|C(e, 6)|`, the first neglected binomial coefficient of the series.
+    fn first_neglected(e: f64) -> f64 {
+        ((0..6).map(|k| e - f64::from(k)).product::<f64>() / 720.0).abs()
+    }
+
+    proptest! {
+        /// Within its range the series agrees with `powf` to its truncation bound
+        /// `|C(e,6)| |d|^6 / (1 - |d|)` (the coefficients after the sixth shrink by at most
+        /// `|d|` each, for `e > -1`), plus rounding.
+        #[test]
+        fn power_series_is_within_its_truncation_bound(
+            e in -0.99_f64..2.0,
+            reference in 0.05_f64..20.0,
+            step in -0.0099_f64..0.0099,
+        ) {
+            let mut p = PowerNear::new(e);
+            p.exact(reference);
+            let base = reference * (1.0 + step);
+            let (value, near) = p.near(base);
+            let d = base / reference - 1.0;
+            prop_assert!(near);
+            let bound = first_neglected(e) * d.abs().powi(6) / (1.0 - d.abs()) + 1e-14;
+            let err = (value / base.powf(e) - 1.0).abs();
+            prop_assert!(err <= bound, "e {} d {}: {:e} > {:e}", e, d, err, bound);
+        }
+    }
 
     #[test]
     fn power_series_matches_exact_power_near_the_reference() {
