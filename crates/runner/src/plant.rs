@@ -39,11 +39,10 @@ impl PlantSetup {
                 .with_context(|| format!("plant.params.{name}"))?;
         }
         let plant = Plant::new(spec).context("building the plant")?;
-        let settings = scenario
-            .plant
-            .integrator()
-            .unwrap_or_else(|| IntegratorSettings::fast_for(&plant));
-        settings.validate().context("plant.step_secs")?;
+        let settings = match scenario.plant.step_secs {
+            Some(step) => IntegratorSettings::for_step_secs(step).context("plant.step_secs")?,
+            None => IntegratorSettings::fast_for(&plant),
+        };
         let connection = match scenario.plant.mode {
             PlantMode::Grid => Connection::Grid,
             PlantMode::Islanded => Connection::Islanded,

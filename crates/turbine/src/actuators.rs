@@ -49,6 +49,24 @@ pub struct ActuatorPath {
     /// Coefficient of `exp(-t/tau_fs)` in `W_f` (or of `t exp(-t/tau)` for equal lags).
     flow_own_coef: f64,
     equal_lags: bool,
+    /// `W_f - u` at the start of the sample (kg/s).
+    flow_offset: f64,
+}
+
+impl ActuatorPath {
+    /// Whether the actuators are close to their targets over the whole sample, so that the
+    /// forcing they give the process is smooth: no rate-limited IGV ramp, the IGV within
+    /// `igv_tol_deg` of its target, and the valve position and the fuel flow within
+    /// `fuel_tol` (relative) of the fuel target. (Every deviation then decays exponentially from
+    /// these bounds.)
+    #[must_use]
+    pub fn is_settled(&self, igv_tol_deg: f64, fuel_tol: f64) -> bool {
+        let fuel_band = fuel_tol * self.fuel_target.abs();
+        self.ramp_sign == 0.0
+            && (self.igv_target_deg - self.igv_start_deg).abs() <= igv_tol_deg
+            && self.valve_coef.abs() <= fuel_band
+            && self.flow_offset.abs() <= fuel_band
+    }
 }
 
 impl Actuators {
@@ -126,6 +144,7 @@ impl Actuators {
             flow_valve_coef,
             flow_own_coef,
             equal_lags,
+            flow_offset: w_f_kg_s - u,
         }
     }
 
@@ -142,23 +161,54 @@ impl Actuators {
     /// products only.
     #[must_use]
     pub fn sampler(&self, path: &ActuatorPath, dt_secs: f64) -> PathSampler {
-        PathSampler {
-            path: *path,
+        self.sampler_on(path, &self.grid(dt_secs))
+    }
+
+    /// The per-grid decay factors `exp(-dt/tau)` of the three lags, for
+    /// [`Actuators::sampler_on`] (computed once for a fixed sub-step).
+    #[must_use]
+    pub fn grid(&self, dt_secs: f64) -> SamplerGrid {
+        SamplerGrid {
             dt_secs,
-            rate_deg_s: self.rate_deg_s,
-            band_deg: self.rate_deg_s * self.tau_a_secs,
-            inv_tau_v: 1.0 / self.tau_v_secs,
             q_a: (-dt_secs / self.tau_a_secs).exp(),
             q_v: (-dt_secs / self.tau_v_secs).exp(),
             q_f: (-dt_secs / self.tau_fs_secs).exp(),
+        }
+    }
+
+    /// A sampler of `path` on `grid` (no exponential unless the IGV is rate limited).
+    #[must_use]
+    pub fn sampler_on(&self, path: &ActuatorPath, grid: &SamplerGrid) -> PathSampler {
+        PathSampler {
+            path: *path,
+            dt_secs: grid.dt_secs,
+            rate_deg_s: self.rate_deg_s,
+            band_deg: self.rate_deg_s * self.tau_a_secs,
+            inv_tau_v: 1.0 / self.tau_v_secs,
+            q_a: grid.q_a,
+            q_v: grid.q_v,
+            q_f: grid.q_f,
             // exp(-(t - t1)/tau_a) = exp(t1/tau_a) q_a^j; exp(t1/tau_a) <= exp(Ts/tau_a) is harmless.
-            ramp_shift: (path.ramp_end_secs / self.tau_a_secs).exp(),
+            ramp_shift: if path.ramp_sign == 0.0 {
+                1.0
+            } else {
+                (path.ramp_end_secs / self.tau_a_secs).exp()
+            },
             j: 0,
             pow_a: 1.0,
             pow_v: 1.0,
             pow_f: 1.0,
         }
     }
+}
+
+/// The uniform time grid of a [`PathSampler`] and its decay factors `exp(-dt/tau)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SamplerGrid {
+    dt_secs: f64,
+    q_a: f64,
+    q_v: f64,
+    q_f: f64,
 }
 
 /// Sequential evaluation of an [`ActuatorPath`] on a uniform time grid.
@@ -259,6 +309,22 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn settled_paths_are_those_near_their_targets() {
+        let act = Actuators::new(&PlantSpec::nominal());
+        let targets = ActuatorTargets {
+            igv_deg: 80.0,
+            fuel_kg_s: 2.0,
+        };
+        let settled = |igv, z_v, w_f| act.path(igv, z_v, w_f, &targets).is_settled(0.3, 0.005);
+        assert!(settled(80.0, 2.0, 2.0));
+        assert!(settled(80.29, 2.009, 1.991));
+        assert!(!settled(80.31, 2.0, 2.0), "IGV too far");
+        assert!(!settled(70.0, 2.0, 2.0), "rate-limited ramp");
+        assert!(!settled(80.0, 2.011, 2.0), "valve too far");
+        assert!(!settled(80.0, 2.0, 1.989), "fuel flow too far");
     }
 
     #[test]

@@ -3,9 +3,9 @@
 //! `w(PR)` between choke and surge, an efficiency island `eta_c(w, a, N_c)` and the outlet
 //! temperature from the isentropic-efficiency definition.
 
-use crate::calibration::Calibration;
+use crate::calibration::PlantCalibration;
 use crate::params::PlantSpec;
-use crate::thermo::{P_STD_PA, PowerNear, T_STD_K};
+use crate::thermo::{P_STD_PA, PowerNear, T_STD_K, guard};
 
 /// Largest speed-line coordinate `x = (PR - 1)/(PR_s - 1)`: the surge guard of §5.
 pub const X_MAX: f64 = 1.0 - 1e-9;
@@ -83,8 +83,16 @@ pub struct CompressorPoint {
     pub eta_c: f64,
 }
 
+/// The corrected-speed powers `N_c^a_N` (choke flow) and `N_c^b_N` (surge line) of
+/// [`Compressor::conditions_near`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedPowers {
+    choke: PowerNear,
+    surge: PowerNear,
+}
+
 /// The two pressure-ratio powers of the compressor, `(1 - x)^(1/k)` and `PR^(R_a/cp_a)`, reused
-/// across the stages of a sub-step (see [`PowerNear`]).
+/// across the stages of a sample (see [`PowerNear`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CompressorPowers {
     root: PowerNear,
@@ -100,9 +108,28 @@ impl CompressorPoint {
 }
 
 impl Compressor {
+    /// Slope of the speed line `w'(PR) = dw/dPR = -(1/k) (w - s) / ((1 - x) (PR_s - 1))` at
+    /// `point` (§2.3), zero where `x` is clamped (choke side `x = 0`, surge guard `X_MAX`).
+    #[must_use]
+    pub fn speed_line_slope(&self, point: &CompressorPoint) -> f64 {
+        let x = (point.pr - 1.0) / (point.pr_s - 1.0);
+        if x > 0.0 && x < X_MAX {
+            -self.inv_k * (point.w - self.s) / ((1.0 - x) * (point.pr_s - 1.0))
+        } else {
+            0.0
+        }
+    }
+
+    /// Slope of the compressor flow in the inlet pressure at fixed delivery pressure and IGV,
+    /// `d W_c / d p_ic = (W_c / p_ic) (1 - PR w'(PR) / w)` (kg/(s Pa)).
+    #[must_use]
+    pub fn inlet_pressure_slope(&self, point: &CompressorPoint, p_ic_pa: f64) -> f64 {
+        point.w_c_kg_s / p_ic_pa * (1.0 - point.pr * self.speed_line_slope(point) / point.w)
+    }
+
     /// Builds the compressor from the spec and the calibration (W_ch0, eta_c0).
     #[must_use]
-    pub fn new(spec: &PlantSpec, calibration: &Calibration) -> Self {
+    pub fn new(spec: &PlantSpec, calibration: &PlantCalibration) -> Self {
         Self {
             w_ch0_kg_s: calibration.w_ch0_kg_s,
             pr_s0_minus_one: spec.pr_surge - 1.0,
@@ -125,8 +152,10 @@ impl Compressor {
     }
 
     /// The terms fixed by ambient temperature `t_amb_k`, shaft speed `speed_pu` and the health
-    /// multipliers on choke flow and efficiency (fouling, §4).
+    /// multipliers on choke flow and efficiency (fouling, §4). (Out of line: the right-hand side
+    /// calls it only when islanded, where the speed changes within a sample.)
     #[must_use]
+    #[inline(never)]
     pub fn conditions(
         &self,
         t_amb_k: f64,
@@ -138,16 +167,73 @@ impl Compressor {
         let n_c = speed_pu / sqrt_theta;
         // At exactly design corrected speed the powers are one: skip the power function.
         let pow = |e: f64| if n_c == 1.0 { 1.0 } else { n_c.powf(e) };
+        self.conditions_from(
+            t_amb_k,
+            sqrt_theta,
+            n_c,
+            [pow(self.a_n), pow(self.b_n)],
+            flow_mult,
+            eta_mult,
+        )
+    }
+
+    /// [`Compressor::conditions`] with `N_c^a_N`, `N_c^b_N` by the series of `powers` about
+    /// their last exact values (exact where out of range, see [`PowerNear`]): for runs whose
+    /// corrected speed moves a little every sample (ambient temperature and grid frequency
+    /// disturbances).
+    #[must_use]
+    #[inline(never)]
+    pub fn conditions_near(
+        &self,
+        t_amb_k: f64,
+        speed_pu: f64,
+        flow_mult: f64,
+        eta_mult: f64,
+        powers: &mut SpeedPowers,
+    ) -> CompressorConditions {
+        let sqrt_theta = (t_amb_k / T_STD_K).sqrt();
+        let n_c = speed_pu / sqrt_theta;
+        let near = |p: &mut PowerNear| {
+            if n_c == 1.0 {
+                return 1.0;
+            }
+            match p.near(n_c) {
+                (value, true) => value,
+                (_, false) => p.exact(n_c),
+            }
+        };
+        let speed = [near(&mut powers.choke), near(&mut powers.surge)];
+        self.conditions_from(t_amb_k, sqrt_theta, n_c, speed, flow_mult, eta_mult)
+    }
+
+    /// The evaluators of [`Compressor::conditions_near`].
+    #[must_use]
+    pub fn speed_powers(&self) -> SpeedPowers {
+        SpeedPowers {
+            choke: PowerNear::new(self.a_n),
+            surge: PowerNear::new(self.b_n),
+        }
+    }
+
+    fn conditions_from(
+        &self,
+        t_amb_k: f64,
+        sqrt_theta: f64,
+        n_c: f64,
+        [choke, surge]: [f64; 2],
+        flow_mult: f64,
+        eta_mult: f64,
+    ) -> CompressorConditions {
         CompressorConditions {
             t_amb_k,
             n_c,
-            flow_scale: self.w_ch0_kg_s * pow(self.a_n) * flow_mult / (sqrt_theta * P_STD_PA),
-            pr_s_scale: self.pr_s0_minus_one * pow(self.b_n),
+            flow_scale: self.w_ch0_kg_s * choke * flow_mult / (sqrt_theta * P_STD_PA),
+            pr_s_scale: self.pr_s0_minus_one * surge,
             eta_scale: self.eta_c0 * eta_mult * (1.0 - self.c_n * (n_c - 1.0) * (n_c - 1.0)),
         }
     }
 
-    /// Power evaluators for [`Compressor::evaluate_with`].
+    /// Power evaluators of the compressor right-hand side (`evaluate_with`).
     #[must_use]
     pub fn powers(&self) -> CompressorPowers {
         CompressorPowers {
@@ -165,48 +251,71 @@ impl Compressor {
         p_oc_pa: f64,
         igv_deg: f64,
     ) -> CompressorPoint {
-        self.evaluate_with(cond, p_ic_pa, p_oc_pa, igv_deg, &mut self.powers(), true)
+        self.evaluate_with::<true>(
+            cond,
+            p_ic_pa,
+            p_oc_pa,
+            igv_deg,
+            &mut self.powers(),
+            &mut true,
+        )
     }
 
-    /// As [`Compressor::evaluate`], with the powers taken from `powers` (exact if `refresh`).
-    #[inline]
+    /// As [`Compressor::evaluate`], with the powers taken from `powers`: exactly if `EXACT`, else
+    /// by their series, `ok` turning false if a base is too far from its reference
+    /// ([`PowerNear::eval`]).
+    #[inline(always)]
     #[must_use]
-    pub fn evaluate_with(
+    pub(crate) fn evaluate_with<const EXACT: bool>(
         &self,
         cond: &CompressorConditions,
         p_ic_pa: f64,
         p_oc_pa: f64,
         igv_deg: f64,
         powers: &mut CompressorPowers,
-        refresh: bool,
+        ok: &mut bool,
     ) -> CompressorPoint {
         let closing_deg = self.igv_open_deg - igv_deg;
         let f_a = 1.0 - self.k_a_per_deg * closing_deg;
-        let pr = p_oc_pa / p_ic_pa;
+        // Reciprocals and products of what is known at the start of the evaluation (the inlet
+        // pressure, the IGV angle), so that no division waits for the delivery pressure.
+        let pr = p_oc_pa * (1.0 / p_ic_pa);
         let f_a_pow = if self.c_a_is_one {
             f_a
         } else {
-            f_a.powf(self.c_a)
+            self.capacity_power(f_a)
         };
         let pr_s = 1.0 + cond.pr_s_scale * f_a_pow;
-        let x = ((pr - 1.0) / (pr_s - 1.0)).clamp(0.0, X_MAX);
-        let w = self.s + (1.0 - self.s) * powers.root.pow(1.0 - x, refresh);
-        let w_c_kg_s = cond.flow_scale * f_a * w * p_ic_pa;
+        // 1 - x = (PR_s - PR) / (PR_s - 1), x kept in [0, X_MAX].
+        let one_minus_x = guard::<EXACT>((pr_s - pr) * (1.0 / (pr_s - 1.0)), 1.0 - X_MAX, 1.0, ok);
+        let w = self.s + (1.0 - self.s) * powers.root.eval::<EXACT>(one_minus_x, ok);
+        let w_c_kg_s = cond.flow_scale * f_a * p_ic_pa * w;
         let dw = w - self.w_pk;
-        let eta_c = cond.eta_scale
-            * (1.0 - self.c_w * dw * dw)
-            * (1.0 - self.c_ig_per_deg2 * closing_deg * closing_deg);
-        let pr_kappa = powers.pressure_ratio.pow(pr.max(1.0), refresh);
-        let t_oc_k = cond.t_amb_k * (1.0 + (pr_kappa - 1.0) / eta_c);
+        let igv_eta = cond.eta_scale * (1.0 - self.c_ig_per_deg2 * closing_deg * closing_deg);
+        let eta_c = (1.0 - self.c_w * dw * dw) * igv_eta;
+        let pr_kappa = powers
+            .pressure_ratio
+            .eval::<EXACT>(guard::<EXACT>(pr, 1.0, f64::INFINITY, ok), ok);
+        let rise_k = cond.t_amb_k * (pr_kappa - 1.0) / eta_c;
+        let t_oc_k = cond.t_amb_k + rise_k;
         CompressorPoint {
             w_c_kg_s,
             t_oc_k,
-            p_c_w: w_c_kg_s * self.cp_air_j_kgk * (t_oc_k - cond.t_amb_k),
+            p_c_w: w_c_kg_s * self.cp_air_j_kgk * rise_k,
             pr,
             pr_s,
             w,
             eta_c,
         }
+    }
+}
+
+impl Compressor {
+    /// `f_a^c_a` for `c_a != 1`, out of line so that the right-hand side has no call on its
+    /// path for the default `c_a = 1`.
+    #[inline(never)]
+    fn capacity_power(&self, f_a: f64) -> f64 {
+        f_a.powf(self.c_a)
     }
 }
 
@@ -232,9 +341,9 @@ pub fn t_out_isentropic_eff(t_in_k: f64, pr: f64, kappa: f64, eta: f64) -> f64 {
 mod tests {
     use super::*;
 
-    fn base() -> (PlantSpec, Calibration, Compressor) {
+    fn base() -> (PlantSpec, PlantCalibration, Compressor) {
         let spec = PlantSpec::nominal();
-        let calibration = Calibration::from_spec(&spec).unwrap();
+        let calibration = PlantCalibration::from_spec(&spec).unwrap();
         let compressor = Compressor::new(&spec, &calibration);
         (spec, calibration, compressor)
     }

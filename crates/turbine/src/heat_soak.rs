@@ -2,9 +2,9 @@
 //! `Q_m = hA (T_t,exp - T_m)` with the expanded gas, `hA = hA0 (W_t / W_t0)^0.8`, so that
 //! `C_m dT_m/dt = Q_m` and the exhaust leaves at `T_ot = T_t,exp - Q_m / (W_t cp_g)`.
 
-use crate::calibration::Calibration;
+use crate::calibration::PlantCalibration;
 use crate::params::PlantSpec;
-use crate::thermo::PowerNear;
+use crate::thermo::{PowerNear, guard};
 
 /// The lumped hot-section metal.
 #[derive(Debug, Clone, PartialEq)]
@@ -33,7 +33,7 @@ pub struct HeatSoakPoint {
 impl HeatSoak {
     /// Builds the heat-soak model.
     #[must_use]
-    pub fn new(spec: &PlantSpec, calibration: &Calibration) -> Self {
+    pub fn new(spec: &PlantSpec, calibration: &PlantCalibration) -> Self {
         Self {
             ha0_w_k: spec.ha0_w_k,
             inv_w_t0: 1.0 / calibration.w_t0_kg_s,
@@ -43,7 +43,7 @@ impl HeatSoak {
         }
     }
 
-    /// Evaluator of `(W_t / W_t0)^0.8` for [`HeatSoak::evaluate_with`].
+    /// Evaluator of `(W_t / W_t0)^0.8` for the heat-soak right-hand side (`evaluate_with`).
     #[must_use]
     pub fn power(&self) -> PowerNear {
         PowerNear::new(self.flow_exp)
@@ -52,26 +52,30 @@ impl HeatSoak {
     /// `Q_m` and `T_ot` for turbine flow `w_t`, expansion temperature `t_exp` and metal `t_m`.
     #[must_use]
     pub fn evaluate(&self, w_t_kg_s: f64, t_exp_k: f64, t_m_k: f64) -> HeatSoakPoint {
-        self.evaluate_with(w_t_kg_s, t_exp_k, t_m_k, &mut self.power(), true)
+        self.evaluate_with::<true>(w_t_kg_s, t_exp_k, t_m_k, &mut self.power(), &mut true)
     }
 
-    /// As [`HeatSoak::evaluate`], with the flow power from `power` (exact if `refresh`).
-    #[inline]
+    /// As [`HeatSoak::evaluate`], with the flow power from `power` (as in
+    /// [`crate::compressor::Compressor::evaluate_with`]).
+    #[inline(always)]
     #[must_use]
-    pub fn evaluate_with(
+    pub(crate) fn evaluate_with<const EXACT: bool>(
         &self,
         w_t_kg_s: f64,
         t_exp_k: f64,
         t_m_k: f64,
         power: &mut PowerNear,
-        refresh: bool,
+        ok: &mut bool,
     ) -> HeatSoakPoint {
-        let w_t = w_t_kg_s.max(1e-6);
-        let ha = self.ha0_w_k * power.pow(w_t * self.inv_w_t0, refresh);
+        let w_t = guard::<EXACT>(w_t_kg_s, 1e-6, f64::INFINITY, ok);
+        let ha = self.ha0_w_k * power.eval::<EXACT>(w_t * self.inv_w_t0, ok);
         let q_m_w = ha * (t_exp_k - t_m_k);
+        // T_ot = t_exp - Q_m / (W_t cp_g) = (1 - c) t_exp + c T_m, c = hA / (W_t cp_g): affine in
+        // the late t_exp.
+        let c = ha * (self.inv_cp_gas / w_t);
         HeatSoakPoint {
             q_m_w,
-            t_ot_k: t_exp_k - q_m_w * self.inv_cp_gas / w_t,
+            t_ot_k: (1.0 - c) * t_exp_k + c * t_m_k,
         }
     }
 
@@ -90,7 +94,7 @@ mod tests {
     #[test]
     fn metal_time_constant_is_120_s_and_energy_is_conserved() {
         let spec = PlantSpec::nominal();
-        let calibration = Calibration::from_spec(&spec).unwrap();
+        let calibration = PlantCalibration::from_spec(&spec).unwrap();
         let soak = HeatSoak::new(&spec, &calibration);
         let w_t = calibration.w_t0_kg_s;
         let point = soak.evaluate(w_t, 820.0, 810.0);

@@ -1,17 +1,20 @@
 //! The assembled plant (turbine-model.md §1-§2): component instances built from one validated
-//! [`PlantSpec`] and its [`Calibration`], the 15/16-element state vector [`PlantState`], the
+//! [`PlantSpec`] and its [`PlantCalibration`], the 15/16-element state vector [`PlantState`], the
 //! exogenous (unknown-input) conditions [`Exogenous`], and the right-hand side `f(x, u)` that
 //! evaluates the components in the order of §2 and returns every algebraic quantity.
 
 use crate::actuators::{ActuatorTargets, Actuators};
-use crate::calibration::Calibration;
+use crate::calibration::PlantCalibration;
 use crate::combustor::Combustor;
-use crate::compressor::{Compressor, CompressorConditions, CompressorPoint, CompressorPowers};
+use crate::compressor::{
+    Compressor, CompressorConditions, CompressorPoint, CompressorPowers, SpeedPowers,
+};
 use crate::error::{Result, TurbineError, check_finite_input};
 use crate::exhaust::Exhaust;
-use crate::expander::{Expander, ExpanderPoint};
+use crate::expander::{Expander, ExpanderPoint, ExpanderPowers};
 use crate::heat_soak::{HeatSoak, HeatSoakPoint};
 use crate::inlet::Inlet;
+use crate::linearise::DiagonalRates;
 use crate::params::PlantSpec;
 use crate::schedule::LoadSchedule;
 use crate::sensors::{ProcessOutputs, SensorStates, Sensors};
@@ -119,8 +122,9 @@ impl PlantState {
     }
 }
 
-/// Exogenous conditions (unknown inputs, §4), held over a sample: ambient state, grid speed,
-/// health multipliers and, islanded only, the electrical load.
+/// Exogenous conditions (unknown inputs, §4 and §4.1), held over a sample: ambient state, grid
+/// speed, fuel heating value and combustion efficiency multipliers, health multipliers and,
+/// islanded only, the electrical load.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Exogenous {
     /// Ambient temperature (K).
@@ -137,6 +141,10 @@ pub struct Exogenous {
     pub eta_t_mult: f64,
     /// Turbine flow capacity (`K_t`) multiplier.
     pub k_t_mult: f64,
+    /// Fuel heating value multiplier `1 + x` (gas composition, §4.1): `LHV m`.
+    pub lhv_mult: f64,
+    /// Combustion efficiency multiplier `1 + x` (§4.1): `min(eta_b m, 1)`.
+    pub eta_b_mult: f64,
     /// Electrical load when islanded (W); ignored when grid-connected.
     pub load_w: f64,
 }
@@ -153,6 +161,8 @@ impl Exogenous {
             eta_c_mult: 1.0,
             eta_t_mult: 1.0,
             k_t_mult: 1.0,
+            lhv_mult: 1.0,
+            eta_b_mult: 1.0,
             load_w: spec.base_p_e_w,
         }
     }
@@ -169,6 +179,8 @@ impl Exogenous {
             ("eta_c_mult", self.eta_c_mult),
             ("eta_t_mult", self.eta_t_mult),
             ("k_t_mult", self.k_t_mult),
+            ("lhv_mult", self.lhv_mult),
+            ("eta_b_mult", self.eta_b_mult),
         ];
         for (name, value) in positive {
             check_finite_input(name, value)?;
@@ -249,13 +261,27 @@ impl Algebraic {
     }
 }
 
-/// The power-law evaluators of one right-hand side, reused across the RK4 stages of a sub-step
-/// (exact on the first stage, binomial series on the others; see [`PowerNear`]).
+/// The power-law evaluators of the right-hand side, reused across its evaluations (exact where
+/// asked or needed, binomial series about the last exact base otherwise; see [`PowerNear`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct PowerCache {
     compressor: CompressorPowers,
-    expander: PowerNear,
+    expander: ExpanderPowers,
     heat_soak: PowerNear,
+}
+
+/// The operating point the algebraic relations of §2 are evaluated at: the process states,
+/// the actuator positions and the speed (`t_m_k = None`: steady heat soak).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Operating {
+    pub(crate) p_ic_pa: f64,
+    pub(crate) m_b_kg: f64,
+    pub(crate) t_3_k: f64,
+    pub(crate) p_ot_pa: f64,
+    pub(crate) t_m_k: Option<f64>,
+    pub(crate) igv_deg: f64,
+    pub(crate) w_f_kg_s: f64,
+    pub(crate) speed_pu: f64,
 }
 
 /// Terms held over one sample (from [`Exogenous`]), precomputed once per sample.
@@ -265,13 +291,23 @@ pub(crate) struct Context {
     pub(crate) connection: Connection,
     pub(crate) inlet_coef: f64,
     pub(crate) compressor: CompressorConditions,
+    /// `eta_b LHV` with the §4.1 multipliers (J/kg).
+    pub(crate) heat_per_kg_fuel: f64,
 }
 
 /// The plant: parameters, calibration, components and the IGV/fuel load schedule.
 #[derive(Debug, Clone)]
 pub struct Plant {
-    spec: PlantSpec,
-    calibration: Calibration,
+    model: Model,
+    schedule: LoadSchedule,
+}
+
+/// The physics of the plant: the validated parameters, their calibration and the component
+/// instances. A [`Plant`] is a model together with the load schedule trimmed on it.
+#[derive(Debug, Clone)]
+pub(crate) struct Model {
+    pub(crate) spec: PlantSpec,
+    pub(crate) calibration: PlantCalibration,
     pub(crate) inlet: Inlet,
     pub(crate) compressor: Compressor,
     pub(crate) combustor: Combustor,
@@ -281,7 +317,6 @@ pub struct Plant {
     pub(crate) shaft: Shaft,
     pub(crate) actuators: Actuators,
     pub(crate) sensors: Sensors,
-    schedule: LoadSchedule,
 }
 
 impl Plant {
@@ -291,35 +326,26 @@ impl Plant {
     /// [`TurbineError::InvalidParameter`], [`TurbineError::Calibration`], or a trim error if the
     /// schedule cannot be computed for this parameter set.
     pub fn new(spec: PlantSpec) -> Result<Self> {
-        let calibration = Calibration::from_spec(&spec)?;
-        let mut plant = Self {
-            inlet: Inlet::new(&spec, &calibration),
-            compressor: Compressor::new(&spec, &calibration),
-            combustor: Combustor::new(&spec, &calibration),
-            expander: Expander::new(&spec, &calibration),
-            heat_soak: HeatSoak::new(&spec, &calibration),
-            exhaust: Exhaust::new(&spec, &calibration),
-            shaft: Shaft::new(&spec, &calibration),
-            actuators: Actuators::new(&spec),
-            sensors: Sensors::new(&spec),
-            spec,
-            calibration,
-            schedule: LoadSchedule::empty(),
-        };
-        plant.schedule = LoadSchedule::new(&plant)?;
-        Ok(plant)
+        let model = Model::new(spec)?;
+        let schedule = LoadSchedule::from_model(&model)?;
+        Ok(Self { model, schedule })
+    }
+
+    /// The physics (parameters, calibration, components).
+    pub(crate) fn model(&self) -> &Model {
+        &self.model
     }
 
     /// The parameter set.
     #[must_use]
     pub fn spec(&self) -> &PlantSpec {
-        &self.spec
+        &self.model.spec
     }
 
     /// The derived constants.
     #[must_use]
-    pub fn calibration(&self) -> &Calibration {
-        &self.calibration
+    pub fn calibration(&self) -> &PlantCalibration {
+        &self.model.calibration
     }
 
     /// The open-loop IGV/fuel schedule `a*(L)`, `M_f*(L)` of §4 (table 3.3).
@@ -331,80 +357,188 @@ impl Plant {
     /// The IGV isotherm of §4: the base-load exhaust temperature (K).
     #[must_use]
     pub fn isotherm_k(&self) -> f64 {
-        self.spec.base_t_ot_k
+        self.model.isotherm_k()
     }
 
     /// Base-load electrical power (W).
     #[must_use]
     pub fn base_power_w(&self) -> f64 {
-        self.spec.base_p_e_w
+        self.model.spec.base_p_e_w
+    }
+
+    /// Largest diagonal rate `|d f_i / d x_i|` (1/s) of the process and sensor states at the
+    /// base-load point (the inlet plenum, about 57 1/s with the §3.1 volumes); infinity if the
+    /// base point cannot be trimmed.
+    #[must_use]
+    pub fn fastest_rate_per_secs(&self) -> f64 {
+        self.model.fastest_rate_per_secs()
+    }
+
+    /// All algebraic quantities of `state` under `exo` (e.g. to inspect a trimmed point).
+    ///
+    /// # Errors
+    /// [`TurbineError::InvalidInput`] if `exo` is not valid.
+    pub fn evaluate(
+        &self,
+        state: &PlantState,
+        exo: &Exogenous,
+        connection: Connection,
+    ) -> Result<Algebraic> {
+        self.model.evaluate(state, exo, connection)
+    }
+
+    /// Time derivative of `state` (all 16 components; the speed derivative is zero when
+    /// grid-connected) with the actuators driven to `targets`.
+    ///
+    /// # Errors
+    /// [`TurbineError::InvalidInput`] if `exo` is not valid.
+    pub fn derivative(
+        &self,
+        state: &PlantState,
+        targets: &ActuatorTargets,
+        exo: &Exogenous,
+        connection: Connection,
+    ) -> Result<[f64; N_STATES]> {
+        self.model.derivative(state, targets, exo, connection)
+    }
+}
+
+impl Model {
+    /// Validates `spec`, calibrates it and builds the components.
+    fn new(spec: PlantSpec) -> Result<Self> {
+        let calibration = PlantCalibration::from_spec(&spec)?;
+        Ok(Self {
+            inlet: Inlet::new(&spec, &calibration),
+            compressor: Compressor::new(&spec, &calibration),
+            combustor: Combustor::new(&spec, &calibration),
+            expander: Expander::new(&spec, &calibration),
+            heat_soak: HeatSoak::new(&spec, &calibration),
+            exhaust: Exhaust::new(&spec, &calibration),
+            shaft: Shaft::new(&spec, &calibration),
+            actuators: Actuators::new(&spec),
+            sensors: Sensors::new(&spec),
+            spec,
+            calibration,
+        })
+    }
+
+    /// The IGV isotherm of §4: the base-load exhaust temperature (K).
+    pub(crate) fn isotherm_k(&self) -> f64 {
+        self.spec.base_t_ot_k
     }
 
     pub(crate) fn power_cache(&self) -> PowerCache {
         PowerCache {
             compressor: self.compressor.powers(),
-            expander: self.expander.power(),
+            expander: self.expander.powers(),
             heat_soak: self.heat_soak.power(),
         }
     }
 
     pub(crate) fn context(&self, exo: &Exogenous, connection: Connection) -> Context {
+        let compressor = self.compressor.conditions(
+            exo.t_amb_k,
+            exo.grid_speed_pu,
+            exo.flow_mult,
+            exo.eta_c_mult,
+        );
+        self.context_with(exo, connection, compressor)
+    }
+
+    /// [`Model::context`] with the corrected-speed powers by their series
+    /// ([`Compressor::conditions_near`]), for the sample-to-sample path of a run.
+    pub(crate) fn context_near(
+        &self,
+        exo: &Exogenous,
+        connection: Connection,
+        powers: &mut SpeedPowers,
+    ) -> Context {
+        let compressor = self.compressor.conditions_near(
+            exo.t_amb_k,
+            exo.grid_speed_pu,
+            exo.flow_mult,
+            exo.eta_c_mult,
+            powers,
+        );
+        self.context_with(exo, connection, compressor)
+    }
+
+    fn context_with(
+        &self,
+        exo: &Exogenous,
+        connection: Connection,
+        compressor: CompressorConditions,
+    ) -> Context {
         Context {
             exo: *exo,
             connection,
             inlet_coef: self.inlet.ambient_coefficient(exo.p_amb_pa, exo.t_amb_k),
-            compressor: self.compressor.conditions(
-                exo.t_amb_k,
-                exo.grid_speed_pu,
-                exo.flow_mult,
-                exo.eta_c_mult,
-            ),
+            compressor,
+            heat_per_kg_fuel: self
+                .combustor
+                .heat_per_kg_fuel(exo.lhv_mult, exo.eta_b_mult),
         }
     }
 
-    /// All algebraic quantities for the process states, actuator positions and speed (§2 order).
-    /// `t_m_k = None` evaluates the steady heat soak (`T_m = T_t,exp`, `Q_m = 0`). The power laws
-    /// come from `powers`, exactly when `refresh`.
-    #[inline]
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn algebraic(
-        &self,
-        ctx: &Context,
-        powers: &mut PowerCache,
-        refresh: bool,
-        p_ic_pa: f64,
-        m_b_kg: f64,
-        t_3_k: f64,
-        p_ot_pa: f64,
-        t_m_k: Option<f64>,
-        igv_deg: f64,
-        w_f_kg_s: f64,
-        speed_pu: f64,
-    ) -> Algebraic {
+    /// The compressor conditions at shaft speed `speed_pu`: those of the sample when
+    /// grid-connected, recomputed when islanded (the speed is then a state).
+    pub(crate) fn conditions_at(&self, ctx: &Context, speed_pu: f64) -> CompressorConditions {
         let exo = &ctx.exo;
-        let cond = match ctx.connection {
+        match ctx.connection {
             Connection::Grid => ctx.compressor,
             Connection::Islanded => {
                 self.compressor
                     .conditions(exo.t_amb_k, speed_pu, exo.flow_mult, exo.eta_c_mult)
             }
-        };
+        }
+    }
+
+    /// [`Model::algebraic`] with exact power laws (for trims and single evaluations).
+    pub(crate) fn algebraic_exact(&self, ctx: &Context, op: &Operating) -> Algebraic {
+        let cond = self.conditions_at(ctx, op.speed_pu);
+        self.algebraic::<true>(ctx, &cond, &mut self.power_cache(), &mut true, op)
+    }
+
+    /// All algebraic quantities for the operating point `op` (§2 order) with the compressor
+    /// conditions `cond`. `op.t_m_k = None` evaluates the steady heat soak (`T_m = T_t,exp`,
+    /// `Q_m = 0`). The power laws come from `powers`: exactly if `EXACT`, else by their series,
+    /// `ok` turning false if one of them is out of its range ([`PowerNear::eval`]).
+    #[inline(always)]
+    pub(crate) fn algebraic<const EXACT: bool>(
+        &self,
+        ctx: &Context,
+        cond: &CompressorConditions,
+        powers: &mut PowerCache,
+        ok: &mut bool,
+        op: &Operating,
+    ) -> Algebraic {
+        let exo = &ctx.exo;
+        let &Operating {
+            p_ic_pa,
+            m_b_kg,
+            t_3_k,
+            p_ot_pa,
+            t_m_k,
+            igv_deg,
+            w_f_kg_s,
+            speed_pu,
+        } = op;
         // 2.1 inlet duct, 2.2 combustor pressure, 2.3 compressor.
         let w_in_kg_s = self.inlet.flow(ctx.inlet_coef, exo.p_amb_pa, p_ic_pa);
         let p_oc_pa = self.combustor.pressure(m_b_kg, t_3_k);
-        let compressor = self.compressor.evaluate_with(
-            &cond,
+        let compressor = self.compressor.evaluate_with::<EXACT>(
+            cond,
             p_ic_pa,
             p_oc_pa,
             igv_deg,
             &mut powers.compressor,
-            refresh,
+            ok,
         );
         // 2.4 combustor pressure loss, 2.5 turbine.
         let p_3_pa = self
             .combustor
             .exit_pressure(compressor.w_c_kg_s, compressor.t_oc_k, p_oc_pa);
-        let expander = self.expander.evaluate_with(
+        let expander = self.expander.evaluate_with::<EXACT>(
             p_3_pa,
             t_3_k,
             p_ot_pa,
@@ -412,13 +546,17 @@ impl Plant {
             exo.k_t_mult,
             exo.eta_t_mult,
             &mut powers.expander,
-            refresh,
+            ok,
         );
         // 1.5 heat soak.
         let heat_soak = match t_m_k {
-            Some(t_m) => self
-                .heat_soak
-                .evaluate(expander.w_t_kg_s, expander.t_exp_k, t_m),
+            Some(t_m) => self.heat_soak.evaluate_with::<EXACT>(
+                expander.w_t_kg_s,
+                expander.t_exp_k,
+                t_m,
+                &mut powers.heat_soak,
+                ok,
+            ),
             None => HeatSoakPoint {
                 q_m_w: 0.0,
                 t_ot_k: expander.t_exp_k,
@@ -450,38 +588,148 @@ impl Plant {
         }
     }
 
-    /// Right-hand side `dx/dt = f(x, u)` of §1 with the actuator positions `igv_deg`, `w_f_kg_s`
-    /// used by the process (the states themselves, or their exact values) and the actuator
-    /// targets held over the sample. `powers`/`refresh` as in [`Plant::algebraic`].
-    #[inline]
-    #[allow(clippy::too_many_arguments)]
+    /// Right-hand side `dx/dt = f(x, u)` of §1 with every algebraic quantity, the power laws
+    /// evaluated exactly (they become the references of the series). `igv_deg`, `w_f_kg_s` are
+    /// the actuator positions the process sees (the states themselves, or their exact values);
+    /// the actuators are driven to `targets`, held over the sample.
     pub(crate) fn rhs(
         &self,
         ctx: &Context,
         powers: &mut PowerCache,
-        refresh: bool,
         x: &[f64; N_STATES],
-        igv_deg: f64,
-        w_f_kg_s: f64,
+        drive: [f64; 2],
         targets: &ActuatorTargets,
     ) -> ([f64; N_STATES], Algebraic) {
-        let speed_pu = match ctx.connection {
-            Connection::Grid => ctx.exo.grid_speed_pu,
-            Connection::Islanded => x[idx::SPEED],
+        let ok = &mut true;
+        match ctx.connection {
+            Connection::Grid => {
+                self.rhs_core::<true, false>(ctx, powers, ok, x, drive, Some(targets))
+            }
+            Connection::Islanded => {
+                self.rhs_core::<true, true>(ctx, powers, ok, x, drive, Some(targets))
+            }
+        }
+    }
+
+    /// [`Model::rhs`] with the power laws by their series about the references in `powers`,
+    /// falling back to [`Model::rhs`] if one of them is out of range.
+    pub(crate) fn rhs_near(
+        &self,
+        ctx: &Context,
+        powers: &mut PowerCache,
+        x: &[f64; N_STATES],
+        drive: [f64; 2],
+        targets: &ActuatorTargets,
+    ) -> ([f64; N_STATES], Algebraic) {
+        let mut ok = true;
+        let near = match ctx.connection {
+            Connection::Grid => self.rhs_series::<false>(ctx, powers, &mut ok, x, drive, targets),
+            Connection::Islanded => {
+                self.rhs_series::<true>(ctx, powers, &mut ok, x, drive, targets)
+            }
         };
-        let alg = self.algebraic(
-            ctx,
-            powers,
-            refresh,
-            x[idx::P_IC],
-            x[idx::M_B],
-            x[idx::T_3],
-            x[idx::P_OT],
-            Some(x[idx::T_M]),
+        if ok {
+            near
+        } else {
+            self.rhs(ctx, powers, x, drive, targets)
+        }
+    }
+
+    /// The derivatives alone (the stages after the first), the power laws by their series with
+    /// the exact fallback of [`Model::rhs_near`]. With `targets = None` the actuator rates are
+    /// left at zero, for the integrators that take the actuator positions from their exact path.
+    pub(crate) fn rates(
+        &self,
+        ctx: &Context,
+        powers: &mut PowerCache,
+        x: &[f64; N_STATES],
+        drive: [f64; 2],
+        targets: Option<&ActuatorTargets>,
+    ) -> [f64; N_STATES] {
+        let mut ok = true;
+        let near = match ctx.connection {
+            Connection::Grid => {
+                self.rates_of::<false, false>(ctx, powers, &mut ok, x, drive, targets)
+            }
+            Connection::Islanded => {
+                self.rates_of::<false, true>(ctx, powers, &mut ok, x, drive, targets)
+            }
+        };
+        if ok {
+            return near;
+        }
+        let ok = &mut true;
+        match ctx.connection {
+            Connection::Grid => self.rates_of::<true, false>(ctx, powers, ok, x, drive, targets),
+            Connection::Islanded => self.rates_of::<true, true>(ctx, powers, ok, x, drive, targets),
+        }
+    }
+
+    /// One monomorphised full right-hand side with series power laws.
+    #[inline(never)]
+    fn rhs_series<const ISLANDED: bool>(
+        &self,
+        ctx: &Context,
+        powers: &mut PowerCache,
+        ok: &mut bool,
+        x: &[f64; N_STATES],
+        drive: [f64; 2],
+        targets: &ActuatorTargets,
+    ) -> ([f64; N_STATES], Algebraic) {
+        self.rhs_core::<false, ISLANDED>(ctx, powers, ok, x, drive, Some(targets))
+    }
+
+    /// One monomorphised derivative evaluation: without a call on its path (the islanded
+    /// conditions and the exact powers are other instances), so it keeps its values in
+    /// registers.
+    #[inline(never)]
+    fn rates_of<const EXACT: bool, const ISLANDED: bool>(
+        &self,
+        ctx: &Context,
+        powers: &mut PowerCache,
+        ok: &mut bool,
+        x: &[f64; N_STATES],
+        drive: [f64; 2],
+        targets: Option<&ActuatorTargets>,
+    ) -> [f64; N_STATES] {
+        self.rhs_core::<EXACT, ISLANDED>(ctx, powers, ok, x, drive, targets)
+            .0
+    }
+
+    /// The body of the right-hand side (§1), inlined into each instance so that what an
+    /// instance does not use is not computed.
+    #[inline(always)]
+    fn rhs_core<const EXACT: bool, const ISLANDED: bool>(
+        &self,
+        ctx: &Context,
+        powers: &mut PowerCache,
+        ok: &mut bool,
+        x: &[f64; N_STATES],
+        drive: [f64; 2],
+        targets: Option<&ActuatorTargets>,
+    ) -> ([f64; N_STATES], Algebraic) {
+        let speed_pu = if ISLANDED {
+            x[idx::SPEED]
+        } else {
+            ctx.exo.grid_speed_pu
+        };
+        let cond = if ISLANDED {
+            self.conditions_at(ctx, speed_pu)
+        } else {
+            ctx.compressor
+        };
+        let [igv_deg, w_f_kg_s] = drive;
+        let op = Operating {
+            p_ic_pa: x[idx::P_IC],
+            m_b_kg: x[idx::M_B],
+            t_3_k: x[idx::T_3],
+            p_ot_pa: x[idx::P_OT],
+            t_m_k: Some(x[idx::T_M]),
             igv_deg,
             w_f_kg_s,
             speed_pu,
-        );
+        };
+        let alg = self.algebraic::<EXACT>(ctx, &cond, powers, ok, &op);
         let mut dx = [0.0; N_STATES];
         dx[idx::P_IC] =
             self.inlet
@@ -493,37 +741,50 @@ impl Plant {
             alg.expander.w_t_kg_s,
             x[idx::M_B],
             x[idx::T_3],
+            ctx.heat_per_kg_fuel,
         );
         dx[idx::M_B] = rates.dm_b_dt;
         dx[idx::T_3] = rates.dt_3_dt;
-        dx[idx::P_OT] =
-            self.exhaust
-                .dp_ot_dt(alg.heat_soak.t_ot_k, alg.expander.w_t_kg_s, alg.w_ex_kg_s);
+        // The stack flow's T_ot^(-1/2) folded into dp_ot/dt (no division on the critical path).
+        dx[idx::P_OT] = self.exhaust.dp_ot_dt_with(
+            alg.heat_soak.t_ot_k,
+            alg.expander.w_t_kg_s,
+            self.exhaust.pressure_term(alg.p_ot_pa, ctx.exo.p_amb_pa),
+        );
         dx[idx::T_M] = self.heat_soak.dt_m_dt(alg.heat_soak.q_m_w);
-        dx[idx::IGV] = self.actuators.igv_rate(targets.igv_deg, x[idx::IGV]);
-        let (dz, dw) = self
-            .actuators
-            .fuel_rates(targets.fuel_kg_s, x[idx::Z_V], x[idx::W_F]);
-        dx[idx::Z_V] = dz;
-        dx[idx::W_F] = dw;
+        if let Some(targets) = targets {
+            dx[idx::IGV] = self.actuators.igv_rate(targets.igv_deg, x[idx::IGV]);
+            let (dz, dw) = self
+                .actuators
+                .fuel_rates(targets.fuel_kg_s, x[idx::Z_V], x[idx::W_F]);
+            dx[idx::Z_V] = dz;
+            dx[idx::W_F] = dw;
+        }
         let sensor_states = [x[8], x[9], x[10], x[11], x[12], x[13], x[14]];
         let sensor_rates = self.sensors.rates(&alg.process_outputs(), &sensor_states);
         dx[idx::SENSORS..idx::SENSORS + 7].copy_from_slice(&sensor_rates);
-        dx[idx::SPEED] = match ctx.connection {
-            Connection::Grid => 0.0,
-            Connection::Islanded => {
-                self.shaft
-                    .dn_dt(alg.shaft.p_e_w, ctx.exo.load_w, x[idx::SPEED])
-            }
+        dx[idx::SPEED] = if ISLANDED {
+            self.shaft
+                .dn_dt(alg.shaft.p_e_w, ctx.exo.load_w, x[idx::SPEED])
+        } else {
+            0.0
         };
         (dx, alg)
     }
 
-    /// Largest diagonal rate `|d f_i / d x_i|` (1/s) of the process and sensor states at the
-    /// base-load point (the inlet plenum, about 57 1/s with the §3.1 volumes); infinity if the
-    /// base point cannot be trimmed.
-    #[must_use]
-    pub fn fastest_rate_per_secs(&self) -> f64 {
+    /// The diagonal rates of [`Model::diagonal_rates`] at the base-load point (IGV open, base
+    /// fuel, nominal ambient); `None` if it cannot be trimmed.
+    pub(crate) fn base_diagonal_rates(&self) -> Option<DiagonalRates> {
+        let exo = Exogenous::nominal(&self.spec);
+        let steady = self
+            .trim(self.spec.igv_open_deg, self.calibration.m_f0_kg_s, &exo)
+            .ok()?;
+        let ctx = self.context(&exo, Connection::Grid);
+        Some(self.diagonal_rates(&ctx, &steady.point, steady.state.m_b_kg))
+    }
+
+    /// See [`Plant::fastest_rate_per_secs`].
+    fn fastest_rate_per_secs(&self) -> f64 {
         let exo = Exogenous::nominal(&self.spec);
         let Ok(steady) = self.trim(self.spec.igv_open_deg, self.calibration.m_f0_kg_s, &exo) else {
             return f64::INFINITY;
@@ -552,11 +813,8 @@ impl Plant {
         fastest
     }
 
-    /// All algebraic quantities of `state` under `exo` (e.g. to inspect a trimmed point).
-    ///
-    /// # Errors
-    /// [`TurbineError::InvalidInput`] if `exo` is not valid.
-    pub fn evaluate(
+    /// See [`Plant::evaluate`].
+    pub(crate) fn evaluate(
         &self,
         state: &PlantState,
         exo: &Exogenous,
@@ -568,27 +826,23 @@ impl Plant {
             Connection::Grid => exo.grid_speed_pu,
             Connection::Islanded => state.speed_pu,
         };
-        Ok(self.algebraic(
+        Ok(self.algebraic_exact(
             &ctx,
-            &mut self.power_cache(),
-            true,
-            state.p_ic_pa,
-            state.m_b_kg,
-            state.t_3_k,
-            state.p_ot_pa,
-            Some(state.t_m_k),
-            state.igv_deg,
-            state.w_f_kg_s,
-            speed_pu,
+            &Operating {
+                p_ic_pa: state.p_ic_pa,
+                m_b_kg: state.m_b_kg,
+                t_3_k: state.t_3_k,
+                p_ot_pa: state.p_ot_pa,
+                t_m_k: Some(state.t_m_k),
+                igv_deg: state.igv_deg,
+                w_f_kg_s: state.w_f_kg_s,
+                speed_pu,
+            },
         ))
     }
 
-    /// Time derivative of `state` (all 16 components; the speed derivative is zero when
-    /// grid-connected) with the actuators driven to `targets`.
-    ///
-    /// # Errors
-    /// [`TurbineError::InvalidInput`] if `exo` is not valid.
-    pub fn derivative(
+    /// See [`Plant::derivative`].
+    pub(crate) fn derivative(
         &self,
         state: &PlantState,
         targets: &ActuatorTargets,
@@ -602,16 +856,9 @@ impl Plant {
         if connection == Connection::Grid {
             x_used[idx::SPEED] = exo.grid_speed_pu;
         }
+        let drive = [state.igv_deg, state.w_f_kg_s];
         Ok(self
-            .rhs(
-                &ctx,
-                &mut self.power_cache(),
-                true,
-                &x_used,
-                state.igv_deg,
-                state.w_f_kg_s,
-                targets,
-            )
+            .rhs(&ctx, &mut self.power_cache(), &x_used, drive, targets)
             .0)
     }
 }

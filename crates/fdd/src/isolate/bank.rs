@@ -45,8 +45,8 @@ use nalgebra::DMatrix;
 
 use crate::isolate::error::{check_sample, check_width};
 use crate::isolate::{FaultResponse, IsolateError};
-use crate::observer::ResidualGenerator;
 use crate::linalg;
+use crate::observer::ResidualGenerator;
 use crate::realise::StateSpace;
 
 /// The common filter `1 / φ(z)` of the parity residuals.

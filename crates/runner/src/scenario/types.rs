@@ -61,16 +61,6 @@ pub struct PlantConfig {
     pub disturbances: DisturbanceConfig,
 }
 
-impl PlantConfig {
-    /// The integrator of an explicit `step_secs`: plain RK4 with `round(SAMPLE_SECS / step_secs)`
-    /// sub-steps per sample; `None` without one (the plant then chooses its fast setting).
-    #[must_use]
-    pub fn integrator(&self) -> Option<turbine::IntegratorSettings> {
-        self.step_secs
-            .map(|step| turbine::IntegratorSettings::rk4((SAMPLE_SECS / step).round() as usize))
-    }
-}
-
 /// Unknown-input disturbances (all zero by default).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DisturbanceConfig {

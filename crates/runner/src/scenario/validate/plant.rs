@@ -46,13 +46,14 @@ pub(super) fn plant(doc: &Doc<'_>, key: &KeyPath, toml: Option<PlantToml>) -> Re
         params: params(doc, &key.key("params"), &toml.params)?,
         disturbances: disturbances(doc, &key.key("disturbances"), toml.disturbances)?,
     };
-    if let (Some(step), Some(settings)) = (step_secs, config.integrator()) {
-        settings.validate().map_err(|err| {
+    if let Some(step) = step_secs {
+        // The plant's own rule (one source of truth): the sub-steps per sample it accepts.
+        turbine::IntegratorSettings::for_step_secs(step).map_err(|err| {
             doc.err(
                 &step_key,
                 format!(
                     "{step} s gives {} integrator sub-steps per {SAMPLE_SECS} s sample, which the plant refuses: {err}",
-                    settings.sub_steps
+                    (SAMPLE_SECS / step).round()
                 ),
             )
         })?;
