@@ -20,8 +20,11 @@ pub struct PlantSetup {
     pub plant: Plant,
     /// Integrator settings.
     pub settings: IntegratorSettings,
-    /// Disturbances.
+    /// Deterministic disturbances (the process disturbances are off here: see
+    /// [`PlantSetup::disturbances_with`]).
     pub disturbances: Disturbances,
+    /// The stochastic process disturbances at scale 1 (§4.1 with the scenario's overrides).
+    pub process_noise: turbine::ProcessNoise,
     /// Grid or islanded.
     pub connection: Connection,
     /// Open or closed loop.
@@ -67,8 +70,15 @@ impl PlantSetup {
             amplitude: Amplitude::RelativeToSchedule(programme.m_f_amplitude_pct / 100.0),
             clock_secs: programme.m_f_clock_secs,
         });
+        let process_noise = turbine::ProcessNoise {
+            processes: scenario.plant.process_noise.processes,
+            scale: 1.0,
+            seed: 0,
+        };
+        process_noise.validate().context("plant.process_noise")?;
         Ok(Self {
             disturbances: disturbances(&scenario.plant.disturbances),
+            process_noise,
             plant,
             settings,
             connection,
@@ -76,6 +86,17 @@ impl PlantSetup {
             igv_excitation,
             fuel_excitation,
         })
+    }
+
+    /// The disturbances of one record: the deterministic ones, and the process disturbances at
+    /// `process_scale` drawn from `seed` (off at scale 0).
+    #[must_use]
+    pub fn disturbances_with(&self, process_scale: f64, seed: u64) -> Disturbances {
+        let mut disturbances = self.disturbances;
+        if process_scale > 0.0 {
+            disturbances.process = self.process_noise.scaled(process_scale).with_seed(seed);
+        }
+        disturbances
     }
 
     /// The programme of a load-programme record.

@@ -25,6 +25,16 @@ pub enum Stream {
     FalseAlarmNoise,
     /// Clustering restarts.
     Clustering,
+    /// Process disturbances of the identification record.
+    IdentProcess,
+    /// Process disturbances of the validation record.
+    ValProcess,
+    /// Process disturbances of a calibration seed.
+    CalProcess,
+    /// Process disturbances of a test seed.
+    TestProcess,
+    /// Process disturbances of a false-alarm seed.
+    FalseAlarmProcess,
 }
 
 impl Stream {
@@ -40,6 +50,29 @@ impl Stream {
             Stream::TestNoise => 8,
             Stream::FalseAlarmNoise => 9,
             Stream::Clustering => 10,
+            Stream::IdentProcess => 11,
+            Stream::ValProcess => 12,
+            Stream::CalProcess => 13,
+            Stream::TestProcess => 14,
+            Stream::FalseAlarmProcess => 15,
+        }
+    }
+
+    /// The process-disturbance stream that goes with a measurement-noise stream: a seed's plant
+    /// realisation and its noise share their indices.
+    #[must_use]
+    pub fn process_of(self) -> Stream {
+        match self {
+            Stream::IdentNoise | Stream::IdentExcitation | Stream::IdentProcess => {
+                Stream::IdentProcess
+            }
+            Stream::ValNoise | Stream::ValExcitation | Stream::ValProcess => Stream::ValProcess,
+            Stream::CalNoise | Stream::CalExcitation | Stream::CalProcess => Stream::CalProcess,
+            Stream::FalseAlarmNoise | Stream::FalseAlarmProcess => Stream::FalseAlarmProcess,
+            Stream::TestNoise
+            | Stream::TestExcitation
+            | Stream::TestProcess
+            | Stream::Clustering => Stream::TestProcess,
         }
     }
 }

@@ -65,6 +65,36 @@ pub(crate) struct PlantToml {
     pub(crate) params: BTreeMap<String, f64>,
     /// Unknown-input disturbances.
     pub(crate) disturbances: Option<DisturbancesToml>,
+    /// Stochastic process disturbances (turbine-model.md §4.1).
+    pub(crate) process_noise: Option<ProcessNoiseToml>,
+}
+
+/// `[plant.process_noise]`: the five Ornstein-Uhlenbeck unknown inputs of turbine-model.md §4.1.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ProcessNoiseToml {
+    /// Scale factor on every sigma (0 turns them off; 1 gives the levels of §4.1).
+    pub(crate) scale: Option<f64>,
+    /// Ambient temperature, sigma in K.
+    pub(crate) t_amb: Option<OuProcessToml>,
+    /// Ambient pressure, sigma in Pa.
+    pub(crate) p_amb: Option<OuProcessToml>,
+    /// Fuel lower heating value, sigma as a fraction (0.003 = 0.3 %).
+    pub(crate) lhv: Option<OuProcessToml>,
+    /// Grid frequency (shaft speed), sigma as a fraction.
+    pub(crate) f_grid: Option<OuProcessToml>,
+    /// Combustion efficiency, sigma as a fraction.
+    pub(crate) eta_b: Option<OuProcessToml>,
+}
+
+/// One process's overrides.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct OuProcessToml {
+    /// Correlation time, s.
+    pub(crate) tau_secs: Option<f64>,
+    /// Stationary standard deviation at scale 1.
+    pub(crate) sigma: Option<f64>,
 }
 
 /// `[plant.disturbances]`: slow unknown inputs acting on the plant.
@@ -261,6 +291,9 @@ pub(crate) struct MdfToml {
 pub(crate) struct RegimesToml {
     /// Measurement-noise scales relative to `[noise]`.
     pub(crate) noise_scales: Vec<f64>,
+    /// Process-disturbance scales (the second axis of the map; default: the `[plant.process_noise]`
+    /// scale alone).
+    pub(crate) process_scales: Option<Vec<f64>>,
 }
 
 /// One `[[faults]]` entry: an explicit fault run.

@@ -50,7 +50,11 @@ impl Fixture {
         let scn = parse("tiny.toml", source).unwrap();
         let setup = PlantSetup::new(&scn).unwrap();
         let means = runner::app::reference_means(&scn, &setup).unwrap();
-        let (ident, _, _) = identify(&scn, &setup, 1.0).unwrap();
+        let scales = runner::pipeline::records::Scales {
+            noise: 1.0,
+            process: 0.0,
+        };
+        let (ident, _, _) = identify(&scn, &setup, scales).unwrap();
         let sigmas = setup.noise(&scn.noise, 1.0).unwrap();
         let layout = runner::pipeline::layout(&scn, &ident).unwrap();
         let load_pct = scn.test.loads_pct[0];

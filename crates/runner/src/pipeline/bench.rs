@@ -2,11 +2,13 @@
 //! false alarms, Table 2, explicit faults), by the fast path in open loop and by simulation per
 //! seed in closed loop.
 //!
-//! Open loop, the measurement noise lies outside the plant: one noise-free plant trajectory per
-//! operating point (and per actuator-fault size) serves every noise seed, and a residual is
-//! `r(clean) + r(noise)` (+ `size · unit response` for a sensor bias), exact because the residual
-//! generators are linear (see `residuals.rs`). Closed loop, the noise is inside the loop and every
-//! seed is a separate simulation of the measured record (the explicit path).
+//! Open loop, the measurement noise lies outside the plant: a residual is `r(clean) + r(noise)`
+//! (+ `size · unit response` for a sensor bias), exact because the residual generators are linear
+//! (see `residuals.rs`). Without process disturbances one noise-free plant trajectory per operating
+//! point (and per actuator-fault size) serves every noise seed; with them each seed has its own
+//! plant realisation (its own trajectory, per fault size too), and only the measurement noise is
+//! superposed. Closed loop, the noise is inside the loop and every seed is a separate simulation of
+//! the measured record (the explicit path).
 
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};
@@ -18,7 +20,7 @@ use turbine::{NoiseSigmas, Operation, ResolvedFault, Trajectory};
 
 use super::Context;
 use super::model::Identified;
-use super::records::{self, PlantRun, Realisation};
+use super::records::{self, PlantRun, ProcessDraw, Realisation};
 use super::residuals::NoiseMatrices;
 use crate::design::{Design, PerDesign};
 use crate::faults::{Size, plant_fault};
@@ -36,8 +38,9 @@ struct Trajectories {
     calibration: Vec<Vec<Trajectory>>,
 }
 
-/// Memoised noise-free trajectories of actuator faults by (signal, load, size bits).
-type ActuatorCache = Mutex<BTreeMap<(usize, usize, u64), Arc<PlantRun<Trajectory>>>>;
+/// Memoised noise-free trajectories of actuator faults by (signal, load, size bits, seed of the
+/// process realisation or `usize::MAX` without process disturbances).
+type ActuatorCache = Mutex<BTreeMap<(usize, usize, u64, usize), Arc<PlantRun<Trajectory>>>>;
 
 /// A source of residuals for the protocol's runs.
 pub struct Bench<'a> {
@@ -45,6 +48,8 @@ pub struct Bench<'a> {
     ident: &'a Identified,
     sigmas: NoiseSigmas,
     layout: Layout,
+    /// Process-disturbance scale of the cell (0: off).
+    process_scale: f64,
     /// Fault-free trajectories (open loop only).
     trajectories: Option<Trajectories>,
     /// `r(clean test trajectory)` per design and load (open loop only).
@@ -60,17 +65,19 @@ impl<'a> Bench<'a> {
         ident: &'a Identified,
         sigmas: NoiseSigmas,
         layout: Layout,
+        process_scale: f64,
     ) -> anyhow::Result<Self> {
         let mut bench = Self {
             ctx,
             ident,
             sigmas,
             layout,
+            process_scale,
             trajectories: None,
             clean_test: PerDesign::default(),
             actuator_cache: Mutex::new(BTreeMap::new()),
         };
-        if matches!(ctx.setup.operation, Operation::OpenLoop) {
+        if matches!(ctx.setup.operation, Operation::OpenLoop) && process_scale == 0.0 {
             let trajectories = bench.fault_free_trajectories()?;
             bench.clean_test = PerDesign::try_from_fn(|d| {
                 trajectories
@@ -97,7 +104,7 @@ impl<'a> Bench<'a> {
         let simulated: Vec<Trajectory> = jobs
             .par_iter()
             .map(|&(l, realisation)| {
-                match self.trajectory(l, realisation, &[])? {
+                match self.trajectory(l, realisation, ProcessDraw::OFF, &[])? {
                     PlantRun::Simulated(trajectory) => Ok(trajectory),
                     PlantRun::Unphysical { t_secs, what } => anyhow::bail!(
                         "the fault-free plant left its physical domain at {} % load ({what} at {t_secs} s)",
@@ -147,10 +154,20 @@ impl<'a> Bench<'a> {
         &self.ctx.means
     }
 
-    /// Whether the fast (superposition) path is available: open loop.
+    /// Whether the measurement noise lies outside the plant (open loop), so that residuals
+    /// superpose a trajectory's and the noise's.
     #[must_use]
     pub fn is_open_loop(&self) -> bool {
-        self.trajectories.is_some()
+        matches!(self.ctx.setup.operation, Operation::OpenLoop)
+    }
+
+    /// The process realisation of the seed of noise stream `noise` at `indices`.
+    fn process<'i>(&self, noise: Stream, indices: &'i [u64]) -> ProcessDraw<'i> {
+        ProcessDraw {
+            scale: self.process_scale,
+            stream: noise.process_of(),
+            indices,
+        }
     }
 
     /// `r(clean test trajectory)` of `design` at `load_idx` (open loop only).
@@ -178,6 +195,7 @@ impl<'a> Bench<'a> {
         &self,
         load_idx: usize,
         realisation: Realisation,
+        process: ProcessDraw<'_>,
         actuator_faults: &[ResolvedFault],
     ) -> anyhow::Result<PlantRun<Trajectory>> {
         records::steady_trajectory(
@@ -185,7 +203,7 @@ impl<'a> Bench<'a> {
             &self.ctx.setup,
             self.layout.n_samples,
             load_idx,
-            realisation,
+            (realisation, process),
             actuator_faults,
         )
     }
@@ -200,29 +218,42 @@ impl<'a> Bench<'a> {
         indices: &[u64],
     ) -> anyhow::Result<PerDesign<DMatrix<f64>>> {
         let seed = derive(self.ctx.scn.seed, noise, indices);
-        match &self.trajectories {
-            Some(trajectories) => {
-                let noise = self.noise_residuals(noise, indices)?;
-                PerDesign::try_from_fn(|d| {
-                    let clean = match realisation {
-                        Realisation::Calibration(q) => self
-                            .ident
-                            .design(d)
-                            .run_clean(&trajectories.calibration[load_idx][q])?,
-                        Realisation::Test => self.clean_test[d][load_idx].clone(),
-                    };
-                    Ok(clean + &noise[d])
-                })
+        if let Some(trajectories) = &self.trajectories {
+            let noise = self.noise_residuals(noise, indices)?;
+            return PerDesign::try_from_fn(|d| {
+                let clean = match realisation {
+                    Realisation::Calibration(q) => self
+                        .ident
+                        .design(d)
+                        .run_clean(&trajectories.calibration[load_idx][q])?,
+                    Realisation::Test => self.clean_test[d][load_idx].clone(),
+                };
+                Ok(clean + &noise[d])
+            });
+        }
+        let process = self.process(noise, indices);
+        let unphysical = |t_secs: f64, what: turbine::Unphysical| {
+            anyhow::anyhow!(
+                "the fault-free plant left its physical domain at {} % load ({what} at {t_secs} s)",
+                self.ctx.scn.test.loads_pct[load_idx]
+            )
+        };
+        if self.is_open_loop() {
+            // Process disturbances: this seed's own plant realisation, its noise superposed.
+            let trajectory = match self.trajectory(load_idx, realisation, process, &[])? {
+                PlantRun::Simulated(trajectory) => trajectory,
+                PlantRun::Unphysical { t_secs, what } => return Err(unphysical(t_secs, what)),
+            };
+            let noise = self.noise_residuals(noise, indices)?;
+            return PerDesign::try_from_fn(|d| {
+                Ok(self.ident.design(d).run_clean(&trajectory)? + &noise[d])
+            });
+        }
+        match self.closed_loop_record(load_idx, (realisation, process), &[], seed)? {
+            PlantRun::Simulated(record) => {
+                PerDesign::try_from_fn(|d| self.ident.design(d).run_record(&record))
             }
-            None => match self.closed_loop_record(load_idx, realisation, &[], seed)? {
-                PlantRun::Simulated(record) => {
-                    PerDesign::try_from_fn(|d| self.ident.design(d).run_record(&record))
-                }
-                PlantRun::Unphysical { t_secs, what } => anyhow::bail!(
-                    "the fault-free closed-loop plant left its physical domain at {} % load ({what} at {t_secs} s)",
-                    self.ctx.scn.test.loads_pct[load_idx]
-                ),
-            },
+            PlantRun::Unphysical { t_secs, what } => Err(unphysical(t_secs, what)),
         }
     }
 
@@ -241,7 +272,7 @@ impl<'a> Bench<'a> {
     pub fn closed_loop_record(
         &self,
         load_idx: usize,
-        realisation: Realisation,
+        draw: (Realisation, ProcessDraw<'_>),
         faults: &[ResolvedFault],
         noise_seed: u64,
     ) -> anyhow::Result<PlantRun<turbine::Record>> {
@@ -251,21 +282,28 @@ impl<'a> Bench<'a> {
             &self.sigmas,
             self.layout.n_samples,
             load_idx,
-            realisation,
+            draw,
             faults,
             noise_seed,
         )
     }
 
     /// The noise-free faulty trajectory of an actuator bias of `size_pct` on `sig` at the
-    /// Table-2 onset (memoised).
+    /// Table-2 onset (memoised), on the plant realisation of test seed `seed_idx` when the cell has
+    /// process disturbances (one realisation serves every seed otherwise).
     pub fn actuator_trajectory(
         &self,
         sig: Signal,
         load_idx: usize,
         size_pct: f64,
+        seed_idx: usize,
     ) -> anyhow::Result<Arc<PlantRun<Trajectory>>> {
-        let key = (sig.index(), load_idx, size_pct.to_bits());
+        let seed_key = if self.process_scale > 0.0 {
+            seed_idx
+        } else {
+            usize::MAX
+        };
+        let key = (sig.index(), load_idx, size_pct.to_bits(), seed_key);
         let cache = || {
             self.actuator_cache
                 .lock()
@@ -275,9 +313,17 @@ impl<'a> Bench<'a> {
             return Ok(Arc::clone(hit));
         }
         let fault = self.table2_fault(sig, size_pct)?;
-        let value = Arc::new(self.trajectory(load_idx, Realisation::Test, &[fault])?);
+        let indices = [load_idx as u64, seed_idx as u64];
+        let process = self.process(Stream::TestNoise, &indices);
+        let value = Arc::new(self.trajectory(load_idx, Realisation::Test, process, &[fault])?);
         cache()?.insert(key, Arc::clone(&value));
         Ok(value)
+    }
+
+    /// Whether the cell has process disturbances (every seed its own plant realisation).
+    #[must_use]
+    pub fn has_process_noise(&self) -> bool {
+        self.process_scale > 0.0
     }
 
     /// The Table-2 fault on `sig`: an abrupt bias of `size_pct` % of the mean at the Table-2 onset,
@@ -302,18 +348,16 @@ impl<'a> Bench<'a> {
         faults: &[ResolvedFault],
         seed_idx: usize,
     ) -> anyhow::Result<PlantRun<turbine::Record>> {
-        let seed = derive(
-            self.ctx.scn.seed,
-            Stream::TestNoise,
-            &[load_idx as u64, seed_idx as u64],
-        );
+        let indices = [load_idx as u64, seed_idx as u64];
+        let seed = derive(self.ctx.scn.seed, Stream::TestNoise, &indices);
+        let process = self.process(Stream::TestNoise, &indices);
         if !self.is_open_loop() {
-            return self.closed_loop_record(load_idx, Realisation::Test, faults, seed);
+            return self.closed_loop_record(load_idx, (Realisation::Test, process), faults, seed);
         }
         let (actuator, sensor): (Vec<ResolvedFault>, Vec<ResolvedFault>) = faults
             .iter()
             .partition(|f| matches!(f.fault.target, turbine::FaultTarget::Actuator(_)));
-        match self.trajectory(load_idx, Realisation::Test, &actuator)? {
+        match self.trajectory(load_idx, Realisation::Test, process, &actuator)? {
             PlantRun::Simulated(trajectory) => Ok(PlantRun::Simulated(
                 turbine::measure(&trajectory, &sensor, &self.sigmas, seed)
                     .context("measuring a test record")?,

@@ -30,6 +30,7 @@ use self::model::Identified;
 pub use self::progress::{Progress, Silent, Ticker};
 use crate::plant::PlantSetup;
 use crate::results::{CellResult, IgvFacts, Layout, RunResults, StageTime};
+pub use crate::scenario::plan::{Cell, plan, regime_cells, regime_grid};
 use crate::scenario::{SAMPLE_SECS, Scenario};
 
 /// What every cell shares: the scenario, the plant built from it and the reference means.
@@ -49,56 +50,6 @@ impl<'s> Context<'s> {
         let means = records::reference_means(scn, &setup)?;
         Ok(Self { scn, setup, means })
     }
-}
-
-/// One cell of a run.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Cell {
-    /// Noise scale relative to `[noise]`.
-    pub noise_scale: f64,
-    /// The main protocol: also the explicit fault runs, figures and recordings.
-    pub main: bool,
-}
-
-/// The cells of a run, in a fixed order: the main protocol (noise scale 1) first, then every
-/// other regime-study scale in the scenario's order.
-#[must_use]
-pub fn plan(scn: &Scenario) -> Vec<Cell> {
-    let mut cells = vec![Cell {
-        noise_scale: 1.0,
-        main: true,
-    }];
-    for &scale in scn.regimes.iter().flatten() {
-        if !is_main_scale(scale) {
-            cells.push(Cell {
-                noise_scale: scale,
-                main: false,
-            });
-        }
-    }
-    cells
-}
-
-fn is_main_scale(scale: f64) -> bool {
-    (scale - 1.0).abs() < 1e-12
-}
-
-/// The index in `cells` of each regime-study scale, in the scenario's order.
-#[must_use]
-pub fn regime_cells(scn: &Scenario, cells: &[CellResult]) -> Vec<usize> {
-    scn.regimes
-        .iter()
-        .flatten()
-        .filter_map(|&scale| {
-            cells.iter().position(|c| {
-                if is_main_scale(scale) {
-                    c.main
-                } else {
-                    !c.main && c.noise_scale.to_bits() == scale.to_bits()
-                }
-            })
-        })
-        .collect()
 }
 
 /// Runs the whole scenario.
@@ -170,7 +121,8 @@ pub fn assemble(
             .iter()
             .map(|s| s.name().to_owned())
             .collect(),
-        regime_cells: regime_cells(scn, &cells),
+        regime_cells: regime_cells(scn, &plan(scn)),
+        regime_grid: regime_grid(scn, &plan(scn)),
         main_cell,
         cells,
         timings,
@@ -201,10 +153,20 @@ pub fn run_cell(
 ) -> anyhow::Result<CellResult> {
     let scn = ctx.scn;
     let mut timings = Timings::default();
-    let label = format!("noise x{}", cell.noise_scale);
+    let label = format!(
+        "noise x{}, process x{}",
+        cell.noise_scale, cell.process_scale
+    );
     let (ident, _ident_record, val_record) = timings
         .time("identification", || {
-            model::identify(scn, &ctx.setup, cell.noise_scale)
+            model::identify(
+                scn,
+                &ctx.setup,
+                records::Scales {
+                    noise: cell.noise_scale,
+                    process: cell.process_scale,
+                },
+            )
         })
         .with_context(|| format!("{label}: identification"))?;
     progress.note(&format!("{label}: model identified and observers designed"));
@@ -212,7 +174,7 @@ pub fn run_cell(
     let layout = layout(scn, &ident).with_context(|| format!("{label}: test record layout"))?;
     let bench = timings
         .time("test and calibration trajectories", || {
-            Bench::new(ctx, &ident, sigmas, layout)
+            Bench::new(ctx, &ident, sigmas, layout, cell.process_scale)
         })
         .with_context(|| format!("{label}: trajectories"))?;
     let calibrated = timings
@@ -248,6 +210,7 @@ pub fn run_cell(
     drop(bench);
     Ok(CellResult {
         noise_scale: cell.noise_scale,
+        process_scale: cell.process_scale,
         main: cell.main,
         layout,
         model: convert::model_file(&scn.name, &ident, &calibrated.thresholds),

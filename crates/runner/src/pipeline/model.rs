@@ -153,14 +153,15 @@ fn ident_scope(err: &IdentError) -> String {
     }
 }
 
-/// The identification and validation records at noise `scale` (steps 1), then steps 2-3 on them.
+/// The identification and validation records at the cell's scales (step 1), then steps 2-3 on
+/// them.
 pub fn identify(
     scn: &Scenario,
     setup: &PlantSetup,
-    scale: f64,
+    scales: super::records::Scales,
 ) -> anyhow::Result<(Identified, Record, Record)> {
-    let ident_record = super::records::identification(scn, setup, scale)?;
-    let val_record = super::records::validation(scn, setup, scale)?;
+    let ident_record = super::records::identification(scn, setup, scales)?;
+    let val_record = super::records::validation(scn, setup, scales)?;
     let identified = identify_records(scn, &ident_record, &val_record)?;
     Ok((identified, ident_record, val_record))
 }

@@ -82,24 +82,62 @@ impl Realisation {
     }
 }
 
-/// The identification record at noise `scale` (step 1).
-pub fn identification(scn: &Scenario, setup: &PlantSetup, scale: f64) -> anyhow::Result<Record> {
+/// The scales of a cell: measurement noise and process disturbances.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scales {
+    /// Measurement-noise scale relative to `[noise]`.
+    pub noise: f64,
+    /// Process-disturbance scale (0: off).
+    pub process: f64,
+}
+
+/// The process disturbances of one record: the cell's scale, drawn from `stream` at `indices`
+/// (the indices of the record's noise seed, so that a seed's plant and its noise go together).
+#[derive(Debug, Clone, Copy)]
+pub struct ProcessDraw<'a> {
+    /// Process-disturbance scale.
+    pub scale: f64,
+    /// The stream.
+    pub stream: Stream,
+    /// Its indices.
+    pub indices: &'a [u64],
+}
+
+impl ProcessDraw<'_> {
+    /// No process disturbances.
+    pub const OFF: ProcessDraw<'static> = ProcessDraw {
+        scale: 0.0,
+        stream: Stream::TestProcess,
+        indices: &[],
+    };
+
+    fn disturbances(&self, scn: &Scenario, setup: &PlantSetup) -> turbine::Disturbances {
+        setup.disturbances_with(self.scale, derive(scn.seed, self.stream, self.indices))
+    }
+}
+
+/// The identification record at the cell's scales (step 1).
+pub fn identification(
+    scn: &Scenario,
+    setup: &PlantSetup,
+    scales: Scales,
+) -> anyhow::Result<Record> {
     programme_record(
         scn,
         setup,
-        scale,
+        scales,
         &scn.identification_record,
         (Stream::IdentExcitation, Stream::IdentNoise),
     )
     .context("simulating the identification record")
 }
 
-/// The validation record at noise `scale` (Table 1).
-pub fn validation(scn: &Scenario, setup: &PlantSetup, scale: f64) -> anyhow::Result<Record> {
+/// The validation record at the cell's scales (Table 1).
+pub fn validation(scn: &Scenario, setup: &PlantSetup, scales: Scales) -> anyhow::Result<Record> {
     programme_record(
         scn,
         setup,
-        scale,
+        scales,
         &scn.validation_record,
         (Stream::ValExcitation, Stream::ValNoise),
     )
@@ -109,16 +147,21 @@ pub fn validation(scn: &Scenario, setup: &PlantSetup, scale: f64) -> anyhow::Res
 fn programme_record(
     scn: &Scenario,
     setup: &PlantSetup,
-    scale: f64,
+    scales: Scales,
     programme: &LoadStaircase,
     (excitation, noise): (Stream, Stream),
 ) -> anyhow::Result<Record> {
-    let sigmas = setup.noise(&scn.noise, scale)?;
+    let sigmas = setup.noise(&scn.noise, scales.noise)?;
     let programme = setup.programme(programme, derive(scn.seed, excitation, &[]))?;
+    let process = ProcessDraw {
+        scale: scales.process,
+        stream: noise.process_of(),
+        indices: &[],
+    };
     Ok(turbine::simulate(
         &setup.plant,
         &programme,
-        &setup.disturbances,
+        &process.disturbances(scn, setup),
         &[],
         &sigmas,
         derive(scn.seed, noise, &[]),
@@ -133,7 +176,7 @@ pub fn steady_trajectory(
     setup: &PlantSetup,
     n_samples: usize,
     load_idx: usize,
-    realisation: Realisation,
+    (realisation, process): (Realisation, ProcessDraw<'_>),
     actuator_faults: &[ResolvedFault],
 ) -> anyhow::Result<PlantRun<Trajectory>> {
     let load = test_load(scn, load_idx)?;
@@ -146,7 +189,7 @@ pub fn steady_trajectory(
     let result = turbine::simulate_trajectory(
         &setup.plant,
         &programme,
-        &setup.disturbances,
+        &process.disturbances(scn, setup),
         actuator_faults,
         &setup.settings,
     );
@@ -163,7 +206,7 @@ pub fn steady_record(
     sigmas: &NoiseSigmas,
     n_samples: usize,
     load_idx: usize,
-    realisation: Realisation,
+    (realisation, process): (Realisation, ProcessDraw<'_>),
     faults: &[ResolvedFault],
     noise_seed: u64,
 ) -> anyhow::Result<PlantRun<Record>> {
@@ -177,7 +220,7 @@ pub fn steady_record(
     let result = turbine::simulate(
         &setup.plant,
         &programme,
-        &setup.disturbances,
+        &process.disturbances(scn, setup),
         faults,
         sigmas,
         noise_seed,

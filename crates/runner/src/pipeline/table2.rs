@@ -19,7 +19,7 @@ use super::records::{self, PlantRun, Realisation};
 use crate::design::{Design, PerDesign};
 use crate::results::{CapCause, LoadMdf, MdfAnswer, MdfCell, SearchCap, SignedSearch, Table2};
 use crate::scenario::{SAMPLE_SECS, Scenario};
-use crate::seeds::{Stream, derive};
+use crate::seeds::Stream;
 use crate::signal::{self, Signal};
 
 /// Step 6: Table 2, when the scenario asks for it.
@@ -125,23 +125,35 @@ impl TestSeeds {
         for (&(l, _), per_design) in jobs.iter().zip(flat) {
             noise[l].push(per_design);
         }
-        let base = noise
-            .iter()
-            .enumerate()
-            .map(|(l, seeds)| {
-                seeds
-                    .iter()
-                    .map(|per_design| {
-                        PerDesign::try_from_fn(|d| {
-                            bench
-                                .clean_test(d, l)
-                                .map(|clean| clean + &per_design[d])
-                                .context("missing clean test residual")
-                        })
+        // r(clean) + r(noise): the shared test trajectory, or each seed's own plant realisation
+        // when the cell has process disturbances.
+        let flat_base: Vec<PerDesign<DMatrix<f64>>> = if bench.has_process_noise() {
+            jobs.par_iter()
+                .map(|&(l, s)| {
+                    bench.fault_free(
+                        l,
+                        Realisation::Test,
+                        Stream::TestNoise,
+                        &[l as u64, s as u64],
+                    )
+                })
+                .collect::<anyhow::Result<Vec<_>>>()?
+        } else {
+            jobs.iter()
+                .map(|&(l, s)| {
+                    PerDesign::try_from_fn(|d| {
+                        bench
+                            .clean_test(d, l)
+                            .map(|clean| clean + &noise[l][s][d])
+                            .context("missing clean test residual")
                     })
-                    .collect::<anyhow::Result<Vec<_>>>()
-            })
-            .collect::<anyhow::Result<Vec<_>>>()?;
+                })
+                .collect::<anyhow::Result<Vec<_>>>()?
+        };
+        let mut base = vec![Vec::with_capacity(scn.test.seeds); n_loads];
+        for (&(l, _), per_design) in jobs.iter().zip(flat_base) {
+            base[l].push(per_design);
+        }
         Ok(Self { noise, base })
     }
 
@@ -274,21 +286,28 @@ impl Searcher<'_> {
     ) -> anyhow::Result<MdfReport> {
         let run = self.run_window();
         let detector = &self.detectors[design];
-        let mut last: Option<(u64, Option<DMatrix<f64>>)> = None;
+        let mut last: Option<(u64, usize, Option<DMatrix<f64>>)> = None;
+        // One faulty trajectory per size serves every seed, unless each seed has its own plant
+        // realisation (process disturbances).
+        let per_seed = self.bench.has_process_noise();
         fdd::minimal_detectable_fault(config, |size_pct, seed_idx| -> anyhow::Result<Outcome> {
             let bits = size_pct.to_bits();
-            if last.as_ref().is_none_or(|(b, _)| *b != bits) {
+            let realisation = if per_seed { seed_idx } else { 0 };
+            if last
+                .as_ref()
+                .is_none_or(|(b, r, _)| *b != bits || *r != realisation)
+            {
                 let faulty = match self
                     .bench
-                    .actuator_trajectory(sig, load_idx, sign * size_pct)?
+                    .actuator_trajectory(sig, load_idx, sign * size_pct, realisation)?
                     .as_simulated()
                 {
                     Some(tr) => Some(self.bench.ident().design(design).run_clean(tr)?),
                     None => None,
                 };
-                last = Some((bits, faulty));
+                last = Some((bits, realisation, faulty));
             }
-            match last.as_ref().and_then(|(_, f)| f.as_ref()) {
+            match last.as_ref().and_then(|(_, _, f)| f.as_ref()) {
                 // r = r(noise) + 1 x r(faulty trajectory).
                 Some(faulty) => Ok(detector.verdict_superposed(
                     self.seeds.noise(design, load_idx, seed_idx)?,
@@ -438,10 +457,11 @@ impl Searcher<'_> {
         load_idx: usize,
         size_pct: f64,
     ) -> anyhow::Result<Option<String>> {
+        // The physical boundary on the plant realisation of test seed 0.
         let run = if self.bench.is_open_loop() {
             match self
                 .bench
-                .actuator_trajectory(sig, load_idx, size_pct)?
+                .actuator_trajectory(sig, load_idx, size_pct, 0)?
                 .as_ref()
             {
                 PlantRun::Simulated(_) => None,
@@ -449,11 +469,7 @@ impl Searcher<'_> {
             }
         } else {
             let fault = self.bench.table2_fault(sig, size_pct)?;
-            let seed = derive(self.scn.seed, Stream::TestNoise, &[load_idx as u64, 0]);
-            match self
-                .bench
-                .closed_loop_record(load_idx, Realisation::Test, &[fault], seed)?
-            {
+            match self.bench.fault_record(load_idx, &[fault], 0)? {
                 PlantRun::Simulated(_) => None,
                 PlantRun::Unphysical { what, .. } => Some(records::failure_name(&what)),
             }

@@ -384,6 +384,8 @@ pub struct LoggedRunData {
 pub struct CellResult {
     /// Noise scale relative to `[noise]`.
     pub noise_scale: f64,
+    /// Process-disturbance scale.
+    pub process_scale: f64,
     /// Whether this is the main protocol (explicit faults, figures, recordings).
     pub main: bool,
     /// The record layout.

@@ -42,8 +42,11 @@ pub struct RunResults {
     pub cells: Vec<CellResult>,
     /// Index in `cells` of the main protocol (noise scale 1).
     pub main_cell: usize,
-    /// Indices in `cells` of the regime study, in the scenario's order of noise scales.
+    /// Indices in `cells` of the regime study along the noise axis (at the main protocol's
+    /// process scale), in the scenario's order of noise scales.
     pub regime_cells: Vec<usize>,
+    /// The regime map: `[process scale][noise scale]` cell indices, in the scenario's orders.
+    pub regime_grid: Vec<Vec<usize>>,
     /// Wall time of the stages outside the cells, s.
     pub timings: Vec<StageTime>,
 }

@@ -131,9 +131,10 @@ pub struct Samples {
 /// The work of a run, stage by stage (see the module docs for the formulas).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Work {
-    /// Protocols run: 1 + the `[regimes]` scales other than 1.
+    /// Protocols run (cells of the plan): the main protocol and every other (noise scale,
+    /// process scale) pair of `[regimes]`.
     pub n_noise_scales: u128,
-    /// Samples of each stage over the whole run (the per-scale stages times `n_noise_scales`).
+    /// Samples of each stage over the whole run (the per-cell stages summed over the cells).
     pub stages: Vec<(Stage, Samples)>,
 }
 
@@ -141,27 +142,37 @@ impl Work {
     /// The work of `scenario`, a pure function of the validated scenario.
     #[must_use]
     pub fn of(scenario: &Scenario) -> Self {
-        let n_noise_scales = scenario.regimes.as_ref().map_or(1, |scales| {
-            1 + scales
-                .iter()
-                .filter(|&&scale| (scale - 1.0).abs() >= 1e-12)
-                .count() as u128
-        });
+        let cells = super::plan::plan(scenario);
         let counts = Counts::of(scenario);
         let closed = scenario.programme.control == Control::ClosedLoop;
-        let per_scale = [
-            (Stage::Records, counts.records()),
-            (Stage::Trajectories, counts.trajectories(closed)),
-            (Stage::Calibration, counts.calibration(closed)),
-            (Stage::FalseAlarms, counts.false_alarms(closed)),
-            (
-                Stage::Table2,
+        let mut per_cell: Vec<(Stage, Samples)> = [
+            Stage::Records,
+            Stage::Trajectories,
+            Stage::Calibration,
+            Stage::FalseAlarms,
+            Stage::Table2,
+        ]
+        .into_iter()
+        .map(|stage| (stage, Samples::default()))
+        .collect();
+        for cell in &cells {
+            // With process disturbances every seed is its own plant simulation, as in closed loop.
+            let per_seed = closed || cell.process_scale > 0.0;
+            let samples = [
+                counts.records(),
+                counts.trajectories(per_seed),
+                counts.calibration(per_seed),
+                counts.false_alarms(per_seed),
                 scenario
                     .mdf
                     .as_ref()
-                    .map_or_else(Samples::default, |mdf| counts.table2(mdf, closed)),
-            ),
-        ];
+                    .map_or_else(Samples::default, |mdf| counts.table2(mdf, per_seed)),
+            ];
+            for ((_, total), add) in per_cell.iter_mut().zip(samples) {
+                total.plant = total.plant.saturating_add(add.plant);
+                total.residual = total.residual.saturating_add(add.residual);
+            }
+        }
         let mut stages = vec![(
             Stage::SignalMeans,
             Samples {
@@ -169,18 +180,10 @@ impl Work {
                 residual: 0,
             },
         )];
-        stages.extend(per_scale.into_iter().map(|(stage, samples)| {
-            (
-                stage,
-                Samples {
-                    plant: samples.plant.saturating_mul(n_noise_scales),
-                    residual: samples.residual.saturating_mul(n_noise_scales),
-                },
-            )
-        }));
+        stages.extend(per_cell);
         stages.push((Stage::FaultRuns, counts.fault_runs(&scenario.faults)));
         Self {
-            n_noise_scales,
+            n_noise_scales: cells.len() as u128,
             stages,
         }
     }
@@ -304,21 +307,27 @@ impl Counts {
         let bisections = bisection_steps(mdf, max_bisections) as u128;
         let sizes = scan + bisections;
         let n_signals = mdf.signals.len() as u128;
+        // Actuator biases are searched in both signs.
         let n_actuators = mdf.signals.iter().filter(|&&s| signal::is_input(s)).count() as u128;
+        let n_sensors = n_signals - n_actuators;
+        let n_actuator_searches = 2 * n_actuators;
         let (d, l, w, s) = (N_DESIGNS, self.loads, self.window, self.test_seeds);
         if closed {
-            let searches = product(&[d, n_signals, l, sizes, s, w]);
+            let searches = product(&[d, n_sensors + n_actuator_searches, l, sizes, s, w]);
             Samples {
-                plant: product(&[d, n_actuators, l, scan, w]).saturating_add(searches),
+                plant: product(&[n_actuator_searches, l, sizes, w]).saturating_add(searches),
                 residual: searches,
             }
         } else {
-            let trajectories = (2 * scan).saturating_add(d * bisections);
+            // The cap of each actuator search: at most K scan sizes and B bisections of the
+            // physical boundary; the searches: the scan sizes shared by the designs, and each
+            // design's bisections.
+            let trajectories = (2 * scan + bisections).saturating_add(d * bisections);
             Samples {
-                plant: product(&[n_actuators, l, trajectories, w]),
+                plant: product(&[n_actuator_searches, l, trajectories, w]),
                 residual: product(&[d, l, s, w])
-                    .saturating_add(product(&[d, n_signals - n_actuators, l, w]))
-                    .saturating_add(product(&[d, n_actuators, l, sizes, w])),
+                    .saturating_add(product(&[d, n_sensors, l, w]))
+                    .saturating_add(product(&[d, n_actuator_searches, l, sizes, w])),
             }
         }
     }

@@ -15,12 +15,14 @@ mod load;
 mod types;
 mod validate;
 
+pub mod plan;
+
 pub use error::ScenarioError;
 pub use load::{load, parse};
 pub use types::{
     CalibrationConfig, ClusterMethod, ClusteringConfig, Control, DisturbanceConfig, EStarNorm,
     ExcitationShape, FaultRun, FaultSizes, IdentificationConfig, LoadStaircase, MdfSearch,
-    NoiseConfig, ObserverConfig, OutputConfig, PlantConfig, PlantMode, ProgrammeConfig,
-    SAMPLE_SECS, Scenario, SignalFaultKind, TestConfig, ThresholdChoice, ThresholdConfig,
-    WeightKind,
+    NoiseConfig, ObserverConfig, OutputConfig, PlantConfig, PlantMode, ProcessNoiseConfig,
+    ProgrammeConfig, Regimes, SAMPLE_SECS, Scenario, SignalFaultKind, TestConfig, ThresholdChoice,
+    ThresholdConfig, WeightKind,
 };

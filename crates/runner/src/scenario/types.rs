@@ -59,6 +59,27 @@ pub struct PlantConfig {
     pub params: Vec<(String, f64)>,
     /// Unknown-input disturbances.
     pub disturbances: DisturbanceConfig,
+    /// Stochastic process disturbances.
+    pub process_noise: ProcessNoiseConfig,
+}
+
+/// The stochastic process disturbances of turbine-model.md §4.1: the five processes (the table's
+/// values with the scenario's overrides) at scale 1, and the scale of the main protocol.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ProcessNoiseConfig {
+    /// Scale factor of the main protocol (0: off, the default).
+    pub scale: f64,
+    /// The processes at scale 1, in `turbine::UnknownInput` order.
+    pub processes: [turbine::OuProcess; turbine::N_UNKNOWN_INPUTS],
+}
+
+/// The regime study: the protocol repeated at every pair (noise scale, process scale).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Regimes {
+    /// Measurement-noise scales relative to `[noise]`.
+    pub noise_scales: Vec<f64>,
+    /// Process-disturbance scales (`[plant.process_noise].scale` alone unless a map is asked for).
+    pub process_scales: Vec<f64>,
 }
 
 /// Unknown-input disturbances (all zero by default).
@@ -522,7 +543,7 @@ pub struct Scenario {
     /// Table 2 search, if requested.
     pub mdf: Option<MdfSearch>,
     /// Regime-study noise scales (distinct), if requested.
-    pub regimes: Option<Vec<f64>>,
+    pub regimes: Option<Regimes>,
     /// Explicit fault runs.
     pub faults: Vec<FaultRun>,
     /// Outputs.

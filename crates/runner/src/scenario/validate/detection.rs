@@ -4,7 +4,7 @@
 
 use super::super::error::{Doc, Res};
 use super::super::limits;
-use super::super::types::{MdfSearch, ThresholdChoice, ThresholdConfig};
+use super::super::types::{MdfSearch, Regimes, ThresholdChoice, ThresholdConfig};
 use crate::locate::KeyPath;
 use crate::signal::Signal;
 use crate::spec::{MdfToml, RegimesToml, ThresholdsToml};
@@ -114,22 +114,64 @@ fn mdf_signals(doc: &Doc<'_>, key: &KeyPath, names: &[String]) -> Res<Vec<Signal
     Ok(signals)
 }
 
-/// `[regimes]`: 1 to [`limits::MAX_REGIMES`] distinct scales in `(0, 1000]`.
-pub(super) fn regimes(doc: &Doc<'_>, key: &KeyPath, toml: RegimesToml) -> Res<Vec<f64>> {
-    let scales_key = key.key("noise_scales");
+/// `[regimes]`: 1 to [`limits::MAX_REGIMES`] distinct noise scales in `(0, 1000]`, and 1 to
+/// [`limits::MAX_REGIMES`] distinct process scales in `[0, 100]` (default: `main_process_scale`
+/// alone, the one-axis study).
+pub(super) fn regimes(
+    doc: &Doc<'_>,
+    key: &KeyPath,
+    toml: RegimesToml,
+    main_process_scale: f64,
+) -> Res<Regimes> {
+    let noise_scales = distinct_scales(
+        doc,
+        &key.key("noise_scales"),
+        &toml.noise_scales,
+        "noise",
+        (0.0, 1000.0),
+    )?;
+    let process_scales = match &toml.process_scales {
+        None => vec![main_process_scale],
+        Some(scales) => distinct_scales(
+            doc,
+            &key.key("process_scales"),
+            scales,
+            "process",
+            (0.0, 100.0),
+        )?,
+    };
+    Ok(Regimes {
+        noise_scales,
+        process_scales,
+    })
+}
+
+/// A list of 1 to [`limits::MAX_REGIMES`] distinct scales; noise scales must be positive, process
+/// scales may be 0 (off).
+fn distinct_scales(
+    doc: &Doc<'_>,
+    key: &KeyPath,
+    values: &[f64],
+    what: &str,
+    (lo, hi): (f64, f64),
+) -> Res<Vec<f64>> {
     doc.list_length(
-        &scales_key,
-        toml.noise_scales.len(),
+        key,
+        values.len(),
         limits::MAX_REGIMES,
         ("one scale", "scales"),
     )?;
-    let mut scales: Vec<f64> = Vec::with_capacity(toml.noise_scales.len());
-    for (idx, &scale) in toml.noise_scales.iter().enumerate() {
-        let scale = doc.above(&scales_key.index(idx), scale, 0.0, 1000.0)?;
+    let mut scales: Vec<f64> = Vec::with_capacity(values.len());
+    for (idx, &scale) in values.iter().enumerate() {
+        let scale = if what == "noise" {
+            doc.above(&key.index(idx), scale, lo, hi)?
+        } else {
+            doc.range(&key.index(idx), scale, lo, hi)?
+        };
         if scales.contains(&scale) {
             return Err(doc.err(
-                &scales_key.index(idx),
-                format!("noise scale {scale} is listed twice"),
+                &key.index(idx),
+                format!("{what} scale {scale} is listed twice"),
             ));
         }
         scales.push(scale);

@@ -62,7 +62,7 @@ pub(crate) fn scenario(doc: &Doc<'_>, toml: ScenarioToml) -> Res<Scenario> {
         .transpose()?;
     let regimes = toml
         .regimes
-        .map(|reg| detection::regimes(doc, &root.key("regimes"), reg))
+        .map(|reg| detection::regimes(doc, &root.key("regimes"), reg, plant.process_noise.scale))
         .transpose()?;
     let faults = faults::faults(doc, &root.key("faults"), toml.faults, &test)?;
     let outputs = faults::outputs(doc, &root.key("outputs"), toml.outputs, &faults)?;

@@ -9,10 +9,10 @@ use std::collections::BTreeMap;
 use super::super::error::{Doc, Res, quoted};
 use super::super::types::{
     Control, DisturbanceConfig, ExcitationShape, NoiseConfig, PlantConfig, PlantMode,
-    ProgrammeConfig, SAMPLE_SECS,
+    ProcessNoiseConfig, ProgrammeConfig, SAMPLE_SECS,
 };
 use crate::locate::KeyPath;
-use crate::spec::{DisturbancesToml, NoiseToml, PlantToml, ProgrammeToml};
+use crate::spec::{DisturbancesToml, NoiseToml, PlantToml, ProcessNoiseToml, ProgrammeToml};
 
 /// `[plant]`.
 pub(super) fn plant(doc: &Doc<'_>, key: &KeyPath, toml: Option<PlantToml>) -> Res<PlantConfig> {
@@ -45,6 +45,7 @@ pub(super) fn plant(doc: &Doc<'_>, key: &KeyPath, toml: Option<PlantToml>) -> Re
         step_secs,
         params: params(doc, &key.key("params"), &toml.params)?,
         disturbances: disturbances(doc, &key.key("disturbances"), toml.disturbances)?,
+        process_noise: process_noise(doc, &key.key("process_noise"), toml.process_noise)?,
     };
     if let Some(step) = step_secs {
         // The plant's own rule (one source of truth): the sub-steps per sample it accepts.
@@ -136,6 +137,46 @@ fn disturbances(
         fouling_flow_pct: fouling("fouling_flow_pct", toml.fouling_flow_pct)?,
         fouling_efficiency_pct: fouling("fouling_efficiency_pct", toml.fouling_efficiency_pct)?,
     })
+}
+
+/// `[plant.process_noise]`: the scale in `[0, 100]` and per-input overrides of `tau_secs` (in
+/// `(0, 1e6]` s) and `sigma` (in `[0, bound]`, the bound in the input's unit); the plant checks the
+/// whole set again (`turbine::ProcessNoise::validate`).
+fn process_noise(
+    doc: &Doc<'_>,
+    key: &KeyPath,
+    toml: Option<ProcessNoiseToml>,
+) -> Res<ProcessNoiseConfig> {
+    let toml = toml.unwrap_or_default();
+    let scale = doc.range(&key.key("scale"), toml.scale.unwrap_or(0.0), 0.0, 100.0)?;
+    let mut processes = turbine::ProcessNoise::section_4_1(0).processes;
+    // Bounds on sigma far above any plausible level, in each input's unit (K, Pa, fractions).
+    let overrides = [
+        ("t_amb", &toml.t_amb, 50.0),
+        ("p_amb", &toml.p_amb, 5000.0),
+        ("lhv", &toml.lhv, 0.2),
+        ("f_grid", &toml.f_grid, 0.05),
+        ("eta_b", &toml.eta_b, 0.1),
+    ];
+    for (process, (name, spec, bound)) in processes.iter_mut().zip(overrides) {
+        let Some(spec) = spec else { continue };
+        let sub = key.key(name);
+        if let Some(tau) = spec.tau_secs {
+            process.tau_secs = doc.above(&sub.key("tau_secs"), tau, 0.0, 1.0e6)?;
+        }
+        if let Some(sigma) = spec.sigma {
+            process.sigma = doc.range(&sub.key("sigma"), sigma, 0.0, bound)?;
+        }
+    }
+    let config = ProcessNoiseConfig { scale, processes };
+    turbine::ProcessNoise {
+        processes,
+        scale,
+        seed: 0,
+    }
+    .validate()
+    .map_err(|err| doc.err(key, err.to_string()))?;
+    Ok(config)
 }
 
 /// `[noise]`.
