@@ -1,6 +1,7 @@
 //! Fault-detection core of gtfdd: operating-point clustering, MIMO ARMAX identification by the
 //! prediction error method, state-space realisation, observer-based residual generators with
-//! disturbance decoupling, and residual evaluation (thresholds, alarms, minimal detectable faults).
+//! disturbance decoupling, and residual evaluation (threshold, chi-square, CUSUM and GLR
+//! detectors, alarms, minimal detectable faults).
 //!
 //! The crate works on plain input-output data from any plant, measured data included; it does not
 //! know the gas turbine. The equations are those of `method.md` (section numbers in the docs).
@@ -24,8 +25,9 @@ pub use cluster::{ClusterConfig, ClusterError, Clustering, cluster};
 pub use data::{Channel, IoData, Normalisation};
 pub use error::FddError;
 pub use evaluate::{
-    Calibration, Detector, EvalError, MdfConfig, MdfReport, Outcome, RunWindow, ThresholdRule,
-    Thresholds, minimal_detectable_fault,
+    AnyDetector, Detect, Detector, DetectorConfig, DetectorKind, EvalError, MdfConfig, MdfReport,
+    MonteCarloRule, Outcome, Reference, RunWindow, ThresholdCalibration, ThresholdRule, Thresholds,
+    minimal_detectable_fault,
 };
 pub use ident::{
     ArmaxFit, HardWeightRule, IdentError, PemConfig, RegionWeights, RegionalConfig, RegionalFit,

@@ -4,9 +4,9 @@
 //! detectable fault search on synthetic detectors with known answers, and bad input.
 
 use fdd::evaluate::{
-    Calibration, Detector, EvalError, FalseAlarmTally, MdfAnswer, MdfConfig, Outcome,
-    RecordSummary, RunWindow, ThresholdRule, Thresholds, Window, minimal_detectable_fault,
-    superpose, unit_response, verdict_from_alarms,
+    Detector, EvalError, FalseAlarmTally, MdfAnswer, MdfConfig, Outcome, RecordSummary, RunWindow,
+    ThresholdCalibration, ThresholdRule, Thresholds, Window, minimal_detectable_fault, superpose,
+    unit_response, verdict_from_alarms,
 };
 use nalgebra::{DMatrix, Matrix2, Vector2};
 use rand::SeedableRng;
@@ -36,7 +36,7 @@ fn measured_false_alarms(
     n_components: usize,
 ) -> (FalseAlarmTally, Thresholds) {
     let len = 200;
-    let mut calibration = Calibration::new();
+    let mut calibration = ThresholdCalibration::new();
     for seed in 0..n_cal {
         calibration
             .add_record(
@@ -142,8 +142,8 @@ fn the_paper_rule_is_crossed_by_a_record_as_long_as_the_calibration_record() {
 fn streaming_summaries_give_the_same_thresholds_as_whole_records() {
     let records: Vec<DMatrix<f64>> = (0..50).map(|s| ar1_record(s, 120, 3, 0.5)).collect();
     let window = Window::new(20, 100);
-    let mut by_record = Calibration::new();
-    let mut by_summary = Calibration::new();
+    let mut by_record = ThresholdCalibration::new();
+    let mut by_summary = ThresholdCalibration::new();
     for r in &records {
         by_record.add_record(r, window).unwrap();
     }
@@ -552,7 +552,7 @@ fn mdf_search_passes_experiment_errors_and_rejects_bad_settings() {
 #[test]
 fn bad_input_gives_typed_errors() {
     let good = ar1_record(1, 50, 2, 0.5);
-    let mut calibration = Calibration::new();
+    let mut calibration = ThresholdCalibration::new();
     assert_eq!(
         calibration.add_record(&DMatrix::zeros(0, 2), Window::whole(0)),
         Err(EvalError::EmptyResiduals {
@@ -601,7 +601,7 @@ fn bad_input_gives_typed_errors() {
         Err(EvalError::Parameter { name: "kappa", .. })
     ));
     // Too few records for the quantile: the error names the minimum.
-    let mut six = Calibration::new();
+    let mut six = ThresholdCalibration::new();
     for seed in 0..299 {
         six.add_record(&ar1_record(seed, 20, 6, 0.0), Window::whole(20))
             .unwrap();

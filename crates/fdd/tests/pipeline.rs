@@ -12,8 +12,8 @@ use common::{N_INPUTS, N_OUTPUTS, N_REGIONS, ORDER, Record};
 use fdd::cluster::{ClusterConfig, Clustering, adjusted_rand_index, cluster};
 use fdd::data::{IoData, Normalisation};
 use fdd::evaluate::{
-    Calibration, Detector, MdfAnswer, MdfConfig, Outcome, RunWindow, ThresholdRule, Thresholds,
-    Window, minimal_detectable_fault, superpose, unit_response,
+    Detector, MdfAnswer, MdfConfig, Outcome, RunWindow, ThresholdCalibration, ThresholdRule,
+    Thresholds, Window, minimal_detectable_fault, superpose, unit_response,
 };
 use fdd::ident::{HardWeightRule, RegionWeights, RegionalConfig, RegionalFit, regional_armax};
 use fdd::norms::{CandidateId, SelectConfig, select_optimal_e};
@@ -463,7 +463,7 @@ fn t13_end_to_end_table_1_false_alarms_and_minimal_detectable_faults() {
         .collect();
     let mut mdf = vec![vec![vec![f64::INFINITY; N_OUTPUTS]; gens.len()]; 2];
     for (level, noise_scale) in [1.0, 3.0].into_iter().enumerate() {
-        let mut calibrations = vec![Calibration::new(); gens.len()];
+        let mut calibrations = vec![ThresholdCalibration::new(); gens.len()];
         for c in 0..N_CAL as u64 {
             let data = norm
                 .apply(&common::record(&schedule, 10_000 + c, noise_scale).raw)

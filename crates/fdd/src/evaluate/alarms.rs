@@ -1,20 +1,6 @@
-//! Alarms from thresholded residuals (method.md §5): `a(t) = 1` if some component `i` has
-//! `|r_i(s) - μ_i| > τ_i` for the `n_p` consecutive samples `s = t - n_p + 1 .. t` (default
-//! `n_p = 1`). The run counters start at the first sample of the inspected window, so samples
-//! before it never contribute. Also alarm events (maximal runs of `a = 1`), the false-alarm rate
-//! `#{t: a(t) = 1} / |window|`, and the fraction of fault-free records that alarm anywhere in
-//! their window (the measured false-alarm probability).
-
-use nalgebra::DMatrix;
-
-use super::{EvalError, Thresholds, Window, check_shape};
-
-/// Thresholds plus the persistence rule: everything needed to turn residuals into alarms.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Detector {
-    thresholds: Thresholds,
-    persistence: usize,
-}
+//! Alarm series of any detector (method.md §5): `a(t)` over a window, alarm events (maximal runs
+//! of `a = 1`), the false-alarm rate `#{t: a(t) = 1} / |window|`, and the fraction of fault-free
+//! records that alarm anywhere in their window (the measured false-alarm probability).
 
 /// `a(t)` over a window of a record.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -42,124 +28,12 @@ pub struct FalseAlarmTally {
     n_events: usize,
 }
 
-impl Detector {
-    /// A detector with persistence `n_p ≥ 1` samples.
-    pub fn new(thresholds: Thresholds, persistence: usize) -> Result<Self, EvalError> {
-        if persistence == 0 {
-            return Err(EvalError::Parameter {
-                name: "persistence",
-                value: 0.0,
-                valid: "at least 1",
-            });
-        }
-        Ok(Self {
-            thresholds,
-            persistence,
-        })
-    }
-
-    /// The thresholds.
-    #[must_use]
-    pub fn thresholds(&self) -> &Thresholds {
-        &self.thresholds
-    }
-
-    /// The persistence `n_p`.
-    #[must_use]
-    pub fn persistence(&self) -> usize {
-        self.persistence
-    }
-
-    /// Alarm series of `residuals` (`N x m`) over `window`.
-    pub fn alarms(
-        &self,
-        residuals: &DMatrix<f64>,
-        window: Window,
-    ) -> Result<AlarmSeries, EvalError> {
-        self.check(residuals, window)?;
-        let mut alarms = Vec::with_capacity(window.len);
-        self.scan(
-            window,
-            |t, i| residuals[(t, i)],
-            |_, alarm| {
-                alarms.push(alarm);
-                true
-            },
-        )?;
-        Ok(AlarmSeries {
-            start_idx: window.start_idx,
-            alarms,
-        })
-    }
-
-    /// The first alarm sample of `residuals` in `window`, if any (stops there).
-    pub fn first_alarm(
-        &self,
-        residuals: &DMatrix<f64>,
-        window: Window,
-    ) -> Result<Option<usize>, EvalError> {
-        self.check(residuals, window)?;
-        self.first_alarm_of(window, |t, i| residuals[(t, i)])
-    }
-
-    /// Shape checks of a record against the thresholds and the window.
-    pub(crate) fn check(&self, residuals: &DMatrix<f64>, window: Window) -> Result<(), EvalError> {
-        check_shape(residuals, Some(self.thresholds.n_components()))?;
-        window.check(residuals.nrows())
-    }
-
-    /// First alarm of the values `value(t, i)` in `window` (the caller checked the shapes).
-    pub(crate) fn first_alarm_of(
-        &self,
-        window: Window,
-        value: impl Fn(usize, usize) -> f64,
-    ) -> Result<Option<usize>, EvalError> {
-        let mut first = None;
-        self.scan(window, value, |t, alarm| {
-            if alarm {
-                first = Some(t);
-            }
-            !alarm
-        })?;
-        Ok(first)
-    }
-
-    /// Walks `window`, calling `visit(t, a(t))` until it returns `false`. Errors on a non-finite
-    /// value (naming component and sample).
-    fn scan(
-        &self,
-        window: Window,
-        value: impl Fn(usize, usize) -> f64,
-        mut visit: impl FnMut(usize, bool) -> bool,
-    ) -> Result<(), EvalError> {
-        let n_components = self.thresholds.n_components();
-        let mut runs = vec![0_usize; n_components];
-        for t in window.start_idx..window.end_idx() {
-            let mut alarm = false;
-            for (i, run) in runs.iter_mut().enumerate() {
-                let r = value(t, i);
-                if !r.is_finite() {
-                    return Err(EvalError::NonFinite {
-                        component_idx: i,
-                        sample_idx: t,
-                    });
-                }
-                *run = if self.thresholds.exceeds(i, r) {
-                    *run + 1
-                } else {
-                    0
-                };
-                alarm |= *run >= self.persistence;
-            }
-            if !visit(t, alarm) {
-                break;
-            }
-        }
-        Ok(())
-    }
-}
-
 impl AlarmSeries {
+    /// The series `a(t)`, `t = start_idx ..`.
+    pub(crate) fn new(start_idx: usize, alarms: Vec<bool>) -> Self {
+        Self { start_idx, alarms }
+    }
+
     /// Record index of the first sample of the series.
     #[must_use]
     pub fn start_idx(&self) -> usize {
@@ -299,61 +173,5 @@ impl FalseAlarmTally {
     #[must_use]
     pub fn binomial_sigma(&self, target: f64) -> f64 {
         (target * (1.0 - target) / self.n_records.max(1) as f64).sqrt()
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn detector(persistence: usize) -> Detector {
-        Detector::new(
-            Thresholds::fixed(vec![0.0, 1.0], vec![1.0, 1.0]).unwrap(),
-            persistence,
-        )
-        .unwrap()
-    }
-
-    #[test]
-    fn alarms_need_persistence_on_one_component() {
-        // Component 0 exceeds at 2, 3, 4; component 1 (μ = 1) exceeds at 4 and 5 only.
-        let r = DMatrix::from_row_slice(
-            7,
-            2,
-            &[
-                0.0, 1.0, 0.5, 1.0, 2.0, 1.0, -2.0, 1.0, 1.5, 3.0, 0.0, -1.5, 0.0, 1.0,
-            ],
-        );
-        let a1 = detector(1).alarms(&r, Window::whole(7)).unwrap();
-        assert_eq!(a1.alarms(), &[false, false, true, true, true, true, false]);
-        assert_eq!(
-            a1.events(),
-            vec![AlarmEvent {
-                start_idx: 2,
-                end_idx: 6
-            }]
-        );
-        let a3 = detector(3).alarms(&r, Window::whole(7)).unwrap();
-        assert_eq!(
-            a3.alarms(),
-            &[false, false, false, false, true, false, false]
-        );
-        // Counters start at the window: from sample 3 on, three exceedances end at sample 5 at the earliest.
-        let a3w = detector(3).alarms(&r, Window::new(3, 4)).unwrap();
-        assert_eq!(a3w.alarms(), &[false, false, false, false]);
-        assert_eq!(a1.first_alarm_from(5), Some(5));
-        assert!((a1.false_alarm_rate() - 4.0 / 7.0).abs() < 1e-15);
-        let mut tally = FalseAlarmTally::new();
-        tally.add(&a1);
-        tally.add(&a3w);
-        assert_eq!(
-            (
-                tally.n_records(),
-                tally.n_alarmed_records(),
-                tally.n_events()
-            ),
-            (2, 1, 1)
-        );
-        assert!((tally.probability() - 0.5).abs() < 1e-15);
     }
 }

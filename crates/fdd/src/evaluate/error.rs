@@ -1,9 +1,9 @@
 //! Errors of residual evaluation (method.md §5, decisions 7-8): bad residual records, windows,
-//! probabilities and search settings.
+//! probabilities, covariances, detector settings and search settings.
 
 use thiserror::Error;
 
-/// Invalid input to thresholds, alarms, verdicts or the minimal detectable fault search.
+/// Invalid input to thresholds, detectors, alarms, verdicts or the minimal detectable fault search.
 #[derive(Debug, Error, Clone, PartialEq)]
 #[non_exhaustive]
 pub enum EvalError {
@@ -96,5 +96,29 @@ pub enum EvalError {
         value: f64,
         /// Valid range in words.
         valid: &'static str,
+    },
+    /// A calibration maximum of a statistic is NaN or infinite.
+    #[error("the maximum of the statistic over calibration record {record_idx} is not finite")]
+    NonFiniteStatistic {
+        /// Position of the record in the list of maxima, 0-based.
+        record_idx: usize,
+    },
+    /// A residual covariance is not positive definite (or so close to singular that whitening
+    /// would amplify rounding): component `component_idx` is, to relative precision
+    /// `conditional_variance_ratio`, a linear combination of the components before it.
+    #[error(
+        "residual covariance is singular at component {component_idx} (conditional over marginal variance {conditional_variance_ratio:e})"
+    )]
+    SingularCovariance {
+        /// Component whose conditional variance vanishes, 0-based.
+        component_idx: usize,
+        /// Its variance given the components before it over its own variance (0 if not positive).
+        conditional_variance_ratio: f64,
+    },
+    /// A detector that needs a calibrated threshold has none yet.
+    #[error("the {detector} detector has no threshold yet: calibrate it first")]
+    NotCalibrated {
+        /// Detector name (`chi2`, `cusum`, `glr`).
+        detector: &'static str,
     },
 }

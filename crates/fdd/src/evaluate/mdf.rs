@@ -4,7 +4,8 @@
 //! detected in at least 95 % of `S ≥ 20` noise seeds (a seed that alarms before the onset, misses
 //! or fails counts as not detected). The search knows no plant: the caller supplies
 //! `evaluate(size_pct, seed_idx) -> Result<Outcome, E>`, which runs one experiment (for sensor
-//! faults typically [`super::Detector::verdict_superposed`], for actuator faults a simulation of
+//! faults typically [`super::Detector::verdict_superposed`], or for any detector
+//! [`super::Superposed::verdict`], prepared once per seed; for actuator faults a simulation of
 //! the non-linear plant).
 //!
 //! Algorithm (every step bounded, so the search always ends):

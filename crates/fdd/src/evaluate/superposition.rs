@@ -47,7 +47,7 @@ fn check_pair(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<(), EvalError> {
     check_finite(b, Window::whole(b.nrows()))
 }
 
-fn check_size(size: f64) -> Result<(), EvalError> {
+pub(crate) fn check_size(size: f64) -> Result<(), EvalError> {
     if size.is_finite() {
         Ok(())
     } else {

@@ -18,93 +18,16 @@
 //! - **k sigma**: `τ_i = k σ_i`, `σ_i` the pooled sample standard deviation (`k = 4`).
 //!
 //! Calibration is streaming: a record enters only through its [`RecordSummary`] (per component
-//! the count, mean, sum of squared deviations, maximum and minimum over the window), from which
+//! the count, mean, co-moments, maximum and minimum over the window), from which
 //! `max_t |r_i - μ_i| = max(max_t r_i - μ_i, μ_i - min_t r_i)` is exact once `μ_i` is known, so
-//! 300 records never need to be in memory together.
+//! 300 records never need to be in memory together. The quantile is the one every detector uses
+//! (`calibrate.rs`), applied per component.
 
 use nalgebra::DMatrix;
 
-use super::{EvalError, Window, check_finite, check_shape};
-
-/// Per-component statistics of one residual record over a window.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RecordSummary {
-    n_samples: usize,
-    mean: Vec<f64>,
-    m2: Vec<f64>,
-    max: Vec<f64>,
-    min: Vec<f64>,
-}
-
-impl RecordSummary {
-    /// Summarises `residuals` (`N x m`) over `window`. Errors on an empty record, a window out of
-    /// range, or a non-finite value inside the window (naming component and sample).
-    pub fn new(residuals: &DMatrix<f64>, window: Window) -> Result<Self, EvalError> {
-        check_shape(residuals, None)?;
-        window.check(residuals.nrows())?;
-        check_finite(residuals, window)?;
-        let n_components = residuals.ncols();
-        let (mut mean, mut m2) = (vec![0.0; n_components], vec![0.0; n_components]);
-        let (mut max, mut min) = (
-            vec![f64::NEG_INFINITY; n_components],
-            vec![f64::INFINITY; n_components],
-        );
-        for i in 0..n_components {
-            let column = residuals.column(i);
-            let values = &column.as_slice()[window.start_idx..window.end_idx()];
-            let mu = values.iter().sum::<f64>() / window.len as f64;
-            mean[i] = mu;
-            m2[i] = values.iter().map(|v| (v - mu) * (v - mu)).sum();
-            for v in values {
-                max[i] = max[i].max(*v);
-                min[i] = min[i].min(*v);
-            }
-        }
-        Ok(Self {
-            n_samples: window.len,
-            mean,
-            m2,
-            max,
-            min,
-        })
-    }
-
-    /// Samples summarised.
-    #[must_use]
-    pub fn n_samples(&self) -> usize {
-        self.n_samples
-    }
-
-    /// Number of residual components.
-    #[must_use]
-    pub fn n_components(&self) -> usize {
-        self.mean.len()
-    }
-
-    /// Per-component mean over the window.
-    #[must_use]
-    pub fn mean(&self) -> &[f64] {
-        &self.mean
-    }
-
-    /// Per-component maximum over the window.
-    #[must_use]
-    pub fn max(&self) -> &[f64] {
-        &self.max
-    }
-
-    /// Per-component minimum over the window.
-    #[must_use]
-    pub fn min(&self) -> &[f64] {
-        &self.min
-    }
-
-    /// `max_t |r_i(t) - mu|` over the window, from the stored extremes.
-    #[must_use]
-    pub fn max_abs_deviation(&self, component_idx: usize, mu: f64) -> f64 {
-        (self.max[component_idx] - mu).max(mu - self.min[component_idx])
-    }
-}
+use super::calibrate::{check_kappa, quantile_of_maxima};
+use super::summary::pool;
+use super::{EvalError, RecordSummary, Window, minimum_records};
 
 /// How thresholds are set from the calibration records.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -154,22 +77,6 @@ impl ThresholdRule {
     pub fn k_sigma() -> Self {
         Self::KSigma { k: 4.0 }
     }
-}
-
-/// Fewest calibration records that resolve the Monte Carlo quantile at level `1 - p_fa / m`:
-/// `⌈m / (2 p_fa)⌉` (see the module docs). Errors when `p_fa ∉ (0, 1)` or `m = 0`.
-pub fn minimum_records(p_fa: f64, n_components: usize) -> Result<usize, EvalError> {
-    if !(p_fa > 0.0 && p_fa < 1.0) {
-        return Err(EvalError::ProbabilityOutOfRange { p_fa });
-    }
-    if n_components == 0 {
-        return Err(EvalError::EmptyResiduals {
-            n_samples: 0,
-            n_components,
-        });
-    }
-    let alpha = p_fa / n_components as f64;
-    Ok(((0.5 / alpha) - 1e-9).ceil().max(1.0) as usize)
 }
 
 /// Thresholds `τ_i` about means `μ_i`, with the rule that set them.
@@ -230,7 +137,7 @@ impl Thresholds {
         window: Window,
         kappa: f64,
     ) -> Result<Self, EvalError> {
-        let mut calibration = Calibration::new();
+        let mut calibration = ThresholdCalibration::new();
         calibration.add_record(residuals, window)?;
         calibration.thresholds(&ThresholdRule::SingleRecordMax { kappa })
     }
@@ -286,13 +193,14 @@ impl Thresholds {
     }
 }
 
-/// Streaming collector of fault-free calibration records.
+/// Streaming collector of fault-free calibration records for the per-component band (named apart
+/// from the plant's calibration, `turbine::Calibration`).
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Calibration {
+pub struct ThresholdCalibration {
     summaries: Vec<RecordSummary>,
 }
 
-impl Calibration {
+impl ThresholdCalibration {
     /// An empty calibration.
     #[must_use]
     pub fn new() -> Self {
@@ -328,32 +236,21 @@ impl Calibration {
         self.summaries.len()
     }
 
+    /// The summaries collected, in the order they were added (for [`super::Reference::pooled`]).
+    #[must_use]
+    pub fn summaries(&self) -> &[RecordSummary] {
+        &self.summaries
+    }
+
     /// Pooled per-component mean and sample standard deviation over all windows (record order
     /// fixes the summation order).
     fn pooled(&self) -> Result<(Vec<f64>, Vec<f64>), EvalError> {
-        let first = self.summaries.first().ok_or(EvalError::TooFewRecords {
-            found: 0,
-            minimum: 1,
-        })?;
-        let n_components = first.n_components();
-        let n_total: usize = self.summaries.iter().map(|s| s.n_samples).sum();
-        let mut mean = vec![0.0; n_components];
-        for s in &self.summaries {
-            for (m, mu) in mean.iter_mut().zip(&s.mean) {
-                *m += mu * s.n_samples as f64;
-            }
-        }
-        mean.iter_mut().for_each(|m| *m /= n_total as f64);
-        let mut std = vec![0.0; n_components];
-        for s in &self.summaries {
-            for (i, v) in std.iter_mut().enumerate() {
-                let delta = s.mean[i] - mean[i];
-                *v += s.m2[i] + s.n_samples as f64 * delta * delta;
-            }
-        }
-        let denom = n_total.saturating_sub(1).max(1) as f64;
-        std.iter_mut().for_each(|v| *v = (*v / denom).sqrt());
-        Ok((mean, std))
+        let pooled = pool(&self.summaries)?;
+        let dof = pooled.dof();
+        let std = (0..pooled.mean.len())
+            .map(|i| (pooled.comoment[(i, i)] / dof).sqrt())
+            .collect();
+        Ok((pooled.mean, std))
     }
 
     /// Thresholds by `rule` from the records collected so far.
@@ -367,20 +264,9 @@ impl Calibration {
         let window_len = self
             .summaries
             .iter()
-            .map(|s| s.n_samples)
+            .map(RecordSummary::n_samples)
             .max()
             .unwrap_or(0);
-        let check_kappa = |kappa: f64| {
-            if kappa >= 0.0 && kappa.is_finite() {
-                Ok(())
-            } else {
-                Err(EvalError::Parameter {
-                    name: "kappa",
-                    value: kappa,
-                    valid: "finite, at least 0",
-                })
-            }
-        };
         let mut quantile_rank = None;
         let tau: Vec<f64> = match *rule {
             ThresholdRule::MonteCarlo {
@@ -399,25 +285,23 @@ impl Calibration {
                 if let Some(s) = self
                     .summaries
                     .iter()
-                    .find(|s| s.n_samples != self.summaries[0].n_samples)
+                    .find(|s| s.n_samples() != self.summaries[0].n_samples())
                 {
                     return Err(EvalError::LengthMismatch {
-                        expected: self.summaries[0].n_samples,
-                        found: s.n_samples,
+                        expected: self.summaries[0].n_samples(),
+                        found: s.n_samples(),
                     });
                 }
                 let alpha = p_fa / mean.len() as f64;
-                let rank = n_records - ((alpha * n_records as f64) + 1e-9).floor() as usize;
-                let rank = rank.clamp(1, n_records);
-                quantile_rank = Some(rank);
                 let mut maxima = vec![0.0; n_records];
                 (0..mean.len())
                     .map(|i| {
                         for (m, s) in maxima.iter_mut().zip(&self.summaries) {
                             *m = s.max_abs_deviation(i, mean[i]);
                         }
-                        maxima.sort_by(f64::total_cmp);
-                        (1.0 + kappa) * maxima[rank - 1]
+                        let (quantile, rank) = quantile_of_maxima(&mut maxima, alpha);
+                        quantile_rank = Some(rank);
+                        (1.0 + kappa) * quantile
                     })
                     .collect()
             }
@@ -471,7 +355,7 @@ mod tests {
     fn summaries_pool_to_the_mean_and_std_of_the_concatenation() {
         let a = DMatrix::from_column_slice(4, 1, &[1.0, 2.0, 3.0, 10.0]);
         let b = DMatrix::from_column_slice(3, 1, &[-1.0, 0.5, 4.0]);
-        let mut c = Calibration::new();
+        let mut c = ThresholdCalibration::new();
         c.add_record(&a, Window::whole(4)).unwrap();
         c.add_record(&b, Window::whole(3)).unwrap();
         let all = [1.0, 2.0, 3.0, 10.0, -1.0, 0.5, 4.0];
@@ -489,7 +373,7 @@ mod tests {
     #[test]
     fn monte_carlo_uses_the_documented_order_statistic() {
         // 40 records whose maximum deviation from μ = 0 is c + 1, one component.
-        let mut c = Calibration::new();
+        let mut c = ThresholdCalibration::new();
         for rec in 0..40 {
             let v = rec as f64 + 1.0;
             c.add_record(

@@ -12,8 +12,8 @@ use std::sync::{Arc, Mutex};
 
 use anyhow::Context;
 use fdd::evaluate::{
-    Calibration, Detector, MdfAnswer, MdfConfig, MdfReport, Outcome, RecordSummary, RunWindow,
-    ThresholdRule, Thresholds, Window, minimum_records,
+    Detector, MdfAnswer, MdfConfig, MdfReport, Outcome, RecordSummary, RunWindow,
+    ThresholdCalibration, ThresholdRule, Thresholds, Window, minimum_records,
 };
 use nalgebra::DMatrix;
 use rayon::prelude::*;
@@ -430,8 +430,8 @@ impl<'a> Bench<'a> {
         };
         let mut designs = Vec::with_capacity(Design::ALL.len());
         for d in 0..Design::ALL.len() {
-            let mut all = Calibration::new();
-            let mut single = Calibration::new();
+            let mut all = ThresholdCalibration::new();
+            let mut single = ThresholdCalibration::new();
             for (&(_, c), per_design) in jobs.iter().zip(&summaries) {
                 all.add_summary(per_design[d].clone())?;
                 if c == 0 {
