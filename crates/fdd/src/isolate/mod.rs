@@ -24,7 +24,7 @@
 //! [`NoiseCalibration`] on fault-free residuals; [`SizeEstimator::new`]; [`GlrCalibration`] on
 //! the same records (pseudo-alarm at the onset sample) for the margin and the variance
 //! inflation; for `signature`, [`StructuredBank::new`], its fault-free outputs through
-//! [`crate::evaluate::Calibration`] for the firing thresholds, then [`SignatureIsolator::new`].
+//! [`crate::evaluate::ThresholdCalibration`] for the firing thresholds, then [`SignatureIsolator::new`].
 
 mod bank;
 mod decision;

@@ -3,7 +3,7 @@
 
 use anyhow::Context as _;
 use fdd::evaluate::{
-    Calibration, Detector, RecordSummary, ThresholdRule as FddRule, Thresholds, Window,
+    Detector, RecordSummary, ThresholdCalibration, ThresholdRule as FddRule, Thresholds, Window,
     minimum_records,
 };
 use rayon::prelude::*;
@@ -93,8 +93,8 @@ fn thresholds(
         min_records: minimum_records(thr.false_alarm_probability, turbine::N_OUTPUTS)?,
     };
     PerDesign::try_from_fn(|d| {
-        let mut all = Calibration::new();
-        let mut single = Calibration::new();
+        let mut all = ThresholdCalibration::new();
+        let mut single = ThresholdCalibration::new();
         for (&(_, c), per_design) in jobs.iter().zip(&summaries) {
             all.add_summary(per_design[d].clone())?;
             if c == 0 {
