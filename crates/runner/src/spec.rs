@@ -45,6 +45,8 @@ pub(crate) struct ScenarioToml {
     pub(crate) mdf: Option<MdfToml>,
     /// Noise-scale regime study; absent: no regime study.
     pub(crate) regimes: Option<RegimesToml>,
+    /// Residual-evaluation study (issue 15); absent: no detection study.
+    pub(crate) detection: Option<DetectionToml>,
     /// Explicit fault runs (logged runs, figures, size sweeps).
     #[serde(default)]
     pub(crate) faults: Vec<FaultToml>,
@@ -283,6 +285,36 @@ pub(crate) struct MdfToml {
     pub(crate) bisection_rel_tol: Option<f64>,
     /// Detection fraction over seeds that counts as detected.
     pub(crate) detection_fraction: Option<f64>,
+}
+
+/// `[detection]`: the residual-evaluation study (detectors, fault shapes, statistics).
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct DetectionToml {
+    /// Detectors to evaluate (default all: paper, threshold, chi2, cusum, cusum_chi2, glr).
+    pub(crate) detectors: Option<Vec<String>>,
+    /// Moving window of the chi-square statistic, samples.
+    pub(crate) chi2_window_samples: Option<u64>,
+    /// Shift the CUSUMs are tuned to, in standard deviations (drift = half of it).
+    pub(crate) cusum_shift_sigma: Option<f64>,
+    /// Longest onset lag of the GLR, samples.
+    pub(crate) glr_window_samples: Option<u64>,
+    /// Spacing of the GLR's candidate lags.
+    pub(crate) glr_lag_ratio: Option<f64>,
+    /// Fault shapes (default all: abrupt, drift, intermittent).
+    pub(crate) shapes: Option<Vec<String>>,
+    /// Lower end of the drift-rate scan, % of mean per minute.
+    pub(crate) drift_min_pct_per_min: Option<f64>,
+    /// Upper end (cap) of the drift-rate scan, % of mean per minute.
+    pub(crate) drift_max_pct_per_min: Option<f64>,
+    /// Burst period of the intermittent fault, s.
+    pub(crate) intermittent_period_secs: Option<f64>,
+    /// Fraction of each period the intermittent fault is on.
+    pub(crate) intermittent_duty: Option<f64>,
+    /// Fault-free duration of the false-alarm-rate runs, hours.
+    pub(crate) far_hours: Option<f64>,
+    /// Thresholds of each ROC curve.
+    pub(crate) roc_points: Option<u64>,
 }
 
 /// `[regimes]`.

@@ -90,6 +90,7 @@ fn cases() -> Vec<Case> {
         rules_of_the_run(),
         duplicates(),
         work_limits(),
+        detection_section(),
     ]
     .into_iter()
     .flatten()
@@ -672,6 +673,68 @@ fn across_sections() -> Vec<Case> {
     ]
 }
 
+/// `[detection]` (issue 15).
+fn detection_section() -> Vec<Case> {
+    vec![
+        case(
+            "detection study without Table 2",
+            doc("[detection]\n"),
+            "detection",
+            (4, 1),
+            "needs an [mdf] section",
+        ),
+        case(
+            "unknown detector",
+            doc("[mdf]\n[detection]\ndetectors = [\"chi2\", \"bogus\"]\n"),
+            "detection.detectors[1]",
+            (6, 22),
+            "unknown detector `bogus`, expected one of `paper`, `threshold`",
+        ),
+        case(
+            "detector listed twice",
+            doc("[mdf]\n[detection]\ndetectors = [\"glr\", \"glr\"]\n"),
+            "detection.detectors[1]",
+            (6, 21),
+            "`glr` is listed twice",
+        ),
+        case(
+            "shapes without the abrupt fault",
+            doc("[mdf]\n[detection]\nshapes = [\"drift\"]\n"),
+            "detection.shapes",
+            (6, 1),
+            "must include `abrupt`",
+        ),
+        case(
+            "too few ROC points",
+            doc("[mdf]\n[detection]\nroc_points = 10\n"),
+            "detection.roc_points",
+            (6, 1),
+            "must be at least 20, got 10",
+        ),
+        case(
+            "drift scan cap below its start",
+            doc("[mdf]\n[detection]\ndrift_min_pct_per_min = 1.0\ndrift_max_pct_per_min = 0.5\n"),
+            "detection.drift_max_pct_per_min",
+            (7, 1),
+            "must exceed drift_min_pct_per_min = 1, got 0.5",
+        ),
+        case(
+            "intermittent duty above 1",
+            doc("[mdf]\n[detection]\nintermittent_duty = 1.5\n"),
+            "detection.intermittent_duty",
+            (6, 1),
+            "must be greater than 0 and at most 1, got 1.5",
+        ),
+        case(
+            "zero false-alarm hours",
+            doc("[mdf]\n[detection]\nfar_hours = 0.0\n"),
+            "detection.far_hours",
+            (6, 1),
+            "must be greater than 0",
+        ),
+    ]
+}
+
 /// TOML itself.
 fn toml_itself() -> Vec<Case> {
     vec![
@@ -1135,6 +1198,8 @@ fn the_fixes_of_the_cases_are_accepted() {
         "[records.validation]\nloads_pct = [100.0, 50.0, 100.0]\ndwell_secs = 300.0\n".to_owned(),
         "[thresholds]\nrule = \"paper\"\n[records.calibration]\nseeds = 300\n".to_owned(),
         "[regimes]\nnoise_scales = [0.5, 1.0, 2.0]\n".to_owned(),
+        "[mdf]\n[detection]\n".to_owned(),
+        "[mdf]\n[detection]\ndetectors = [\"cusum\"]\nshapes = [\"abrupt\"]\nroc_points = 20\nintermittent_duty = 1.0\nfar_hours = 0.5\n".to_owned(),
         format!("{FAULT}size_pct = 1.0\nonset_secs = 119.94\n"),
         format!("{FAULT}size_pct = 1.0\nonset_secs = 80.0\nend_secs = 80.06\n"),
     ];

@@ -124,6 +124,18 @@ impl<'a> Bench<'a> {
         Ok(Trajectories { test, calibration })
     }
 
+    /// The shared context (scenario, plant, means).
+    #[must_use]
+    pub fn context(&self) -> &Context<'a> {
+        self.ctx
+    }
+
+    /// The measurement-noise standard deviations of the cell.
+    #[must_use]
+    pub fn sigmas(&self) -> &NoiseSigmas {
+        &self.sigmas
+    }
+
     /// The record layout.
     #[must_use]
     pub fn layout(&self) -> Layout {
@@ -318,6 +330,12 @@ impl<'a> Bench<'a> {
         let value = Arc::new(self.trajectory(load_idx, Realisation::Test, process, &[fault])?);
         cache()?.insert(key, Arc::clone(&value));
         Ok(value)
+    }
+
+    /// The process-disturbance scale of the cell (0: off).
+    #[must_use]
+    pub fn process_scale(&self) -> f64 {
+        self.process_scale
     }
 
     /// Whether the cell has process disturbances (every seed its own plant realisation).

@@ -16,6 +16,9 @@ use crate::results::{FalseAlarms, PerRule};
 use crate::scenario::{Scenario, ThresholdChoice};
 use crate::seeds::Stream;
 
+/// The calibration records' summaries, per design, in record order.
+type Summaries = PerDesign<Vec<RecordSummary>>;
+
 /// Thresholds and false alarms of every design under every rule.
 #[derive(Debug, Clone)]
 pub struct Calibrated {
@@ -23,6 +26,10 @@ pub struct Calibrated {
     pub thresholds: PerDesign<PerRule<Thresholds>>,
     /// Measured false alarms.
     pub false_alarms: PerDesign<PerRule<FalseAlarms>>,
+    /// The summary of every calibration record over the inspected window, in record order
+    /// (load-major, then seed), per design: what the statistical detectors pool their reference
+    /// from.
+    pub summaries: PerDesign<Vec<RecordSummary>>,
 }
 
 impl Calibrated {
@@ -44,16 +51,40 @@ pub fn calibrate(
     scn: &Scenario,
     progress: &dyn Progress,
 ) -> anyhow::Result<Calibrated> {
-    let thresholds = thresholds(bench, scn, progress)?;
+    let (thresholds, summaries) = thresholds(bench, scn, progress)?;
     let false_alarms = false_alarms(bench, scn, &thresholds, progress)?;
     Ok(Calibrated {
         thresholds,
         false_alarms,
+        summaries,
     })
 }
 
+/// The calibration jobs `(load index, seed index)`, in record order.
+#[must_use]
+pub fn calibration_jobs(scn: &Scenario) -> Vec<(usize, usize)> {
+    (0..scn.test.loads_pct.len())
+        .flat_map(|l| (0..scn.calibration.seeds).map(move |c| (l, c)))
+        .collect()
+}
+
+/// The residuals of calibration record `(l, c)` for every design.
+pub fn calibration_record(
+    bench: &Bench<'_>,
+    scn: &Scenario,
+    (l, c): (usize, usize),
+) -> anyhow::Result<PerDesign<nalgebra::DMatrix<f64>>> {
+    bench.fault_free(
+        l,
+        Realisation::Calibration(c % scn.calibration.excitation_realisations),
+        Stream::CalNoise,
+        &[l as u64, c as u64],
+    )
+}
+
 /// The inspected window of every calibration and false-alarm record: T0 to the end.
-fn window(bench: &Bench<'_>) -> Window {
+#[must_use]
+pub fn window(bench: &Bench<'_>) -> Window {
     let layout = bench.layout();
     Window::new(layout.t0_idx, layout.n_samples - layout.t0_idx)
 }
@@ -62,23 +93,14 @@ fn thresholds(
     bench: &Bench<'_>,
     scn: &Scenario,
     progress: &dyn Progress,
-) -> anyhow::Result<PerDesign<PerRule<Thresholds>>> {
+) -> anyhow::Result<(PerDesign<PerRule<Thresholds>>, Summaries)> {
     let window = window(bench);
-    let n_loads = scn.test.loads_pct.len();
-    let n_realisations = scn.calibration.excitation_realisations;
-    let jobs: Vec<(usize, usize)> = (0..n_loads)
-        .flat_map(|l| (0..scn.calibration.seeds).map(move |c| (l, c)))
-        .collect();
+    let jobs = calibration_jobs(scn);
     let ticker = progress.stage("calibration (fault-free seeds)", jobs.len() as u64);
     let summaries: Vec<PerDesign<RecordSummary>> = jobs
         .par_iter()
-        .map(|&(l, c)| {
-            let residuals = bench.fault_free(
-                l,
-                Realisation::Calibration(c % n_realisations),
-                Stream::CalNoise,
-                &[l as u64, c as u64],
-            )?;
+        .map(|&job| {
+            let residuals = calibration_record(bench, scn, job)?;
             ticker.tick();
             PerDesign::try_from_fn(|d| {
                 RecordSummary::new(&residuals[d], window).context("calibration summary")
@@ -92,7 +114,7 @@ fn thresholds(
         kappa: thr.kappa,
         min_records: minimum_records(thr.false_alarm_probability, turbine::N_OUTPUTS)?,
     };
-    PerDesign::try_from_fn(|d| {
+    let thresholds = PerDesign::try_from_fn(|d| {
         let mut all = ThresholdCalibration::new();
         let mut single = ThresholdCalibration::new();
         for (&(_, c), per_design) in jobs.iter().zip(&summaries) {
@@ -111,7 +133,9 @@ fn thresholds(
                 .thresholds(&fdd_rule)
                 .with_context(|| format!("{} thresholds of the {} design", rule.name(), d.name()))
         })
-    })
+    })?;
+    let per_design = PerDesign::from_fn(|d| summaries.iter().map(|s| s[d].clone()).collect());
+    Ok((thresholds, per_design))
 }
 
 /// The measured false alarms on separate fault-free seeds of the test trajectories.

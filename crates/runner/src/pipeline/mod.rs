@@ -12,6 +12,7 @@
 pub mod bench;
 pub mod calibrate;
 pub mod convert;
+pub mod detection;
 pub mod model;
 pub mod progress;
 pub mod records;
@@ -131,10 +132,15 @@ pub fn assemble(
 
 /// Wall times of named stages.
 #[derive(Debug, Default)]
-struct Timings(Vec<StageTime>);
+pub(crate) struct Timings(pub(crate) Vec<StageTime>);
 
 impl Timings {
-    fn time<T>(&mut self, stage: &str, f: impl FnOnce() -> anyhow::Result<T>) -> anyhow::Result<T> {
+    /// Runs `f`, recording its wall time under `stage`.
+    pub(crate) fn time<T>(
+        &mut self,
+        stage: &str,
+        f: impl FnOnce() -> anyhow::Result<T>,
+    ) -> anyhow::Result<T> {
         let start = Instant::now();
         let res = f();
         self.0.push(StageTime {
@@ -192,6 +198,14 @@ pub fn run_cell(
             table2::table2(&bench, scn, &calibrated, progress)
         })
         .with_context(|| format!("{label}: Table 2"))?;
+    let detection = if cell.main {
+        let (study, stages) = detection::study(&bench, scn, &calibrated, progress)
+            .with_context(|| format!("{label}: detection study"))?;
+        timings.0.extend(stages);
+        study
+    } else {
+        None
+    };
     let fault_runs = if cell.main {
         timings
             .time("fault runs", || {
@@ -224,6 +238,7 @@ pub fn run_cell(
         igv,
         faults: fault_runs.results,
         logged: fault_runs.logged,
+        detection,
         timings: timings.0,
     })
 }

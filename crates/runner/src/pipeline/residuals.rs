@@ -123,10 +123,32 @@ impl Residualiser {
         onset_idx: usize,
         n_samples: usize,
     ) -> anyhow::Result<DMatrix<f64>> {
+        let increment: Vec<f64> = (0..n_samples)
+            .map(|t| {
+                if t >= onset_idx {
+                    mean_abs / 100.0
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        self.sensor_response(output_idx, &increment)
+    }
+
+    /// Residual response to an additive increment `increment[t]` (raw units, one value per sample)
+    /// of output `output_idx`: the superposition unit of any additive sensor fault (bias, drift,
+    /// intermittent bias).
+    pub fn sensor_response(
+        &self,
+        output_idx: usize,
+        increment: &[f64],
+    ) -> anyhow::Result<DMatrix<f64>> {
+        let n_samples = increment.len();
         let u = DMatrix::zeros(n_samples, N_INPUTS);
         let mut y = DMatrix::zeros(n_samples, N_OUTPUTS);
-        for t in onset_idx..n_samples {
-            y[(t, output_idx)] = mean_abs / 100.0;
+        anyhow::ensure!(output_idx < N_OUTPUTS, "no output {output_idx}");
+        for (t, v) in increment.iter().enumerate() {
+            y[(t, output_idx)] = *v;
         }
         let (u_n, y_n) = self.normalise(&u, &y, false);
         self.run_normalised(&u_n, &y_n)

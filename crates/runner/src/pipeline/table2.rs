@@ -98,7 +98,7 @@ pub fn table2(
 
 /// The residuals of the S test seeds at every load (open loop): the noise part per design, and the
 /// fault-free residual `r(clean) + r(noise)`.
-struct TestSeeds {
+pub struct TestSeeds {
     /// `[load][seed]`, per design.
     noise: Vec<Vec<PerDesign<DMatrix<f64>>>>,
     /// `[load][seed]`, per design.
@@ -106,7 +106,8 @@ struct TestSeeds {
 }
 
 impl TestSeeds {
-    fn new(bench: &Bench<'_>, scn: &Scenario) -> anyhow::Result<Self> {
+    /// The test seeds' residuals of `bench` (empty in closed loop).
+    pub fn new(bench: &Bench<'_>, scn: &Scenario) -> anyhow::Result<Self> {
         if !bench.is_open_loop() {
             return Ok(Self {
                 noise: Vec::new(),
@@ -157,7 +158,8 @@ impl TestSeeds {
         Ok(Self { noise, base })
     }
 
-    fn noise(
+    /// The noise part of the residual of test seed `seed_idx` at load `load_idx`.
+    pub fn noise(
         &self,
         design: Design,
         load_idx: usize,
@@ -170,7 +172,8 @@ impl TestSeeds {
             .context("missing test noise residual")
     }
 
-    fn base(
+    /// The fault-free residual of test seed `seed_idx` at load `load_idx`.
+    pub fn base(
         &self,
         design: Design,
         load_idx: usize,
@@ -479,7 +482,7 @@ impl Searcher<'_> {
 }
 
 /// The results form of an `fdd` search report, sizes carrying the fault's sign.
-fn answer(report: &MdfReport, sign: f64) -> MdfAnswer {
+pub(super) fn answer(report: &MdfReport, sign: f64) -> MdfAnswer {
     match report.answer {
         fdd::evaluate::MdfAnswer::Detected {
             size_pct,
@@ -496,7 +499,7 @@ fn answer(report: &MdfReport, sign: f64) -> MdfAnswer {
 
 /// The Table-2 cell: the worst (largest) MDF over the test loads; "not detected" at any load
 /// dominates.
-fn worst_over_loads(per_load: Vec<LoadMdf>) -> MdfCell {
+pub(super) fn worst_over_loads(per_load: Vec<LoadMdf>) -> MdfCell {
     let mut mdf_pct = Some(0.0_f64);
     let mut median_delay_secs = None;
     for load in &per_load {

@@ -283,6 +283,9 @@ pub struct Summary<'a> {
     pub direct_design: &'a [DirectAttempt],
     /// The explicit fault runs.
     pub faults: &'a [FaultRunResult],
+    /// The `[detection]` study (issue 15), when run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub detection: Option<serde_json::Value>,
     /// Wall time per stage (not reproducible; everything else is).
     pub timing: TimingJson,
 }
@@ -465,6 +468,7 @@ pub fn summary(
         e_star: &main.e_star,
         direct_design: &main.direct,
         faults: &main.faults,
+        detection: super::detection::json(scn, main),
         timing: TimingJson {
             wall_time_secs: timings(results, total_secs),
             threads: rayon::current_num_threads(),

@@ -2,6 +2,7 @@
 //! product. Rendering writes nothing: it returns [`Artifact`]s, which [`crate::output`] stages and
 //! commits.
 
+pub mod detection;
 pub mod faults;
 pub mod format;
 pub mod json;
@@ -110,6 +111,7 @@ pub fn render(
             });
         }
     }
+    out.extend(detection::files(scn, main)?);
     if !main.faults.is_empty() {
         out.push(Artifact::bytes("faults.csv", faults::csv(main)?));
     }

@@ -412,6 +412,9 @@ pub struct CellResult {
     pub faults: Vec<FaultRunResult>,
     /// Logged runs (main cell only).
     pub logged: Vec<LoggedRunData>,
+    /// The `[detection]` study (main cell only), when requested.
+    #[serde(default)]
+    pub detection: Option<super::DetectionResults>,
     /// Stage wall times, s.
     pub timings: Vec<StageTime>,
 }

@@ -7,6 +7,7 @@
 //! definitions below.
 
 mod cell;
+mod detection;
 mod model_file;
 mod part;
 mod table2;
@@ -16,6 +17,10 @@ pub use cell::{
     FaultRunResult, IdentificationSummary, IgvFacts, Layout, LoggedRunData, NormTriple,
     OutputValidation, PerRule, RecordSeries, RegionFit, RunStats, StageA, StageTime, Table1,
     Verdict,
+};
+pub use detection::{
+    DelayStats, DetectionResults, DetectorSweep, DetectorThreshold, FarEntry, LoadFar, ShapeMdf,
+    SignalSweep, SummaryRow, SweepPoint,
 };
 pub use model_file::{
     ChannelStatistics, DesignModel, MODEL_SCHEMA_VERSION, Matrix, ModelFile, NormalisationEntry,

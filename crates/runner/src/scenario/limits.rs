@@ -28,6 +28,9 @@
 //! signal means simulate `N_id` plant samples, and the explicit fault runs (main scale only)
 //! simulate `Z S W` plant samples and compute `D Z S W` residual samples.
 //!
+//! The `[detection]` study (main scale only) adds its calibration pass, its searches, size
+//! sweeps and false-alarm-rate runs (see `Counts::detection`).
+//!
 //! Table 2 counts its bound: the downward scan stops at the first undetected size and a size
 //! stops its seeds once it cannot be detected, so a search evaluates at most `K + B` sizes; `B`
 //! is the number of halvings of the log-spaced scan interval `ln(max/min) / (K - 1)` until the
@@ -37,6 +40,7 @@
 //! samples: the run lengthens the transient of a slow observer (method.md §5), which the file
 //! cannot know, so a run may use longer windows than estimated here.
 
+use super::detection::DetectionStudy;
 use super::types::{Control, FaultRun, MdfSearch, Scenario, TestConfig};
 use crate::signal;
 
@@ -54,6 +58,10 @@ pub const MAX_LOADS: usize = 100;
 pub const MAX_SCAN_POINTS: u64 = 1_000;
 /// Most explicit fault runs, and most sizes in one sweep.
 pub const MAX_FAULTS: usize = 1_000;
+/// Longest moving window of a detector (chi-square, GLR), samples (fdd's bound is 2^20).
+pub const MAX_DETECTOR_WINDOW: u64 = 1 << 20;
+/// Most thresholds of one ROC curve.
+pub const MAX_ROC_POINTS: u64 = 10_000;
 /// Most regime-study scales.
 pub const MAX_REGIMES: usize = 20;
 /// Most clustering restarts and iterations, and identification iterations.
@@ -95,6 +103,8 @@ pub enum Stage {
     Table2,
     /// The explicit `[[faults]]` runs (main noise scale only).
     FaultRuns,
+    /// The `[detection]` study (main noise scale only; bound, see `detection_work`).
+    Detection,
 }
 
 impl Stage {
@@ -109,13 +119,17 @@ impl Stage {
             Stage::FalseAlarms => "the false-alarm runs",
             Stage::Table2 => "the Table 2 search",
             Stage::FaultRuns => "the explicit fault runs",
+            Stage::Detection => "the detection study",
         }
     }
 
     /// Whether the stage runs once per noise scale (rather than once per run).
     #[must_use]
     pub fn per_noise_scale(self) -> bool {
-        !matches!(self, Stage::SignalMeans | Stage::FaultRuns)
+        !matches!(
+            self,
+            Stage::SignalMeans | Stage::FaultRuns | Stage::Detection
+        )
     }
 }
 
@@ -182,6 +196,10 @@ impl Work {
         )];
         stages.extend(per_cell);
         stages.push((Stage::FaultRuns, counts.fault_runs(&scenario.faults)));
+        if let (Some(study), Some(mdf)) = (&scenario.detection, &scenario.mdf) {
+            let per_seed = closed || scenario.plant.process_noise.scale > 0.0;
+            stages.push((Stage::Detection, counts.detection(study, mdf, per_seed)));
+        }
         Self {
             n_noise_scales: cells.len() as u128,
             stages,
@@ -329,6 +347,70 @@ impl Counts {
                     .saturating_add(product(&[d, n_sensors, l, w]))
                     .saturating_add(product(&[d, n_actuator_searches, l, sizes, w])),
             }
+        }
+    }
+
+    /// The `[detection]` study on the main protocol, a bound: with `Q` detectors, `H` shapes,
+    /// `M` size multiples, `T` the samples of a false-alarm-rate run: the calibration pass
+    /// (as [`Counts::calibration`]); the searches, per shape, signal (actuators in both signs),
+    /// load: open loop the `K` scan sizes shared by all searches and `Q D B` bisections, one
+    /// trajectory each, closed loop `Q D (K + B) S` simulations; the size sweeps, `D M L S` runs
+    /// per signal (open loop: `D M L` trajectories per actuator); the false-alarm-rate runs,
+    /// `L T` plant samples and `D L T` residual samples.
+    fn detection(&self, study: &DetectionStudy, mdf: &MdfSearch, closed: bool) -> Samples {
+        let max_bisections = mdf.search_config(self.test_seeds as usize).max_bisections;
+        let scan = mdf.scan_points as u128;
+        let bisections = bisection_steps(mdf, max_bisections) as u128;
+        let n_actuators = mdf.signals.iter().filter(|&&s| signal::is_input(s)).count() as u128;
+        let n_sensors = mdf.signals.len() as u128 - n_actuators;
+        let searched = n_sensors + 2 * n_actuators;
+        let q = study.detectors.len() as u128;
+        let shapes = study.shapes.len() as u128;
+        let multiples = crate::pipeline::detection::SIZE_MULTIPLES.len() as u128;
+        let (d, l, w, s) = (N_DESIGNS, self.loads, self.window, self.test_seeds);
+        let far = product(&[l, study.far_samples() as u128]);
+        let calibration = self.calibration(closed);
+        let (searches, sweeps) = if closed {
+            let runs = product(&[q, d, shapes, searched, l, scan + bisections, s, w]);
+            let sweep = product(&[d, multiples, mdf.signals.len() as u128, l, s, w]);
+            (
+                Samples {
+                    plant: runs,
+                    residual: runs,
+                },
+                Samples {
+                    plant: sweep,
+                    residual: sweep,
+                },
+            )
+        } else {
+            let sizes = scan.saturating_add(product(&[q, d, bisections]));
+            let trajectories = product(&[shapes, 2 * n_actuators, l, sizes, w]);
+            let sweep = product(&[d, multiples, n_actuators, l, w]);
+            (
+                Samples {
+                    plant: trajectories,
+                    residual: product(&[d, trajectories])
+                        .saturating_add(product(&[d, shapes, n_sensors, l, w]))
+                        .saturating_add(product(&[d, l, s, w])),
+                },
+                Samples {
+                    plant: sweep,
+                    residual: product(&[d, sweep]),
+                },
+            )
+        };
+        Samples {
+            plant: calibration
+                .plant
+                .saturating_add(searches.plant)
+                .saturating_add(sweeps.plant)
+                .saturating_add(far),
+            residual: calibration
+                .residual
+                .saturating_add(searches.residual)
+                .saturating_add(sweeps.residual)
+                .saturating_add(product(&[d, far])),
         }
     }
 

@@ -8,6 +8,7 @@
 //! scenario is checked at load time: a scenario that `gtfdd check` accepts does not fail later on
 //! its configuration.
 
+mod detection;
 mod diagnose;
 mod error;
 pub mod limits;
@@ -17,6 +18,7 @@ mod validate;
 
 pub mod plan;
 
+pub use detection::{DetectionStudy, DetectorChoice, FaultShape};
 pub use error::ScenarioError;
 pub use load::{load, parse};
 pub use types::{

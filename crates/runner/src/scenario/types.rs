@@ -544,6 +544,8 @@ pub struct Scenario {
     pub mdf: Option<MdfSearch>,
     /// Regime-study noise scales (distinct), if requested.
     pub regimes: Option<Regimes>,
+    /// The residual-evaluation study (issue 15), if requested.
+    pub detection: Option<super::detection::DetectionStudy>,
     /// Explicit fault runs.
     pub faults: Vec<FaultRun>,
     /// Outputs.

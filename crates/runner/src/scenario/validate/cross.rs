@@ -239,6 +239,30 @@ fn largest_factor(stage: Stage, scn: &Scenario, work: &Work) -> KeyPath {
                 scales,
             ]
         }
+        Stage::Detection => {
+            let det = root.key("detection");
+            let study = scn.detection.as_ref();
+            vec![
+                (
+                    det.key("far_hours"),
+                    study.map_or(24.0, |s| s.far_hours),
+                    24.0,
+                ),
+                (
+                    det.key("detectors"),
+                    study.map_or(6.0, |s| s.detectors.len() as f64),
+                    6.0,
+                ),
+                (
+                    det.key("shapes"),
+                    study.map_or(3.0, |s| s.shapes.len() as f64),
+                    3.0,
+                ),
+                seeds,
+                loads,
+                window,
+            ]
+        }
         Stage::FaultRuns => {
             let sizes: usize = scn.faults.iter().map(|f| f.size.len()).sum();
             vec![(root.key("faults"), sizes as f64, 2.0), seeds, window]

@@ -64,6 +64,10 @@ pub(crate) fn scenario(doc: &Doc<'_>, toml: ScenarioToml) -> Res<Scenario> {
         .regimes
         .map(|reg| detection::regimes(doc, &root.key("regimes"), reg, plant.process_noise.scale))
         .transpose()?;
+    let detection = toml
+        .detection
+        .map(|det| detection::detection(doc, &root.key("detection"), det, mdf.as_ref()))
+        .transpose()?;
     let faults = faults::faults(doc, &root.key("faults"), toml.faults, &test)?;
     let outputs = faults::outputs(doc, &root.key("outputs"), toml.outputs, &faults)?;
     let scenario = Scenario {
@@ -83,6 +87,7 @@ pub(crate) fn scenario(doc: &Doc<'_>, toml: ScenarioToml) -> Res<Scenario> {
         thresholds,
         mdf,
         regimes,
+        detection,
         faults,
         outputs,
     };
