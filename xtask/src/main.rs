@@ -6,6 +6,7 @@
 //! - `bench [--quick]`: run the criterion benches and print their figures.
 //! - `build-once`: prove that every later build shares the dependencies of the test build.
 //! - `lint`: clippy on the workspace crates, reusing the release build's dependencies.
+//! - `tidy`: the architecture invariants (also run by `cargo test --workspace` as a test).
 
 mod bench;
 mod build_once;
@@ -13,6 +14,7 @@ mod json;
 mod lint;
 mod reproduce;
 mod snapshot;
+mod tidy;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -32,7 +34,8 @@ tasks:
   build-once                        after the test build, check that building the binary, the benches
                                     and xtask compiles workspace crates only
   lint                              clippy (-D warnings) on every workspace target, reusing the
-                                    dependencies of the release build";
+                                    dependencies of the release build
+  tidy                              check the architecture invariants (ARCHITECTURE.md)";
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -55,6 +58,7 @@ fn main() -> anyhow::Result<()> {
         "bench" => bench::run(&root, rest),
         "build-once" => no_options(task).and_then(|()| build_once::run(&root)),
         "lint" => no_options(task).and_then(|()| lint::run(&root)),
+        "tidy" => no_options(task).and_then(|()| tidy::run(&root)),
         "-h" | "--help" | "help" => {
             println!("{USAGE}");
             Ok(())
