@@ -73,9 +73,34 @@ fn project_root() -> PathBuf {
         .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
 }
 
-/// The cargo that runs xtask (`$CARGO`), else the one on the `PATH`.
+/// The cargo that runs xtask (`$CARGO`), else the one on the `PATH`, without the variables
+/// `cargo run` set for xtask itself (`CARGO_MANIFEST_DIR`, `CARGO_PKG_NAME`, ...). Some build
+/// scripts (ring's) ask cargo to rerun them when those change, and cargo compares them with its
+/// own environment: left in, they would make every build started from xtask rebuild ring and
+/// everything above it (the Rerun SDK), and the next build from a shell rebuild it again.
 fn cargo() -> Command {
-    Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned()))
+    let mut cmd = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned()));
+    for (key, _) in std::env::vars_os() {
+        if key.to_str().is_some_and(set_by_cargo_run) {
+            cmd.env_remove(&key);
+        }
+    }
+    cmd
+}
+
+/// Whether `cargo run` sets this variable for the program it runs (and a user would not).
+fn set_by_cargo_run(key: &str) -> bool {
+    key.starts_with("CARGO_PKG_")
+        || key.starts_with("CARGO_MANIFEST_")
+        || matches!(
+            key,
+            "CARGO_CRATE_NAME"
+                | "CARGO_BIN_NAME"
+                | "CARGO_PRIMARY_PACKAGE"
+                | "CARGO_TARGET_TMPDIR"
+                | "CARGO_RUSTC_CURRENT_DIR"
+                | "OUT_DIR"
+        )
 }
 
 /// The target directory cargo uses: `$CARGO_TARGET_DIR`, else `<root>/target`.
@@ -106,4 +131,30 @@ fn output(mut cmd: Command) -> anyhow::Result<String> {
         );
     }
     String::from_utf8(out.stdout).with_context(|| format!("output of {shown}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn strips_what_cargo_run_sets_and_keeps_the_user_configuration() {
+        for set in [
+            "CARGO_MANIFEST_DIR",
+            "CARGO_PKG_NAME",
+            "CARGO_PKG_VERSION_PRE",
+            "OUT_DIR",
+        ] {
+            assert!(set_by_cargo_run(set), "{set}");
+        }
+        for kept in [
+            "CARGO",
+            "CARGO_TARGET_DIR",
+            "CARGO_HOME",
+            "CARGO_TERM_COLOR",
+            "PATH",
+        ] {
+            assert!(!set_by_cargo_run(kept), "{kept}");
+        }
+    }
 }
