@@ -9,6 +9,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
+use crate::report::{Artifact, Content};
+
 const STAGING_PREFIX: &str = ".gtfdd-staging-";
 
 /// A set of output files being written; nothing is visible in the output directory until
@@ -40,6 +42,12 @@ impl Staging {
             files: Vec::new(),
             committed: false,
         })
+    }
+
+    /// The output directory the files are committed to.
+    #[must_use]
+    pub fn out_dir(&self) -> &Path {
+        &self.out_dir
     }
 
     /// The final location of `relative` (for messages).
@@ -123,6 +131,35 @@ impl Drop for Staging {
             let _ = fs::remove_dir_all(&self.staging_dir);
         }
     }
+}
+
+/// Stages every artifact of a run: bytes as they are, figures laid out and drawn as PNG,
+/// recordings written by the Rerun SDK.
+pub fn stage_all(staging: &mut Staging, artifacts: &[Artifact]) -> anyhow::Result<()> {
+    use crate::figures;
+    for artifact in artifacts {
+        let layout = match &artifact.content {
+            Content::Bytes(bytes) => {
+                staging.write(&artifact.path, bytes)?;
+                continue;
+            }
+            Content::Recording(run) => {
+                let path = staging.path_for(&artifact.path)?;
+                crate::recording::write(&path, run)?;
+                continue;
+            }
+            Content::ResidualFigure(figure) => figures::residual_layout(figure),
+            Content::RegimeFigure { title, plots } => figures::regime_layout(title, plots),
+            Content::HeatMapFigure(figure) => figures::heat_map_layout(figure)?,
+            Content::ConfusionFigure(figure) => figures::confusion_layout(figure)?,
+            Content::RocFigure(figure) => figures::roc_layout(figure),
+            Content::PdCurveFigure(figure) => figures::pd_curve_layout(figure),
+            Content::DelayFigure(figure) => figures::delay_layout(figure),
+        };
+        let path = staging.path_for(&artifact.path)?;
+        figures::draw(&path, &layout)?;
+    }
+    Ok(())
 }
 
 /// Writes one file atomically (temporary file in the same directory, then rename).

@@ -10,20 +10,8 @@ use turbine::{
 };
 
 use crate::scenario::{
-    Control, DisturbanceConfig, ExcitationKind, LoadProgramme, NoiseConfig, PlantMode, SAMPLE_SECS,
-    Scenario,
+    Control, DisturbanceConfig, ExcitationShape, LoadStaircase, NoiseConfig, PlantMode, Scenario,
 };
-
-/// Checks one parameter override against the plant's parameter table (used by validation).
-pub fn check_param(name: &str, value: f64) -> Result<(), String> {
-    let mut spec = PlantSpec::nominal();
-    spec.set(name, value).map_err(|err| match err {
-        turbine::TurbineError::UnknownParameter { .. } => {
-            format!("unknown plant parameter `{name}` (`gtfdd params` lists them)")
-        }
-        other => other.to_string(),
-    })
-}
 
 /// The plant, its integrator and the scenario's programme settings.
 #[derive(Debug, Clone)]
@@ -32,8 +20,11 @@ pub struct PlantSetup {
     pub plant: Plant,
     /// Integrator settings.
     pub settings: IntegratorSettings,
-    /// Disturbances.
+    /// Deterministic disturbances (the process disturbances are off here: see
+    /// [`PlantSetup::disturbances_with`]).
     pub disturbances: Disturbances,
+    /// The stochastic process disturbances at scale 1 (§4.1 with the scenario's overrides).
+    pub process_noise: turbine::ProcessNoise,
     /// Grid or islanded.
     pub connection: Connection,
     /// Open or closed loop.
@@ -52,10 +43,9 @@ impl PlantSetup {
         }
         let plant = Plant::new(spec).context("building the plant")?;
         let settings = match scenario.plant.step_secs {
-            Some(step) => IntegratorSettings::rk4((SAMPLE_SECS / step).round() as usize),
+            Some(step) => IntegratorSettings::for_step_secs(step).context("plant.step_secs")?,
             None => IntegratorSettings::fast_for(&plant),
         };
-        settings.validate().context("plant.step_secs")?;
         let connection = match scenario.plant.mode {
             PlantMode::Grid => Connection::Grid,
             PlantMode::Islanded => Connection::Islanded,
@@ -66,9 +56,9 @@ impl PlantSetup {
         };
         let programme = &scenario.programme;
         let shape = |register_bits| match programme.excitation {
-            ExcitationKind::Multilevel => Some(PlantExcitation::Multilevel { levels: 5 }),
-            ExcitationKind::Prbs => Some(PlantExcitation::Prbs { register_bits }),
-            ExcitationKind::None => None,
+            ExcitationShape::Multilevel => Some(PlantExcitation::Multilevel { levels: 5 }),
+            ExcitationShape::Prbs => Some(PlantExcitation::Prbs { register_bits }),
+            ExcitationShape::None => None,
         };
         let igv_excitation = shape(10).map(|kind| Excitation {
             kind,
@@ -80,8 +70,15 @@ impl PlantSetup {
             amplitude: Amplitude::RelativeToSchedule(programme.m_f_amplitude_pct / 100.0),
             clock_secs: programme.m_f_clock_secs,
         });
+        let process_noise = turbine::ProcessNoise {
+            processes: scenario.plant.process_noise.processes,
+            scale: 1.0,
+            seed: 0,
+        };
+        process_noise.validate().context("plant.process_noise")?;
         Ok(Self {
             disturbances: disturbances(&scenario.plant.disturbances),
+            process_noise,
             plant,
             settings,
             connection,
@@ -91,10 +88,21 @@ impl PlantSetup {
         })
     }
 
+    /// The disturbances of one record: the deterministic ones, and the process disturbances at
+    /// `process_scale` drawn from `seed` (off at scale 0).
+    #[must_use]
+    pub fn disturbances_with(&self, process_scale: f64, seed: u64) -> Disturbances {
+        let mut disturbances = self.disturbances;
+        if process_scale > 0.0 {
+            disturbances.process = self.process_noise.scaled(process_scale).with_seed(seed);
+        }
+        disturbances
+    }
+
     /// The programme of a load-programme record.
     pub fn programme(
         &self,
-        record: &LoadProgramme,
+        record: &LoadStaircase,
         excitation_seed: u64,
     ) -> anyhow::Result<Programme> {
         let loads: Vec<f64> = record.loads_pct.iter().map(|pct| pct / 100.0).collect();

@@ -19,12 +19,13 @@ use common::{
 };
 use fdd::evaluate::{Detector, MdfConfig, Outcome, Thresholds, scan_sizes};
 use nalgebra::DMatrix;
+use runner::design::Design;
 use runner::faults::{Size, plant_fault};
-use runner::pipeline::detection::Layout;
 use runner::pipeline::model::{Identified, identify};
-use runner::pipeline::residuals::{Design, NoiseMatrices};
-use runner::plant::{PlantSetup, check_param};
-use runner::scenario::{FaultKind, SAMPLE_SECS, Scenario, parse};
+use runner::pipeline::residuals::NoiseMatrices;
+use runner::plant::PlantSetup;
+use runner::results::Layout;
+use runner::scenario::{SAMPLE_SECS, Scenario, SignalFaultKind, parse};
 use runner::seeds::{Stream, derive};
 use runner::signal::{self, Signal};
 use serde_json::Value;
@@ -46,12 +47,16 @@ struct Fixture {
 
 impl Fixture {
     fn new(source: &str) -> Self {
-        let scn = parse("tiny.toml", source, &check_param).unwrap();
+        let scn = parse("tiny.toml", source).unwrap();
         let setup = PlantSetup::new(&scn).unwrap();
         let means = runner::app::reference_means(&scn, &setup).unwrap();
-        let (ident, _, _) = identify(&scn, &setup, 1.0).unwrap();
+        let scales = runner::pipeline::records::Scales {
+            noise: 1.0,
+            process: 0.0,
+        };
+        let (ident, _, _) = identify(&scn, &setup, scales).unwrap();
         let sigmas = setup.noise(&scn.noise, 1.0).unwrap();
-        let layout = Layout::new(&scn, &ident).unwrap();
+        let layout = runner::pipeline::layout(&scn, &ident).unwrap();
         let load_pct = scn.test.loads_pct[0];
         Self {
             scn,
@@ -69,7 +74,7 @@ impl Fixture {
     }
 
     fn onset_secs(&self) -> f64 {
-        Layout::secs(self.layout.onset_idx)
+        self.layout.onset_idx as f64 * SAMPLE_SECS
     }
 
     /// The noise-free test trajectory of the first test load (the pipeline's excitation stream),
@@ -92,7 +97,7 @@ impl Fixture {
         )
     }
 
-    fn fault(&self, kind: FaultKind, sig: Signal, size_pct: f64) -> turbine::ResolvedFault {
+    fn fault(&self, kind: SignalFaultKind, sig: Signal, size_pct: f64) -> turbine::ResolvedFault {
         plant_fault(kind, sig, self.onset_secs(), None, Size::Pct(size_pct))
             .resolve(&self.means)
             .unwrap()
@@ -215,7 +220,7 @@ fn superposition_fast_path_equals_the_explicit_path() {
                     .sensor_step_response(k, fx.means.get(sig).abs(), onset_idx, n)
                     .unwrap();
                 for &size in &sensor_sizes {
-                    let fault = fx.fault(FaultKind::SensorBias, sig, size);
+                    let fault = fx.fault(SignalFaultKind::SensorBias, sig, size);
                     let record = turbine::measure(&trajectory, &[fault], &fx.sigmas, seed).unwrap();
                     let explicit = res.run_record(&record).unwrap();
                     let fast = &base + &unit * size;
@@ -254,7 +259,7 @@ fn superposition_fast_path_equals_the_explicit_path() {
     for sig in [Signal::Alpha, Signal::MFuel] {
         for size in [0.05, 2.0] {
             let faulty = fx
-                .trajectory(&[fx.fault(FaultKind::ActuatorBias, sig, size)])
+                .trajectory(&[fx.fault(SignalFaultKind::ActuatorBias, sig, size)])
                 .unwrap();
             for design in Design::ALL {
                 let res = fx.ident.design(design);
@@ -346,7 +351,7 @@ fn extreme_actuator_fault_is_a_recorded_failure_and_caps_the_search() {
     let out = dir.path().join("out");
     let output = run_scenario(&scenario, &out, &[]);
     assert_success(&output);
-    let scn = parse("surge.toml", &source, &check_param).unwrap();
+    let scn = parse("surge.toml", &source).unwrap();
     let seeds = scn.test.seeds;
 
     // faults.csv: every design, every seed failed.
@@ -386,8 +391,12 @@ fn extreme_actuator_fault_is_a_recorded_failure_and_caps_the_search() {
         .iter()
         .map(|d| {
             let detail = &summary["table2_detail"][d.name()]["m_f"];
-            let per_load = &detail["per_load"][0];
-            let cap = per_load["search_cap_pct"].as_f64().unwrap();
+            let per_load = &detail["per_load"][0]["positive"];
+            let cap = per_load["cap"]["size_pct"].as_f64().unwrap();
+            assert_eq!(
+                per_load["cap"]["cause"]["cause"], "unphysical",
+                "{per_load}"
+            );
             // The search ended: a bounded number of runs, and an answer at or below the cap.
             let runs = per_load["runs"].as_u64().unwrap();
             let bound = (config.n_scan_points + config.max_bisections) * seeds;
@@ -395,7 +404,7 @@ fn extreme_actuator_fault_is_a_recorded_failure_and_caps_the_search() {
             if let Some(size) = detail["mdf_pct"].as_f64() {
                 assert!(size <= cap * (1.0 + 1e-12), "{detail}");
             } else {
-                assert_eq!(detail["detected"], Value::Bool(false));
+                assert_eq!(per_load["answer"]["answer"], "not_detected", "{per_load}");
             }
             cap
         })
@@ -406,31 +415,46 @@ fn extreme_actuator_fault_is_a_recorded_failure_and_caps_the_search() {
         "{caps:?}"
     );
     assert!(cap < mdf.max_pct, "the cap {cap} was not lowered");
-    // serde_json (without `float_roundtrip`) may parse the last digit one ulp off.
-    let cap_idx = sizes
-        .iter()
-        .position(|s| (s - cap).abs() <= 1e-12 * s)
-        .unwrap_or_else(|| panic!("cap {cap} is not a scan size of {sizes:?}"));
-    let cap = sizes[cap_idx];
+    // The cap is the bisected boundary: the plant survives it and fails at `failed_pct`, less than
+    // the bisection tolerance above it.
+    let cause =
+        &summary["table2_detail"]["classical"]["m_f"]["per_load"][0]["positive"]["cap"]["cause"];
+    let failed = cause["failed_pct"].as_f64().unwrap();
+    assert!(
+        failed > cap && failed - cap <= config.rel_tol * failed,
+        "{cap} {failed}"
+    );
+    assert!(sizes.iter().any(|s| *s > cap), "{sizes:?}");
     let fx = Fixture::new(&source);
-    fx.trajectory(&[fx.fault(FaultKind::ActuatorBias, Signal::MFuel, cap)])
+    fx.trajectory(&[fx.fault(SignalFaultKind::ActuatorBias, Signal::MFuel, cap)])
         .unwrap_or_else(|err| panic!("the plant does not survive the cap {cap} %: {err}"));
-    let next = sizes[cap_idx + 1];
     let err = fx
-        .trajectory(&[fx.fault(FaultKind::ActuatorBias, Signal::MFuel, next)])
-        .expect_err("the scan size above the cap is physical");
+        .trajectory(&[fx.fault(SignalFaultKind::ActuatorBias, Signal::MFuel, failed)])
+        .expect_err("the size above the cap is physical");
     assert!(
         matches!(err, TurbineError::Unphysical { .. }),
-        "{next} %: {err}"
+        "{failed} %: {err}"
     );
+    // A note names the surge interval exactly where a search ended at it without detection.
     let md = std::fs::read_to_string(out.join("table2.md")).unwrap();
+    let capped = Design::ALL.iter().any(|d| {
+        summary["table2_detail"][d.name()]["m_f"]["per_load"][0]["positive"]["answer"]["answer"]
+            == "not_detected"
+    });
+    assert_eq!(
+        md.contains("- M_f, positive sign: a larger bias drives the plant out of its physical domain (surge)"),
+        capped,
+        "table2.md:\n{md}"
+    );
+    let detail = std::fs::read_to_string(out.join("table2_detail.csv")).unwrap();
     assert!(
-        md.contains("M_f at 100 % load: an actuator bias above")
-            && md.contains("drives the plant out"),
-        "table2.md has no note on the capped search:\n{md}"
+        detail
+            .lines()
+            .any(|l| l.starts_with("classical,m_f,100,1,") && l.contains(",surge,")),
+        "{detail}"
     );
     eprintln!(
-        "surge: {seeds}/{seeds} seeds failed per design; M_f search capped at {cap} % (next scan size {next} % unphysical)"
+        "surge: {seeds}/{seeds} seeds failed per design; M_f search capped at {cap} % (surge at {failed} %)"
     );
 }
 
@@ -447,17 +471,18 @@ fn search_reaching_its_cap_reports_not_detected() {
     let summary = read_json(&out.join("summary.json"));
     for design in Design::ALL {
         let detail = &summary["table2_detail"][design.name()]["p_ot"];
-        assert_eq!(detail["detected"], Value::Bool(false), "{detail}");
-        assert_eq!(detail["mdf_pct"], Value::Null);
+        assert_eq!(detail["mdf_pct"], Value::Null, "{detail}");
         assert_eq!(summary["table2"][design.name()]["p_ot"], Value::Null);
-        let per_load = &detail["per_load"][0];
-        assert_eq!(per_load["search_cap_pct"].as_f64(), Some(0.001));
+        let per_load = &detail["per_load"][0]["positive"];
+        assert_eq!(per_load["answer"]["answer"], "not_detected", "{per_load}");
+        assert_eq!(per_load["cap"]["size_pct"].as_f64(), Some(0.001));
+        assert_eq!(per_load["cap"]["cause"]["cause"], "search_limit");
         let runs = per_load["runs"].as_u64().unwrap();
         assert!((1..=3 * 20).contains(&runs), "{per_load}");
     }
     let md = std::fs::read_to_string(out.join("table2.md")).unwrap();
     assert!(
-        md.matches("(not detected)").count() >= Design::ALL.len(),
+        md.matches("(not detected; search limit)").count() >= Design::ALL.len(),
         "table2.md:\n{md}"
     );
 }

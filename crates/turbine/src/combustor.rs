@@ -2,7 +2,7 @@
 //! §2.4): mass and energy balances of the hot gas (`dm_b/dt`, `dT_3/dt`), the plenum pressure
 //! `p_oc = m_b R_g T_3 / V_b` and the "cold loss" pressure drop `eps = eps0 (G/G0)^2`.
 
-use crate::calibration::Calibration;
+use crate::calibration::PlantCalibration;
 use crate::params::PlantSpec;
 use crate::thermo::Gas;
 
@@ -15,12 +15,18 @@ pub struct Combustor {
     pub air: Gas,
     /// Combustion-gas properties.
     pub gas: Gas,
-    /// `eta_b LHV` (J/kg).
-    pub heat_per_kg_fuel: f64,
+    /// Lower heating value of the fuel `LHV` (J/kg).
+    pub lhv_j_kg: f64,
+    /// Combustion efficiency `eta_b`.
+    pub eta_burner: f64,
     /// Base pressure-loss fraction `eps0`.
     pub eps0: f64,
     /// `1 / G0^2`.
     pub inv_g0_sq: f64,
+    /// `eps0 / G0^2`.
+    pub loss_coef: f64,
+    /// `1 / cv_g` (kg K/J).
+    pub inv_cv_gas: f64,
 }
 
 /// Mass and temperature derivatives of the combustor volume.
@@ -35,7 +41,7 @@ pub struct CombustorRates {
 impl Combustor {
     /// Builds the combustor from the spec and the calibration (cp_g, G0).
     #[must_use]
-    pub fn new(spec: &PlantSpec, calibration: &Calibration) -> Self {
+    pub fn new(spec: &PlantSpec, calibration: &PlantCalibration) -> Self {
         Self {
             r_over_v: spec.r_gas_j_kgk / spec.v_b_m3,
             air: Gas {
@@ -46,9 +52,12 @@ impl Combustor {
                 cp_j_kgk: calibration.cp_gas_j_kgk,
                 r_j_kgk: spec.r_gas_j_kgk,
             },
-            heat_per_kg_fuel: spec.eta_burner * spec.lhv_j_kg,
+            lhv_j_kg: spec.lhv_j_kg,
+            eta_burner: spec.eta_burner,
             eps0: spec.combustor_dp_frac,
             inv_g0_sq: 1.0 / (calibration.g0 * calibration.g0),
+            loss_coef: spec.combustor_dp_frac / (calibration.g0 * calibration.g0),
+            inv_cv_gas: 1.0 / (calibration.cp_gas_j_kgk - spec.r_gas_j_kgk),
         }
     }
 
@@ -70,21 +79,33 @@ impl Combustor {
     #[inline]
     #[must_use]
     pub fn exit_pressure(&self, w_c_kg_s: f64, t_oc_k: f64, p_oc_pa: f64) -> f64 {
-        // G^2 = W_c^2 T_oc / p_oc^2, so no square root is needed.
-        let g_sq = w_c_kg_s * w_c_kg_s * t_oc_k / (p_oc_pa * p_oc_pa);
-        p_oc_pa * (1.0 - self.eps0 * g_sq * self.inv_g0_sq)
+        // p_oc eps0 G^2 / G0^2 = (eps0 / (G0^2 p_oc)) W_c^2 T_oc: no square root, and the factor in
+        // p_oc does not wait for the compressor.
+        let loss_per_flow = self.loss_coef / p_oc_pa;
+        p_oc_pa - loss_per_flow * (w_c_kg_s * w_c_kg_s) * t_oc_k
     }
 
-    /// Heat released by the fuel flow `eta_b W_f LHV` (W).
+    /// Combustion efficiency `min(eta_b m, 1)` with the unknown-input multiplier `m = 1 + x`
+    /// of §4.1.
     #[inline]
     #[must_use]
-    pub fn fuel_heat(&self, w_f_kg_s: f64) -> f64 {
-        self.heat_per_kg_fuel * w_f_kg_s
+    pub fn efficiency(&self, eta_b_mult: f64) -> f64 {
+        (self.eta_burner * eta_b_mult).min(1.0)
     }
 
-    /// Mass and energy balances (eq. 1.2); fuel enters at `T_ref`.
+    /// Heat released per kg of fuel `min(eta_b m_eta, 1) LHV m_LHV` (J/kg), with the
+    /// unknown-input multipliers of §4.1 (both 1 nominally).
     #[inline]
     #[must_use]
+    pub fn heat_per_kg_fuel(&self, lhv_mult: f64, eta_b_mult: f64) -> f64 {
+        self.efficiency(eta_b_mult) * (self.lhv_j_kg * lhv_mult)
+    }
+
+    /// Mass and energy balances (eq. 1.2) with `heat_per_kg_fuel = eta_b LHV` (J/kg, see
+    /// [`Combustor::heat_per_kg_fuel`]); fuel enters at `T_ref`.
+    #[inline]
+    #[must_use]
+    #[allow(clippy::too_many_arguments)]
     pub fn rates(
         &self,
         w_c_kg_s: f64,
@@ -93,14 +114,15 @@ impl Combustor {
         w_t_kg_s: f64,
         m_b_kg: f64,
         t_3_k: f64,
+        heat_per_kg_fuel: f64,
     ) -> CombustorRates {
         let dm_b_dt = w_c_kg_s + w_f_kg_s - w_t_kg_s;
-        let energy = w_c_kg_s * self.air.enthalpy(t_oc_k) + self.fuel_heat(w_f_kg_s)
+        let energy = w_c_kg_s * self.air.enthalpy(t_oc_k) + heat_per_kg_fuel * w_f_kg_s
             - w_t_kg_s * self.gas.enthalpy(t_3_k)
             - self.gas.internal_energy(t_3_k) * dm_b_dt;
         CombustorRates {
             dm_b_dt,
-            dt_3_dt: energy / (m_b_kg * self.gas.cv()),
+            dt_3_dt: energy * (self.inv_cv_gas / m_b_kg),
         }
     }
 }
@@ -112,7 +134,7 @@ mod tests {
     #[test]
     fn base_point_is_an_equilibrium() {
         let spec = PlantSpec::nominal();
-        let c = Calibration::from_spec(&spec).unwrap();
+        let c = PlantCalibration::from_spec(&spec).unwrap();
         let comb = Combustor::new(&spec, &c);
         let m_b = comb.mass(c.p_oc0_pa, c.t_30_k);
         assert!((comb.pressure(m_b, c.t_30_k) - c.p_oc0_pa).abs() < 1e-6);
@@ -124,6 +146,7 @@ mod tests {
             c.w_t0_kg_s,
             m_b,
             c.t_30_k,
+            comb.heat_per_kg_fuel(1.0, 1.0),
         );
         assert!(rates.dm_b_dt.abs() < 1e-12);
         assert!(rates.dt_3_dt.abs() < 1e-6, "{}", rates.dt_3_dt);
@@ -132,7 +155,7 @@ mod tests {
     #[test]
     fn more_fuel_heats_the_gas() {
         let spec = PlantSpec::nominal();
-        let c = Calibration::from_spec(&spec).unwrap();
+        let c = PlantCalibration::from_spec(&spec).unwrap();
         let comb = Combustor::new(&spec, &c);
         let m_b = comb.mass(c.p_oc0_pa, c.t_30_k);
         let rates = comb.rates(
@@ -142,6 +165,7 @@ mod tests {
             c.w_t0_kg_s,
             m_b,
             c.t_30_k,
+            comb.heat_per_kg_fuel(1.0, 1.0),
         );
         assert!(rates.dt_3_dt > 0.0 && rates.dm_b_dt > 0.0);
     }

@@ -2,9 +2,9 @@
 //! and duct pass `W_in = C_in sqrt(rho_amb) phi(p_amb - p_ic)`, and the plenum pressure obeys
 //! `dp_ic/dt = gamma_a R_a T_amb (W_in - W_c) / V_in`.
 
-use crate::calibration::Calibration;
+use crate::calibration::PlantCalibration;
 use crate::params::PlantSpec;
-use crate::thermo::phi;
+use crate::thermo::{phi, phi_slope};
 
 /// The inlet duct and plenum.
 #[derive(Debug, Clone, PartialEq)]
@@ -22,7 +22,7 @@ pub struct Inlet {
 impl Inlet {
     /// Builds the inlet from the spec and the calibrated `C_in`.
     #[must_use]
-    pub fn new(spec: &PlantSpec, calibration: &Calibration) -> Self {
+    pub fn new(spec: &PlantSpec, calibration: &PlantCalibration) -> Self {
         Self {
             c_in: calibration.c_in,
             d2_pa2: spec.phi_smoothing_pa * spec.phi_smoothing_pa,
@@ -44,6 +44,20 @@ impl Inlet {
         ambient_coefficient * phi(p_amb_pa - p_ic_pa, self.d2_pa2)
     }
 
+    /// Slope of the duct flow `d W_in / d p_ic = -C_in sqrt(rho_amb) phi'(p_amb - p_ic)`
+    /// (kg/(s Pa)) given `C_in sqrt(rho_amb)`.
+    #[must_use]
+    pub fn flow_slope(&self, ambient_coefficient: f64, p_amb_pa: f64, p_ic_pa: f64) -> f64 {
+        -ambient_coefficient * phi_slope(p_amb_pa - p_ic_pa, self.d2_pa2)
+    }
+
+    /// Filling gain `gamma_a R_a T_amb / V_in` of eq. 1.1 (Pa s/kg): `dp_ic/dt` per kg/s of
+    /// net inflow.
+    #[must_use]
+    pub fn filling_gain(&self, t_amb_k: f64) -> f64 {
+        self.fill_per_k * t_amb_k
+    }
+
     /// Plenum pressure derivative `dp_ic/dt` (Pa/s) (eq. 1.1).
     #[inline]
     #[must_use]
@@ -59,7 +73,7 @@ mod tests {
     #[test]
     fn base_flow_gives_ten_mbar_loss() {
         let spec = PlantSpec::nominal();
-        let calibration = Calibration::from_spec(&spec).unwrap();
+        let calibration = PlantCalibration::from_spec(&spec).unwrap();
         let inlet = Inlet::new(&spec, &calibration);
         let coef = inlet.ambient_coefficient(spec.p_amb_pa, spec.t_amb_k);
         let w = inlet.flow(coef, spec.p_amb_pa, spec.p_amb_pa - 1000.0);

@@ -1,5 +1,7 @@
-//! Whole-programme simulation in two stages. Stage 1, [`simulate_trajectory`]: the noise-free
-//! open-loop trajectory (plant, actuators, sensor dynamics, actuator faults, disturbances).
+//! Whole-programme simulation in two stages. Stage 1, [`simulate_trajectory`]: the open-loop
+//! trajectory free of measurement noise (plant, actuators, sensor dynamics, actuator faults,
+//! disturbances, including the stochastic process disturbances of §4.1, which pass through the
+//! plant and are drawn from their own seed).
 //! Stage 2, [`measure`]: cheap application of seeded measurement noise and sensor faults to a
 //! trajectory, so that one plant trajectory serves many noise seeds. [`simulate`] does both in
 //! one call, and handles closed-loop programmes, where the controllers see the measured outputs
@@ -7,17 +9,22 @@
 
 use crate::disturbances::Disturbances;
 use crate::error::{Result, TurbineError};
+use crate::exponential::StepCache;
 use crate::faults::{ActuatorFaults, FaultTarget, ResolvedFault, SensorFaults};
 use crate::integrate::{IntegratorSettings, SAMPLE_TIME_SECS, SimState, Stepper};
 use crate::noise::{NoiseSigmas, NoiseStream};
 use crate::plant::{Exogenous, Plant};
+use crate::process_noise::{ProcessNoiseStream, unknown_inputs};
 use crate::programme::{ExcitationGenerator, Operation, Programme, Supervisor, SupervisorState};
-use crate::record::{N_INPUTS, N_OUTPUTS, N_SIGNALS, Record, Trajectory};
+use crate::record::{Record, Trajectory};
+use crate::schedule::ScheduledInputs;
+use crate::signal::{N_INPUTS, N_OUTPUTS, N_SIGNALS};
 
 /// Stage 1: the noise-free trajectory of an open-loop programme with the given actuator faults.
 ///
 /// The run starts from the trimmed steady state of the scheduled inputs at `L(0)` under the
-/// disturbances at `t = 0`.
+/// disturbances at `t = 0` (the process disturbances at their stationary draw `x(0)`). The
+/// trajectory logs the true unknown inputs of every sample.
 ///
 /// # Errors
 /// [`TurbineError::InvalidConfig`] for a closed-loop programme (use [`simulate`]), a sensor fault
@@ -75,14 +82,24 @@ pub fn measure(
     noise: &NoiseSigmas,
     seed: u64,
 ) -> Result<Record> {
-    let [a, m, y1, y2, y3, y4, y5, y6] = measure_signals(trajectory, sensor_faults, noise, seed)?;
+    measure_owned(trajectory.clone(), sensor_faults, noise, seed)
+}
+
+/// [`measure`] consuming the trajectory (no copy of its columns).
+fn measure_owned(
+    trajectory: Trajectory,
+    sensor_faults: &[ResolvedFault],
+    noise: &NoiseSigmas,
+    seed: u64,
+) -> Result<Record> {
+    let [a, m, y1, y2, y3, y4, y5, y6] = measure_signals(&trajectory, sensor_faults, noise, seed)?;
     let measured = Measured {
         inputs: [a, m],
         outputs: [y1, y2, y3, y4, y5, y6],
     };
     let mut all_faults = trajectory.actuator_faults.clone();
     all_faults.extend_from_slice(sensor_faults);
-    Ok(measured.into_record(trajectory.clone(), all_faults))
+    Ok(measured.into_record(trajectory, all_faults))
 }
 
 /// Stage 2 without copying the trajectory: only the eight measured columns, in
@@ -109,6 +126,9 @@ pub fn measure_signals(
     }
     let n = trajectory.len();
     let mut stream = NoiseStream::new(noise, seed);
+    if sensor_faults.is_empty() {
+        return noise_only(trajectory, &mut stream);
+    }
     let mut faults = SensorFaults::new(sensor_faults);
     let mut columns: [Vec<f64>; N_SIGNALS] = std::array::from_fn(|_| Vec::with_capacity(n));
     for (k, t) in trajectory.time_secs.iter().copied().enumerate() {
@@ -123,6 +143,36 @@ pub fn measure_signals(
         faults.measure(t, &mut values, &draws, 0..N_SIGNALS);
         for (col, v) in columns.iter_mut().zip(values) {
             col.push(v);
+        }
+    }
+    Ok(columns)
+}
+
+/// [`measure_signals`] without sensor faults: the noise-free columns plus the noise, drawn in the
+/// same order (eight per sample, signal order) and added the same way, so bit for bit the same.
+fn noise_only(trajectory: &Trajectory, stream: &mut NoiseStream) -> Result<[Vec<f64>; N_SIGNALS]> {
+    let n = trajectory.len();
+    let sources = trajectory
+        .commanded_inputs
+        .iter()
+        .chain(&trajectory.true_outputs);
+    let mut columns: [Vec<f64>; N_SIGNALS] = std::array::from_fn(|_| Vec::new());
+    for (col, source) in columns.iter_mut().zip(sources) {
+        let Some(values) = source.get(..n) else {
+            return Err(TurbineError::InvalidConfig {
+                name: "trajectory",
+                value: source.len() as f64,
+                reason: "columns shorter than the time column",
+            });
+        };
+        *col = values.to_vec();
+    }
+    for k in 0..n {
+        let draws = stream.next_sample();
+        for (col, draw) in columns.iter_mut().zip(draws) {
+            if let Some(v) = col.get_mut(k) {
+                *v += draw;
+            }
         }
     }
     Ok(columns)
@@ -157,7 +207,7 @@ pub fn simulate(
                 .collect();
             let trajectory =
                 simulate_trajectory(plant, programme, disturbances, &actuator, integrator)?;
-            let mut record = measure(&trajectory, &sensor, noise, seed)?;
+            let mut record = measure_owned(trajectory, &sensor, noise, seed)?;
             record.fault_active = fault_flags(faults, &record.time_secs);
             record.faults = faults.to_vec();
             Ok(record)
@@ -222,6 +272,7 @@ impl Measured {
             measured_inputs: self.inputs,
             true_outputs: trajectory.true_outputs,
             measured_outputs: self.outputs,
+            unknown_inputs: trajectory.unknown_inputs,
             faults,
             fault_active,
         }
@@ -234,7 +285,9 @@ struct Run<'a> {
     programme: &'a Programme,
     disturbances: &'a Disturbances,
     stepper: Stepper<'a>,
+    cache: StepCache,
     nominal: Exogenous,
+    process: Option<ProcessNoiseStream>,
     state: SimState,
     igv_excitation: ExcitationGenerator,
     fuel_excitation: ExcitationGenerator,
@@ -242,6 +295,7 @@ struct Run<'a> {
     sensor_faults: SensorFaults,
     noise: Option<NoiseStream>,
     supervisor: Option<SupervisorState>,
+    last_schedule: Option<(f64, ScheduledInputs)>,
     trajectory: Trajectory,
 }
 
@@ -258,7 +312,8 @@ impl<'a> Run<'a> {
         disturbances.validate()?;
         let stepper = Stepper::new(plant, *integrator, programme.connection)?;
         let nominal = Exogenous::nominal(plant.spec());
-        let exo0 = Run::exogenous_at(plant, programme, disturbances, &nominal, 0.0);
+        let process = ProcessNoiseStream::new(&disturbances.process)?;
+        let exo0 = Run::exogenous_at(plant, programme, disturbances, &nominal, 0.0, &process);
         let load0 = programme.load.load_at(0.0);
         let scheduled = plant.schedule().inputs(load0);
         let (steady, supervisor, noise) = match closed_loop {
@@ -283,8 +338,10 @@ impl<'a> Run<'a> {
             plant,
             programme,
             disturbances,
+            cache: stepper.cache(),
             stepper,
             nominal,
+            process,
             state: SimState::new(steady.state),
             igv_excitation: ExcitationGenerator::new(programme.igv_excitation, seed),
             fuel_excitation: ExcitationGenerator::new(
@@ -295,18 +352,30 @@ impl<'a> Run<'a> {
             sensor_faults: SensorFaults::new(faults),
             noise,
             supervisor,
+            last_schedule: None,
             trajectory,
         })
     }
 
+    /// The exogenous conditions of the sample at `t_secs`: profiles, then the current values of
+    /// the process disturbances (if on), then the islanded load.
     fn exogenous_at(
         plant: &Plant,
         programme: &Programme,
         disturbances: &Disturbances,
         nominal: &Exogenous,
         t_secs: f64,
+        process: &Option<ProcessNoiseStream>,
     ) -> Exogenous {
-        let mut exo = disturbances.exogenous(nominal, t_secs);
+        // With every profile zero the profile sum is `nominal` bit for bit: skip it.
+        let mut exo = if disturbances.profiles_are_zero() {
+            *nominal
+        } else {
+            disturbances.exogenous(nominal, t_secs)
+        };
+        if let Some(stream) = process {
+            exo = stream.apply(&exo);
+        }
         exo.load_w = programme.load.load_at(t_secs) * plant.base_power_w();
         exo
     }
@@ -320,7 +389,7 @@ impl<'a> Run<'a> {
         base_command: [f64; 2],
         scheduled: [f64; 2],
     ) -> Result<()> {
-        let actuators = &self.plant.actuators;
+        let actuators = &self.plant.model().actuators;
         let command = [
             actuators.clamp_igv(base_command[0] + self.igv_excitation.value(t, scheduled[0])),
             (base_command[1] + self.fuel_excitation.value(t, scheduled[1])).max(0.0),
@@ -331,19 +400,26 @@ impl<'a> Run<'a> {
             self.disturbances,
             &self.nominal,
             t,
+            &self.process,
         );
         let positions = [self.state.plant.igv_deg, self.state.plant.z_v_kg_s];
         let targets = self
             .actuator_faults
             .targets(t, command, positions, actuators);
         debug_assert_eq!(self.state.sample_idx, k as u64);
-        let sample = self.stepper.step(&mut self.state, &targets, &exo)?;
+        let sample = self
+            .stepper
+            .step_with(&mut self.state, &mut self.cache, &targets, &exo)?;
+        if let Some(stream) = self.process.as_mut() {
+            stream.advance();
+        }
         self.trajectory.push(
             t,
             load,
             command,
             [sample.point.igv_deg, sample.point.w_f_kg_s],
             sample.readings,
+            unknown_inputs(self.plant, &exo),
         );
         Ok(())
     }
@@ -351,8 +427,21 @@ impl<'a> Run<'a> {
     fn open_loop_sample(&mut self, k: usize) -> Result<()> {
         let t = k as f64 * SAMPLE_TIME_SECS;
         let load = self.programme.load.load_at(t);
-        let s = self.plant.schedule().inputs(load);
+        let s = self.scheduled(load);
         self.apply(k, t, load, [s.igv_deg, s.m_f_kg_s], [s.igv_deg, s.m_f_kg_s])
+    }
+
+    /// The scheduled inputs at `load_pu`, reused while the load set-point does not change (the
+    /// dwells of a load programme).
+    fn scheduled(&mut self, load_pu: f64) -> ScheduledInputs {
+        match self.last_schedule {
+            Some((load, inputs)) if load == load_pu => inputs,
+            _ => {
+                let inputs = self.plant.schedule().inputs(load_pu);
+                self.last_schedule = Some((load_pu, inputs));
+                inputs
+            }
+        }
     }
 
     /// Measures, controls, steps; returns the measured signals of sample `k`.
@@ -363,7 +452,7 @@ impl<'a> Run<'a> {
     ) -> Result<[f64; N_SIGNALS]> {
         let t = k as f64 * SAMPLE_TIME_SECS;
         let load = self.programme.load.load_at(t);
-        let s = self.plant.schedule().inputs(load);
+        let s = self.scheduled(load);
         let draws = self
             .noise
             .as_mut()

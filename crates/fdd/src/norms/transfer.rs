@@ -5,8 +5,9 @@
 
 use nalgebra::{Complex, DMatrix};
 
+use crate::linalg;
 use crate::norms::NormError;
-use crate::observer::{DesignError, FaultDirections, ResidualGenerator, linalg};
+use crate::observer::{DesignError, FaultDirections, ResidualGenerator};
 use crate::realise::StateSpace;
 
 /// `G(z) = D + C (zI - A)^{-1} B` with `A` `n x n`, `B` `n x s`, `C` `p x n`, `D` `p x s`.
@@ -152,6 +153,21 @@ impl TransferMatrix {
                 spectral_radius: self.spectral_radius,
             })
         }
+    }
+
+    /// The input columns `start .. start + width` (`G E` with `E` a column selection), sharing
+    /// `A`, `C` and the spectral radius; `None` out of range.
+    pub(crate) fn columns(&self, start: usize, width: usize) -> Option<Self> {
+        if start.checked_add(width)? > self.n_inputs() {
+            return None;
+        }
+        Some(Self {
+            a: self.a.clone(),
+            b: self.b.columns(start, width).into_owned(),
+            c: self.c.clone(),
+            d: self.d.columns(start, width).into_owned(),
+            spectral_radius: self.spectral_radius,
+        })
     }
 
     /// The blocks side by side, `[G_1 | G_2 | ..]`, with `A` and `C` of the first (callers pass
