@@ -6,13 +6,17 @@
 //! - `bench [--quick]`: run the criterion benches and print their figures.
 //! - `build-once`: prove that every later build shares the dependencies of the test build.
 //! - `lint`: clippy on the workspace crates, reusing the release build's dependencies.
+//! - `cluster --slurm N | --parallel N SCENARIO`: write the script that runs a scenario as N
+//!   shards on a Slurm cluster or with GNU parallel, and merges them.
 //! - `tidy`: the architecture invariants (also run by `cargo test --workspace` as a test).
 
 mod bench;
 mod build_once;
+mod cluster;
 mod json;
 mod lint;
 mod reproduce;
+mod shards;
 mod snapshot;
 mod tidy;
 
@@ -29,12 +33,17 @@ tasks:
   reproduce --check [--rel-tol X]   run the quick protocol and compare its CSV and JSON files with the
                                     snapshot results/quick/: every value that moved, exact by default,
                                     numbers within relative difference X with --rel-tol
+  reproduce --check --shards N      also run the quick protocol as N shards, merge them, and fail unless
+                                    the merge gives the bytes of the unsharded run
   reproduce --quick --bless         run the quick protocol and make it the snapshot results/quick/
   bench [--quick]                   run the criterion benches and print each one's figures
   build-once                        after the test build, check that building the binary, the benches
                                     and xtask compiles workspace crates only
   lint                              clippy (-D warnings) on every workspace target, reusing the
                                     dependencies of the release build
+  cluster (--slurm N | --parallel N) SCENARIO [--script FILE] [--parts DIR] [--out DIR] ...
+                                    write the script that runs SCENARIO as N shards on a Slurm job array
+                                    (and a dependent merge job) or with GNU parallel; --help for options
   tidy                              check the architecture invariants (ARCHITECTURE.md)";
 
 fn main() -> anyhow::Result<()> {
@@ -56,6 +65,7 @@ fn main() -> anyhow::Result<()> {
     match task.as_str() {
         "reproduce" => reproduce::run(&root, rest),
         "bench" => bench::run(&root, rest),
+        "cluster" => cluster::run(&root, rest),
         "build-once" => no_options(task).and_then(|()| build_once::run(&root)),
         "lint" => no_options(task).and_then(|()| lint::run(&root)),
         "tidy" => no_options(task).and_then(|()| tidy::run(&root)),

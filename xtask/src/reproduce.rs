@@ -6,6 +6,8 @@
 //!   `target/reproduce-check/` and compares its CSV and JSON files with the snapshot
 //!   `results/quick/` (see `snapshot.rs` for what is compared and how); it lists every value
 //!   that moved and fails if any did, or if a file appeared or disappeared.
+//!   With `--shards N` it then runs the quick protocol as N shards and merges them, and fails
+//!   unless the merge gives the bytes of the unsharded run (`shards.rs`).
 //! - `reproduce --quick --bless` runs the quick protocol the same way, lists what moved, and
 //!   replaces the snapshot's CSV and JSON files with the run's (the other files of
 //!   `results/quick/`, such as its README, stay).
@@ -26,7 +28,7 @@ pub(crate) const SNAPSHOT: &str = "results/quick";
 #[derive(Debug, PartialEq)]
 enum Mode {
     Run { quick: bool, out: Option<PathBuf> },
-    Check(Tolerance),
+    Check(Tolerance, Option<usize>),
     Bless,
 }
 
@@ -34,6 +36,7 @@ fn parse(args: &[String]) -> anyhow::Result<Mode> {
     let (mut quick, mut check, mut bless) = (false, false, false);
     let mut out = None;
     let mut rel_tol = None;
+    let mut shards = None;
     let mut iter = args.iter();
     while let Some(arg) = iter.next() {
         match arg.as_str() {
@@ -54,6 +57,15 @@ fn parse(args: &[String]) -> anyhow::Result<Mode> {
                     .with_context(|| format!("--rel-tol {text}: not a number >= 0"))?;
                 rel_tol = Some(tol);
             }
+            "--shards" => {
+                let text = iter.next().context("--shards needs a count")?;
+                let count: usize = text
+                    .parse()
+                    .ok()
+                    .filter(|n| (2..=64).contains(n))
+                    .with_context(|| format!("--shards {text}: a whole number in [2, 64]"))?;
+                shards = Some(count);
+            }
             other => bail!("unknown option `{other}` for reproduce\n\n{USAGE}"),
         }
     }
@@ -64,7 +76,9 @@ fn parse(args: &[String]) -> anyhow::Result<Mode> {
         }
         (true, false) => Ok(Mode::Check(
             rel_tol.map_or(Tolerance::Exact, Tolerance::Relative),
+            shards,
         )),
+        _ if shards.is_some() => bail!("--shards goes with --check"),
         _ if rel_tol.is_some() => bail!("--rel-tol goes with --check"),
         (false, true) => Ok(Mode::Bless),
         (false, false) => Ok(Mode::Run { quick, out }),
@@ -84,17 +98,33 @@ pub(crate) fn run(root: &Path, args: &[String]) -> anyhow::Result<()> {
             println!("reproduce: outputs written to {}", out.display());
             Ok(())
         }
-        Mode::Check(tol) => check(root, tol),
+        Mode::Check(tol, shards) => check(root, tol, shards),
         Mode::Bless => bless(root),
     }
 }
 
 fn gtfdd_run(root: &Path, scenario: &str, out: &Path) -> anyhow::Result<()> {
+    gtfdd(
+        root,
+        &["run", scenario, "--out", &out.display().to_string()],
+    )
+}
+
+/// `gtfdd ARGS` from the release build (built first if needed).
+fn gtfdd(root: &Path, args: &[&str]) -> anyhow::Result<()> {
     let mut cmd = cargo();
     cmd.current_dir(root)
-        .args(["run", "--release", "--package", "runner", "--bin", "gtfdd"])
-        .args(["--", "run", scenario, "--out"])
-        .arg(out);
+        .args([
+            "run",
+            "--release",
+            "--quiet",
+            "--package",
+            "runner",
+            "--bin",
+            "gtfdd",
+        ])
+        .arg("--")
+        .args(args);
     crate::run(cmd)
 }
 
@@ -109,13 +139,13 @@ fn fresh_quick_run(root: &Path) -> anyhow::Result<PathBuf> {
     Ok(dir)
 }
 
-fn check(root: &Path, tol: Tolerance) -> anyhow::Result<()> {
+fn check(root: &Path, tol: Tolerance, shards: Option<usize>) -> anyhow::Result<()> {
     let snapshot_dir = root.join(SNAPSHOT);
     if snapshot::snapshot_files(&snapshot_dir)?.is_empty() {
         bail!("no snapshot in {SNAPSHOT}/: create it with `cargo xtask reproduce --quick --bless`");
     }
     let run_dir = fresh_quick_run(root)?;
-    platform_note(&snapshot_dir, &run_dir, tol);
+    let other_platform = platform_note(&snapshot_dir, &run_dir, tol);
     let changes = snapshot::compare_dirs(&snapshot_dir, &run_dir, tol)?;
     let tol_text = match tol {
         Tolerance::Exact => "exact".to_owned(),
@@ -123,9 +153,22 @@ fn check(root: &Path, tol: Tolerance) -> anyhow::Result<()> {
     };
     if changes.is_empty() {
         println!("reproduce --check: the quick run matches {SNAPSHOT}/ ({tol_text})");
+        if let Some(count) = shards {
+            crate::shards::check(root, QUICK, &run_dir, count, |args| gtfdd(root, args))?;
+        }
         return Ok(());
     }
     eprint!("{}", snapshot::report(&changes));
+    if other_platform && tol == Tolerance::Exact {
+        eprintln!(
+            "reproduce --check: not failing: bit-identity is promised for the same build on the same platform only, \
+             and the snapshot comes from another one (see the note above); rerun with --rel-tol to bound the drift"
+        );
+        if let Some(count) = shards {
+            crate::shards::check(root, QUICK, &run_dir, count, |args| gtfdd(root, args))?;
+        }
+        return Ok(());
+    }
     bail!(
         "the quick run differs from {SNAPSHOT}/ ({tol_text}); the run is in {}.\n\
          If the change is intended, update the snapshot: cargo xtask reproduce --quick --bless",
@@ -136,13 +179,13 @@ fn check(root: &Path, tol: Tolerance) -> anyhow::Result<()> {
 /// Says when the snapshot was written by another build or platform than this run, so that a
 /// failure of the exact check is read for what it is (bit-identity is promised only for the same
 /// build on the same platform).
-fn platform_note(snapshot_dir: &Path, run_dir: &Path, tol: Tolerance) {
+fn platform_note(snapshot_dir: &Path, run_dir: &Path, tol: Tolerance) -> bool {
     let provenance = |dir: &Path| {
         let text = std::fs::read_to_string(dir.join("summary.json")).ok()?;
         json::parse(&text).ok()?.get("provenance").cloned()
     };
     let (Some(old), Some(new)) = (provenance(snapshot_dir), provenance(run_dir)) else {
-        return;
+        return false;
     };
     let fields = [
         "rustc_version",
@@ -166,6 +209,7 @@ fn platform_note(snapshot_dir: &Path, run_dir: &Path, tol: Tolerance) {
             }
         );
     }
+    !differing.is_empty()
 }
 
 fn bless(root: &Path) -> anyhow::Result<()> {
@@ -273,11 +317,11 @@ mod tests {
         );
         assert_eq!(
             parse(&args(&["--check"])).unwrap(),
-            Mode::Check(Tolerance::Exact)
+            Mode::Check(Tolerance::Exact, None)
         );
         assert_eq!(
             parse(&args(&["--check", "--rel-tol", "1e-9"])).unwrap(),
-            Mode::Check(Tolerance::Relative(1e-9))
+            Mode::Check(Tolerance::Relative(1e-9), None)
         );
         assert_eq!(parse(&args(&["--quick", "--bless"])).unwrap(), Mode::Bless);
         for bad in [

@@ -16,6 +16,7 @@ pub mod locate;
 pub mod output;
 pub mod pipeline;
 pub mod plant;
+pub mod provenance;
 pub mod recording;
 pub mod report;
 pub mod results;

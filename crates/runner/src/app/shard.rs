@@ -82,11 +82,17 @@ impl Shard {
 /// What identifies the build that computed a part: parts of different builds are not merged.
 #[must_use]
 pub fn build_id() -> String {
+    let build = crate::provenance::Provenance::current();
+    let dirty = match build.git_dirty {
+        Some(true) => ", modified",
+        Some(false) | None => "",
+    };
     format!(
-        "gtfdd {} (commit {}, {})",
-        env!("CARGO_PKG_VERSION"),
-        option_env!("GTFDD_GIT_COMMIT").unwrap_or("unknown"),
-        option_env!("GTFDD_TARGET").unwrap_or("unknown target")
+        "gtfdd {} (commit {}{dirty}, {}, {} profile)",
+        build.gtfdd_version,
+        build.git_commit.as_deref().unwrap_or("unknown"),
+        build.target_triple,
+        build.profile
     )
 }
 

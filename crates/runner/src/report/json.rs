@@ -10,6 +10,7 @@ use super::paper;
 use super::ratio::Ratio;
 use super::regimes::regime_ratios;
 use crate::design::PerDesign;
+use crate::provenance::Provenance;
 use crate::results::{
     CellResult, DirectAttempt, EStarSummary, FalseAlarms, FaultRunResult, IdentificationSummary,
     MdfCell, PerRule, RunResults, StageTime,
@@ -261,6 +262,8 @@ pub struct Summary<'a> {
     pub rerun_sdk_version: &'static str,
     /// Whether recordings were written.
     pub rrd_enabled: bool,
+    /// The build and machine that computed the run (the drift guard shows it, never compares it).
+    pub provenance: Provenance,
     /// The scenario file as given.
     pub scenario_file: String,
     /// Units.
@@ -447,6 +450,7 @@ pub fn summary(
         gtfdd_version: env!("CARGO_PKG_VERSION"),
         rerun_sdk_version: crate::recording::RERUN_VERSION,
         rrd_enabled: crate::recording::ENABLED && scn.outputs.rrd,
+        provenance: Provenance::current(),
         scenario_file: scenario_path.display().to_string(),
         units: Units {
             table1: "%^2 of the signal mean",
