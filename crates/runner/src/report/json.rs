@@ -8,6 +8,7 @@ use serde::ser::SerializeMap as _;
 
 use super::paper;
 use super::ratio::Ratio;
+use super::regime_map::{RegimeMapJson, regime_map};
 use super::regimes::regime_ratios;
 use crate::design::PerDesign;
 use crate::results::{
@@ -74,6 +75,8 @@ pub struct TableJson<T> {
 pub struct RegimeJson<'a> {
     /// Noise scale relative to `[noise]`.
     pub noise_scale: f64,
+    /// Process-disturbance scale (`[plant.process_noise]`'s sigmas times this; 0 is off).
+    pub process_scale: f64,
     /// Table 1 at this scale.
     pub table1: TableJson<f64>,
     /// Table 2 at this scale (`null` where not detected up to the cap).
@@ -90,6 +93,16 @@ pub struct RegimeJson<'a> {
     pub table2_ratio_classical_over_dead_beat: Vec<Option<f64>>,
     /// Measured false-alarm fraction per design under the scenario's rule.
     pub false_alarm_fraction: Vec<f64>,
+}
+
+/// `summary.json` `regime_map`: the summaries per ratio and every cell, `cells[process][noise]`.
+#[derive(Debug, Serialize)]
+pub struct RegimeMapOut<'a> {
+    /// Scales and the summary of each ratio.
+    #[serde(flatten)]
+    pub summary: RegimeMapJson,
+    /// Every cell as the one-axis study gives it.
+    pub cells: Vec<Vec<Option<RegimeJson<'a>>>>,
 }
 
 /// A record programme in the protocol.
@@ -271,8 +284,11 @@ pub struct Summary<'a> {
     pub table2: Option<TableJson<Option<f64>>>,
     /// Table 2 per load with the caps, `table2_detail[design][signal]`.
     pub table2_detail: Option<PerDesign<Named<&'a MdfCell>>>,
-    /// The regime study.
+    /// The regime study along the noise axis (at the main protocol's process scale).
     pub regimes: Vec<RegimeJson<'a>>,
+    /// The map over noise x process scales (method.md decision 11), when `[regimes]` has more
+    /// than one process scale.
+    pub regime_map: Option<RegimeMapOut<'a>>,
     /// The protocol.
     pub protocol: ProtocolJson,
     /// Identification diagnostics.
@@ -322,6 +338,7 @@ fn regime_json<'a>(scn: &Scenario, cell: &'a CellResult) -> RegimeJson<'a> {
     let ratios_t = regime_ratios(scn, cell);
     RegimeJson {
         noise_scale: cell.noise_scale,
+        process_scale: cell.process_scale,
         table1: table1_json(cell),
         table2: table2_json(cell),
         table2_detail: table2_detail(cell),
@@ -428,7 +445,15 @@ fn timings(results: &RunResults, total_secs: f64) -> Named<f64> {
             );
         } else {
             let total: f64 = cell.timings.iter().map(|t: &StageTime| t.secs).sum();
-            out.push((format!("regime noise x{}", cell.noise_scale), total));
+            let name = if cell.process_scale == 0.0 {
+                format!("regime noise x{}", cell.noise_scale)
+            } else {
+                format!(
+                    "regime noise x{} process x{}",
+                    cell.noise_scale, cell.process_scale
+                )
+            };
+            out.push((name, total));
         }
     }
     out.push(("total before writing outputs".to_owned(), total_secs));
@@ -460,6 +485,18 @@ pub fn summary(
             .regimes()
             .map(|cell| regime_json(scn, cell))
             .collect(),
+        regime_map: regime_map(scn, results).map(|map| RegimeMapOut {
+            summary: map.json(),
+            cells: results
+                .regime_grid
+                .iter()
+                .map(|row| {
+                    row.iter()
+                        .map(|&idx| results.cells.get(idx).map(|cell| regime_json(scn, cell)))
+                        .collect()
+                })
+                .collect(),
+        }),
         protocol: protocol_json(scn, results, main),
         identification: &main.identification,
         e_star: &main.e_star,

@@ -9,6 +9,7 @@ pub mod notes;
 pub mod paper;
 pub mod protocol;
 pub mod ratio;
+mod regime_map;
 pub mod regimes;
 pub mod runs;
 pub mod table1;
@@ -96,9 +97,27 @@ pub fn render(
     }
     let regime_cells: Vec<_> = results.regimes().collect();
     if !regime_cells.is_empty() {
-        let (md, csv, plots) = regimes::files(scn, main, &regime_cells)?;
+        let map = regime_map::regime_map(scn, results);
+        let grid: Vec<_> = if map.is_some() {
+            results
+                .regime_grid
+                .iter()
+                .flatten()
+                .filter_map(|&idx| results.cells.get(idx))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let map_md = map.as_ref().map(regime_map::RegimeMap::markdown);
+        let (md, csv, plots) = regimes::files(scn, main, &regime_cells, &grid, map_md.as_deref())?;
         out.push(Artifact::bytes("regimes.md", md.into_bytes()));
         out.push(Artifact::bytes("regimes.csv", csv));
+        if let (Some(map), true) = (&map, scn.outputs.figures) {
+            out.push(Artifact {
+                path: "figures/regime_map.png".to_owned(),
+                content: Content::HeatMapFigure(map.figure()),
+            });
+        }
         if scn.outputs.figures {
             out.push(Artifact {
                 path: "figures/regimes.png".to_owned(),

@@ -49,11 +49,16 @@ pub(super) fn regime_ratios(scn: &Scenario, result: &CellResult) -> RegimeRatios
     }
 }
 
-/// `regimes.md`, `regimes.csv` and the data of `figures/regimes.png`.
+/// `regimes.md`, `regimes.csv` and the data of `figures/regimes.png`: the one-axis study over
+/// `regimes` (the noise scales at the main protocol's process scale), then the map when there is
+/// one; the CSV holds every cell of the map (`grid`, in `[process][noise]` order) or, without a
+/// map, the one-axis cells.
 pub fn files(
     scn: &Scenario,
     main: &CellResult,
     regimes: &[&CellResult],
+    grid: &[&CellResult],
+    map_markdown: Option<&str>,
 ) -> anyhow::Result<(String, Vec<u8>, Vec<RatioPlot>)> {
     let per_scale: Vec<RegimeRatios> = regimes.iter().map(|r| regime_ratios(scn, r)).collect();
     let mut md = String::from("# Regime study: where the paper's ordering holds\n\n");
@@ -71,7 +76,18 @@ pub fn files(
         regimes.iter().map(|r| r.noise_scale).collect::<Vec<_>>(),
         protocol_text(scn, main)
     );
+    if map_markdown.is_some() {
+        let _ = writeln!(
+            md,
+            "The first four tables are the one-axis study at the main protocol's process-disturbance scale x{}; \
+             the map over both axes follows them.\n",
+            fmt_num(main.process_scale)
+        );
+    }
     md.push_str(&ratio_tables(&per_scale));
+    if let Some(map) = map_markdown {
+        md.push_str(map);
+    }
     md.push_str(
         "## False alarms (Monte Carlo rule, fraction of fault-free test windows with an alarm)\n\n",
     );
@@ -94,7 +110,8 @@ pub fn files(
         md.push_str(&bounds.join("\n"));
         md.push('\n');
     }
-    Ok((md, csv(regimes)?, plots))
+    let csv_cells = if grid.is_empty() { regimes } else { grid };
+    Ok((md, csv(csv_cells)?, plots))
 }
 
 /// The MDF cells behind the Table-2 ratio of `robust` on `sig` at one scale.
@@ -144,10 +161,11 @@ fn mdf_columns(cell: Option<&MdfCell>) -> [String; 3] {
     }
 }
 
-/// `regimes.csv`: one row per scale, table, ratio and signal.
+/// `regimes.csv`: one row per cell (noise and process scale), table, ratio and signal.
 fn csv(regimes: &[&CellResult]) -> anyhow::Result<Vec<u8>> {
     let header: Vec<String> = [
         "noise_scale",
+        "process_scale",
         "table",
         "ratio",
         "signal",
@@ -171,6 +189,7 @@ fn csv(regimes: &[&CellResult]) -> anyhow::Result<Vec<u8>> {
             for (k, ratio) in ratios(&mse.classical, &mse[robust]).into_iter().enumerate() {
                 let mut row = vec![
                     cell.noise_scale.to_string(),
+                    cell.process_scale.to_string(),
                     "table1".to_owned(),
                     name.clone(),
                     signal::OUTPUTS[k].name().to_owned(),
@@ -187,6 +206,7 @@ fn csv(regimes: &[&CellResult]) -> anyhow::Result<Vec<u8>> {
                 };
                 let mut row = vec![
                     cell.noise_scale.to_string(),
+                    cell.process_scale.to_string(),
                     "table2".to_owned(),
                     name.clone(),
                     sig.name().to_owned(),
