@@ -680,7 +680,7 @@ fn detection_section() -> Vec<Case> {
             "detection study without Table 2",
             doc("[detection]\n"),
             "detection",
-            (4, 1),
+            (4, 2),
             "needs an [mdf] section",
         ),
         case(
