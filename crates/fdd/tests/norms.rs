@@ -492,6 +492,7 @@ fn selection_table_is_consistent_and_picks_the_minimum() {
         criterion: NormKind::H2,
         aggregate: RegionAggregate::Max,
         region_weights: Some(weights.clone()),
+        max_spectral_radius: 1.0,
     };
     let selection = select_optimal_e(&sys, &faults, &config).unwrap();
     assert_eq!(selection.candidates.len(), 4);
@@ -544,6 +545,42 @@ fn selection_table_is_consistent_and_picks_the_minimum() {
         selection.e_star().unwrap(),
         &selection.candidates[selection.chosen].e
     );
+    // The radius bound: the chosen candidate excluded, the best of the others is chosen (scored
+    // as before); a bound below every radius leaves none.
+    let chosen_radius = selection.candidates[selection.chosen].spectral_radius;
+    let bounded = SelectConfig {
+        max_spectral_radius: chosen_radius,
+        ..config.clone()
+    };
+    match select_optimal_e(&sys, &faults, &bounded) {
+        Ok(sel) => {
+            assert!(sel.candidates[sel.chosen].spectral_radius < chosen_radius);
+            let best = (0..4)
+                .filter(|&i| sel.candidates[i].spectral_radius < chosen_radius)
+                .map(|i| sel.j(i).unwrap())
+                .fold(f64::INFINITY, f64::min);
+            assert_eq!(sel.j(sel.chosen).unwrap(), best);
+            assert_eq!(sel.candidates, selection.candidates);
+        }
+        Err(err) => assert!(
+            selection
+                .candidates
+                .iter()
+                .all(|c| c.spectral_radius >= chosen_radius),
+            "{err}"
+        ),
+    }
+    let none = SelectConfig {
+        max_spectral_radius: 0.0,
+        ..config.clone()
+    };
+    assert_eq!(
+        select_optimal_e(&sys, &faults, &none).unwrap_err(),
+        NormError::NoStableCandidate {
+            n_candidates: 4,
+            max_spectral_radius: 0.0
+        }
+    );
     // Every criterion and aggregation gives a valid choice.
     for criterion in [NormKind::H2, NormKind::HInf, NormKind::Dc] {
         for aggregate in [RegionAggregate::Max, RegionAggregate::Weighted] {
@@ -551,6 +588,7 @@ fn selection_table_is_consistent_and_picks_the_minimum() {
                 criterion,
                 aggregate,
                 region_weights: Some(weights.clone()),
+                max_spectral_radius: 1.0,
             };
             let sel = select_optimal_e(&sys, &faults, &config).unwrap();
             let best = (0..4)
@@ -591,13 +629,17 @@ fn unstable_candidates_are_skipped_and_bad_input_is_an_error() {
     let bad_faults = FaultDirections::all(&bad_sys, InputFaultKind::Actuator);
     assert_eq!(
         select_optimal_e(&bad_sys, &bad_faults, &SelectConfig::h2_max()).unwrap_err(),
-        NormError::NoStableCandidate { n_candidates: 3 }
+        NormError::NoStableCandidate {
+            n_candidates: 3,
+            max_spectral_radius: fdd::norms::DEFAULT_MAX_SPECTRAL_RADIUS
+        }
     );
     // Weights.
     let mut config = SelectConfig {
         criterion: NormKind::H2,
         aggregate: RegionAggregate::Weighted,
         region_weights: None,
+        max_spectral_radius: 1.0,
     };
     assert_eq!(
         select_optimal_e(&sys, &faults, &config).unwrap_err(),

@@ -897,7 +897,7 @@ fn rules_of_the_run() -> Vec<Case> {
             doc("[plant]\nstep_secs = 0.0001\n"),
             "plant.step_secs",
             (5, 1),
-            "0.0001 s gives 1000 integrator sub-steps per 0.1 s sample, which the plant refuses: invalid configuration `sub_steps` = 1000: must lie in [1, 100]",
+            "0.0001 s gives 1000 integrator sub-steps per 0.1 s sample, which the plant refuses: invalid configuration `step_secs` = 0.0001: must lie in [0.001, 0.1] s (1 to 100 sub-steps per sample)",
         ),
         case(
             "test record made too long by its pre-onset span",
@@ -1010,8 +1010,9 @@ fn duplicates() -> Vec<Case> {
 fn work_limits() -> Vec<Case> {
     vec![
         // Closed loop with the default scan (K = 26, B = 6 halvings of ln(1e5)/25 down to
-        // -ln(0.99)), 8 signals (2 actuators), L = 3, S = 40, W = 100 + 600 + 30,000 = 30,700:
-        // Table 2 = 3*2*3*26*W + 3*8*3*32*40*W = 2,843,679,600; calibration and false alarms
+        // -ln(0.99)), 8 signals (2 actuators, each searched in both signs: 6 + 4 = 10 searches),
+        // L = 3, S = 40, W = 100 + 600 + 30,000 = 30,700: Table 2 = 4*3*32*W (the actuator
+        // searches' cap trajectories) + 3*10*3*32*40*W = 3,548,428,800; calibration and false alarms
         // 300*3*W = 27,630,000 each; records 2*10,200; signal means 10,200. The window is the
         // factor furthest above its default (1300 samples), its horizon the longest span.
         case(
@@ -1021,7 +1022,7 @@ fn work_limits() -> Vec<Case> {
             ),
             "records.test.horizon_secs",
             (9, 1),
-            "the run would simulate about 2,898,970,200 plant samples (the Table 2 search: 2,843,679,600), more than the limit of 2,000,000,000",
+            "the run would simulate about 3,603,719,400 plant samples (the Table 2 search: 3,548,428,800), more than the limit of 2,000,000,000",
         ),
         // Open loop, C = 100,000, W = 100 + 600 + 100,000 = 100,700: calibration 2*3*C*3*W =
         // 181,260,000,000; false alarms 3*300*3*W = 271,890,000; trajectories 3*3*W = 906,300;

@@ -72,7 +72,15 @@ pub fn phi_slope(dp_pa: f64, d2_pa2: f64) -> f64 {
 #[inline(always)]
 pub(crate) fn guard<const EXACT: bool>(value: f64, lo: f64, hi: f64, ok: &mut bool) -> f64 {
     if EXACT {
-        value.clamp(lo, hi)
+        // Not `f64::clamp`, which panics on a NaN bound: a bound is NaN when the state is (a
+        // diverging step), and the NaN must reach the state check (`Unphysical::NonFinite`).
+        if value < lo {
+            lo
+        } else if value > hi {
+            hi
+        } else {
+            value
+        }
     } else {
         *ok &= value >= lo && value <= hi;
         value
@@ -162,6 +170,20 @@ impl PowerNear {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    #[test]
+    fn the_exact_guard_clamps_and_passes_nan_through_instead_of_panicking() {
+        let mut ok = true;
+        assert_eq!(guard::<true>(2.0, 0.0, 1.0, &mut ok), 1.0);
+        assert_eq!(guard::<true>(-2.0, 0.0, 1.0, &mut ok), 0.0);
+        assert_eq!(guard::<true>(0.5, 0.0, 1.0, &mut ok), 0.5);
+        // A NaN bound (the state diverged): no panic, the value goes on to the state check.
+        assert_eq!(guard::<true>(0.5, f64::NAN, f64::INFINITY, &mut ok), 0.5);
+        assert!(guard::<true>(f64::NAN, 0.0, 1.0, &mut ok).is_nan());
+        let mut ok = true;
+        guard::<false>(2.0, 0.0, 1.0, &mut ok);
+        assert!(!ok);
+    }
 
     /// `|C(e, 6)|`, the first neglected binomial coefficient of the series.
     fn first_neglected(e: f64) -> f64 {

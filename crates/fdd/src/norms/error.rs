@@ -61,11 +61,15 @@ pub enum NormError {
     /// The region-weighted aggregate was requested without weights.
     #[error("the region-weighted criterion needs region weights")]
     MissingRegionWeights,
-    /// No candidate distribution gives a stable observer.
-    #[error("none of the {n_candidates} candidate distributions gives a stable observer")]
+    /// No candidate distribution gives an observer with a spectral radius below the bound.
+    #[error(
+        "none of the {n_candidates} candidate distributions gives an observer with spectral radius below {max_spectral_radius}"
+    )]
     NoStableCandidate {
         /// Number of candidates tried.
         n_candidates: usize,
+        /// The bound ([`crate::norms::SelectConfig::max_spectral_radius`]).
+        max_spectral_radius: f64,
     },
 }
 

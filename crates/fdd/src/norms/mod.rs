@@ -20,7 +20,7 @@ pub use hinf::{
     hinf_norm_columns,
 };
 pub use select::{
-    Candidate, CandidateId, DesignScore, NormKind, NormTriple, RegionAggregate, SelectConfig,
-    Selection, score_design, select_optimal_e,
+    Candidate, CandidateId, DEFAULT_MAX_SPECTRAL_RADIUS, DesignScore, NormKind, NormTriple,
+    RegionAggregate, SelectConfig, Selection, score_design, select_optimal_e,
 };
 pub use transfer::TransferMatrix;

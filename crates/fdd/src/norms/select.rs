@@ -77,7 +77,17 @@ pub struct SelectConfig {
     /// Region weights `π_j` (for example the fraction of data in each region; normalised to sum
     /// 1). When given, the weighted scores are reported whatever `aggregate` is.
     pub region_weights: Option<Vec<f64>>,
+    /// The largest spectral radius of `A - E_i C` a candidate may have to be chosen (method.md
+    /// §3.5a: the decoupled residual settles like `ρ(A - E* C)^t`, so a candidate with a zero
+    /// of `D_i` next to the unit circle needs a warm-up of about `5 / -ln ρ` samples, longer
+    /// than any record). Candidates above it are still scored and reported. `1.0` admits every
+    /// stable candidate; [`DEFAULT_MAX_SPECTRAL_RADIUS`] is the default.
+    pub max_spectral_radius: f64,
 }
+
+/// The default [`SelectConfig::max_spectral_radius`]: `0.9999`, a warm-up of at most about
+/// 50,000 samples (5 time constants of the slowest observer mode).
+pub const DEFAULT_MAX_SPECTRAL_RADIUS: f64 = 0.9999;
 
 /// The scores of one design `(K_i, W_i)`.
 #[derive(Debug, Clone, PartialEq)]
@@ -142,6 +152,7 @@ impl SelectConfig {
             criterion: NormKind::H2,
             aggregate: RegionAggregate::Max,
             region_weights: None,
+            max_spectral_radius: DEFAULT_MAX_SPECTRAL_RADIUS,
         }
     }
 }
@@ -176,8 +187,9 @@ impl Selection {
 ///
 /// # Errors
 /// [`NormError::MissingRegionWeights`], [`NormError::RegionWeightsLength`] or
-/// [`NormError::RegionWeight`] for bad weights, [`NormError::NoStableCandidate`] if every
-/// candidate is unstable, plus the errors of the norms.
+/// [`NormError::RegionWeight`] for bad weights, [`NormError::NoStableCandidate`] if no candidate
+/// has a spectral radius below [`SelectConfig::max_spectral_radius`], plus the errors of the
+/// norms.
 pub fn select_optimal_e(
     sys: &StateSpace,
     faults: &FaultDirections,
@@ -221,7 +233,14 @@ pub fn select_optimal_e(
         criterion: config.criterion,
         aggregate: config.aggregate,
     };
+    let eligible = |idx: usize| {
+        selection
+            .candidates
+            .get(idx)
+            .is_some_and(|c| c.spectral_radius < config.max_spectral_radius)
+    };
     let best = (0..selection.candidates.len())
+        .filter(|&idx| eligible(idx))
         .filter_map(|idx| selection.j(idx).map(|j| (idx, j)))
         .fold(None, |best: Option<(usize, f64)>, (idx, j)| match best {
             Some((_, best_j)) if j >= best_j => best,
@@ -234,6 +253,7 @@ pub fn select_optimal_e(
         }
         None => Err(NormError::NoStableCandidate {
             n_candidates: selection.candidates.len(),
+            max_spectral_radius: config.max_spectral_radius,
         }),
     }
 }

@@ -73,8 +73,14 @@ pub fn check(path: &Path) -> anyhow::Result<String> {
         let names: Vec<&str> = mdf.signals.iter().map(|s| s.name()).collect();
         let _ = write!(text, "\n  Table 2 over {}", names.join(", "));
     }
-    if let Some(scales) = &scn.regimes {
-        let _ = write!(text, "\n  regime study at noise scales {scales:?}");
+    if let Some(regimes) = &scn.regimes {
+        let _ = write!(
+            text,
+            "\n  regime study: noise scales {:?} x process scales {:?} ({} runs of the protocol with the main one)",
+            regimes.noise_scales,
+            regimes.process_scales,
+            crate::scenario::plan::plan(&scn).len()
+        );
     }
     let _ = write!(text, "\n  explicit faults: {}", scn.faults.len());
     Ok(text)

@@ -123,45 +123,7 @@ pub(crate) fn lines_layout(spec: &LinesSpec) -> FigureLayout {
     let curves = || spec.panels.iter().flat_map(|p| &p.curves);
     let detectors = first_seen(curves().map(|c| &c.detector));
     let groups = first_seen(curves().map(|c| &c.group));
-    let detector_of = |c: &CurveSpec| detectors.iter().position(|d| *d == c.detector).unwrap_or(0);
-    let group_of = |c: &CurveSpec| groups.iter().position(|g| *g == c.group).unwrap_or(0);
-
-    // Legends: detectors (black, by line style and marker), groups (by colour), references.
-    let detector_swatch = |idx: usize| {
-        let stroke = detector_stroke(idx, BLACK);
-        match (spec.look.line, spec.look.markers) {
-            (true, true) => Swatch::LineMarker(stroke, detector_marker(idx, BLACK)),
-            (false, true) => Swatch::Marker(detector_marker(idx, BLACK)),
-            _ => Swatch::Line(stroke),
-        }
-    };
-    let detector_entries: Vec<(String, Swatch)> = detectors
-        .iter()
-        .enumerate()
-        .map(|(idx, d)| (d.clone(), detector_swatch(idx)))
-        .collect();
-    let group_entries: Vec<(String, Swatch)> = groups
-        .iter()
-        .enumerate()
-        .map(|(idx, g)| {
-            (
-                g.clone(),
-                Swatch::Line(Stroke::solid(style::palette(idx), 4)),
-            )
-        })
-        .collect();
-    let mut reference_entries = spec.extra_entries.clone();
-    if let Some(text) = &spec.diagonal {
-        reference_entries.push((text.clone(), Swatch::Line(DIAGONAL)));
-    }
-    let legend_specs: Vec<LegendSpec<'_>> = [
-        (Some("detector"), detector_entries),
-        (Some(spec.group_title.as_str()), group_entries),
-        (None, reference_entries),
-    ]
-    .into_iter()
-    .filter(|(_, entries)| !entries.is_empty())
-    .collect();
+    let legend_specs = legend_specs(spec, &detectors, &groups);
     let legend_w = legend_specs
         .iter()
         .map(|(title, entries)| Legend::column(*title, entries.clone(), 0, 0).frame.width())
@@ -206,75 +168,7 @@ pub(crate) fn lines_layout(spec: &LinesSpec) -> FigureLayout {
         if col > 0 {
             y.label.clear();
         }
-        let mut marks = Vec::new();
-        if spec.diagonal.is_some() {
-            let (lo, hi) = (x.min.max(y.min), x.max.min(y.max));
-            marks.push(Mark::Line {
-                points: vec![DataPoint { x: lo, y: lo }, DataPoint { x: hi, y: hi }],
-                stroke: DIAGONAL,
-            });
-        }
-        for curve in &panel.curves {
-            let band: Vec<&Interval> = curve
-                .band
-                .iter()
-                .filter(|b| x.contains(b.x) && y.contains(b.low) && y.contains(b.high))
-                .collect();
-            if band.len() >= 2 {
-                let mut polygon: Vec<DataPoint> = band
-                    .iter()
-                    .map(|b| DataPoint { x: b.x, y: b.high })
-                    .collect();
-                polygon.extend(band.iter().rev().map(|b| DataPoint { x: b.x, y: b.low }));
-                marks.push(Mark::Fill {
-                    polygon,
-                    colour: style::palette(group_of(curve)),
-                    opacity: BAND_OPACITY,
-                });
-            }
-        }
-        for curve in &panel.curves {
-            let colour = style::palette(group_of(curve));
-            let d = detector_of(curve);
-            let pieces = split_at_gaps(&curve.points, &x, &y);
-            for whisker in curve
-                .whiskers
-                .iter()
-                .filter(|w| x.contains(w.x) && y.contains(w.low) && y.contains(w.high))
-            {
-                marks.push(Mark::Whisker {
-                    x: whisker.x,
-                    low: whisker.low,
-                    high: whisker.high,
-                    stroke: Stroke::solid(colour, 2),
-                });
-            }
-            if spec.look.line {
-                let stroke = if spec.look.markers {
-                    Stroke {
-                        width_px: 1,
-                        ..detector_stroke(d, colour)
-                    }
-                } else {
-                    detector_stroke(d, colour)
-                };
-                marks.extend(
-                    pieces
-                        .iter()
-                        .filter(|p| p.len() >= 2)
-                        .map(|points| Mark::Line {
-                            points: points.clone(),
-                            stroke,
-                        }),
-                );
-            }
-            if spec.look.markers {
-                marks.push(Mark::Markers {
-                    points: pieces.into_iter().flatten().collect(),
-                    marker: detector_marker(d, colour),
-                });
-            }
-        }
+        let marks = panel_marks(spec, panel, &x, &y, &detectors, &groups);
         panels.push(Panel {
             title: panel.title.clone(),
             frame,
@@ -291,6 +185,133 @@ pub(crate) fn lines_layout(spec: &LinesSpec) -> FigureLayout {
         legends.push(legend);
     }
     FigureLayout::assemble(width, title, panels, legends, Vec::new(), &spec.notes)
+}
+
+/// The legends: detectors (black, by line style and marker), groups (by colour), references.
+fn legend_specs<'a>(
+    spec: &'a LinesSpec,
+    detectors: &[String],
+    groups: &[String],
+) -> Vec<LegendSpec<'a>> {
+    let detector_swatch = |idx: usize| {
+        let stroke = detector_stroke(idx, BLACK);
+        match (spec.look.line, spec.look.markers) {
+            (true, true) => Swatch::LineMarker(stroke, detector_marker(idx, BLACK)),
+            (false, true) => Swatch::Marker(detector_marker(idx, BLACK)),
+            _ => Swatch::Line(stroke),
+        }
+    };
+    let detector_entries: Vec<(String, Swatch)> = detectors
+        .iter()
+        .enumerate()
+        .map(|(idx, d)| (d.clone(), detector_swatch(idx)))
+        .collect();
+    let group_entries: Vec<(String, Swatch)> = groups
+        .iter()
+        .enumerate()
+        .map(|(idx, g)| {
+            (
+                g.clone(),
+                Swatch::Line(Stroke::solid(style::palette(idx), 4)),
+            )
+        })
+        .collect();
+    let mut reference_entries = spec.extra_entries.clone();
+    if let Some(text) = &spec.diagonal {
+        reference_entries.push((text.clone(), Swatch::Line(DIAGONAL)));
+    }
+    [
+        (Some("detector"), detector_entries),
+        (Some(spec.group_title.as_str()), group_entries),
+        (None, reference_entries),
+    ]
+    .into_iter()
+    .filter(|(_, entries)| !entries.is_empty())
+    .collect()
+}
+
+/// The marks of one panel: the diagonal, the confidence bands under every curve, then each
+/// curve's whiskers, line pieces (broken at gaps) and markers.
+fn panel_marks(
+    spec: &LinesSpec,
+    panel: &PanelSpec,
+    x: &Axis,
+    y: &Axis,
+    detectors: &[String],
+    groups: &[String],
+) -> Vec<Mark> {
+    let detector_of = |c: &CurveSpec| detectors.iter().position(|d| *d == c.detector).unwrap_or(0);
+    let group_of = |c: &CurveSpec| groups.iter().position(|g| *g == c.group).unwrap_or(0);
+    let mut marks = Vec::new();
+    if spec.diagonal.is_some() {
+        let (lo, hi) = (x.min.max(y.min), x.max.min(y.max));
+        marks.push(Mark::Line {
+            points: vec![DataPoint { x: lo, y: lo }, DataPoint { x: hi, y: hi }],
+            stroke: DIAGONAL,
+        });
+    }
+    for curve in &panel.curves {
+        let band: Vec<&Interval> = curve
+            .band
+            .iter()
+            .filter(|b| x.contains(b.x) && y.contains(b.low) && y.contains(b.high))
+            .collect();
+        if band.len() >= 2 {
+            let mut polygon: Vec<DataPoint> = band
+                .iter()
+                .map(|b| DataPoint { x: b.x, y: b.high })
+                .collect();
+            polygon.extend(band.iter().rev().map(|b| DataPoint { x: b.x, y: b.low }));
+            marks.push(Mark::Fill {
+                polygon,
+                colour: style::palette(group_of(curve)),
+                opacity: BAND_OPACITY,
+            });
+        }
+    }
+    for curve in &panel.curves {
+        let colour = style::palette(group_of(curve));
+        let d = detector_of(curve);
+        let pieces = split_at_gaps(&curve.points, x, y);
+        for whisker in curve
+            .whiskers
+            .iter()
+            .filter(|w| x.contains(w.x) && y.contains(w.low) && y.contains(w.high))
+        {
+            marks.push(Mark::Whisker {
+                x: whisker.x,
+                low: whisker.low,
+                high: whisker.high,
+                stroke: Stroke::solid(colour, 2),
+            });
+        }
+        if spec.look.line {
+            let stroke = if spec.look.markers {
+                Stroke {
+                    width_px: 1,
+                    ..detector_stroke(d, colour)
+                }
+            } else {
+                detector_stroke(d, colour)
+            };
+            marks.extend(
+                pieces
+                    .iter()
+                    .filter(|p| p.len() >= 2)
+                    .map(|points| Mark::Line {
+                        points: points.clone(),
+                        stroke,
+                    }),
+            );
+        }
+        if spec.look.markers {
+            marks.push(Mark::Markers {
+                points: pieces.into_iter().flatten().collect(),
+                marker: detector_marker(d, colour),
+            });
+        }
+    }
+    marks
 }
 
 /// Opacity of a confidence band.

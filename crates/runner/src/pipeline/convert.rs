@@ -159,6 +159,7 @@ pub fn e_star(ident: &Identified) -> EStarSummary {
     EStarSummary {
         criterion: format!("{:?}", sel.criterion),
         chosen: sel.chosen_candidate().map(|c| candidate_name(c.id)),
+        max_spectral_radius: fdd::norms::DEFAULT_MAX_SPECTRAL_RADIUS,
         candidates: sel
             .candidates
             .iter()

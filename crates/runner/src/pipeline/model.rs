@@ -319,6 +319,7 @@ fn select_e_star(
         criterion,
         aggregate: RegionAggregate::Max,
         region_weights: Some(region_fractions.to_vec()),
+        max_spectral_radius: fdd::norms::DEFAULT_MAX_SPECTRAL_RADIUS,
     };
     fdd::select_optimal_e(sys, &faults, &select).context("selecting E*")
 }

@@ -114,6 +114,23 @@ fn join(items: &[String]) -> String {
 #[must_use]
 pub fn table1(scn: &Scenario, cell: &CellResult, ours: &[(Design, Vec<Ratio>)]) -> Vec<String> {
     let mut notes = Vec::new();
+    let bound = cell.e_star.max_spectral_radius;
+    let excluded: Vec<String> = cell
+        .e_star
+        .candidates
+        .iter()
+        .filter(|c| c.spectral_radius >= bound && c.j_max.is_some())
+        .map(|c| format!("{} (ρ = {})", c.candidate, c.spectral_radius))
+        .collect();
+    if !excluded.is_empty() {
+        notes.push(format!(
+            "- E*: {} not eligible: ρ(A - E C) >= {bound}, so K = E would need a warm-up of more than {} samples \
+             (5 time constants of its slowest mode; a zero of D_i next to the unit circle); E* = {} is the best of the others.",
+            join(&excluded),
+            (5.0 / -bound.ln()).round(),
+            cell.e_star.chosen.as_deref().unwrap_or("none"),
+        ));
+    }
     for (design, ratios) in ours {
         let against: Vec<(usize, Ratio)> = ratios
             .iter()

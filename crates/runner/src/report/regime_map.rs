@@ -9,7 +9,7 @@ use std::fmt::Write as _;
 
 use serde::Serialize;
 
-use super::format::{fmt_num, md_table};
+use super::format::md_table;
 use super::paper;
 use super::ratio::{Ratio, ratios};
 use super::regimes::{RegimeRatios, regime_ratios};
@@ -163,11 +163,7 @@ impl RegimeMap {
              regimes.csv gives every ratio of every cell; figures/regime_map.png shows the medians.\n"
         );
         let header: Vec<String> = std::iter::once("process \\ noise".to_owned())
-            .chain(
-                self.noise_scales
-                    .iter()
-                    .map(|s| format!("x{}", fmt_num(*s))),
-            )
+            .chain(self.noise_scales.iter().map(|s| format!("x{s}")))
             .collect();
         for (k, title) in TITLES.iter().enumerate() {
             let rows: Vec<Vec<String>> = self
@@ -175,7 +171,7 @@ impl RegimeMap {
                 .iter()
                 .zip(&self.cells)
                 .map(|(process, row)| {
-                    std::iter::once(format!("x{}", fmt_num(*process)))
+                    std::iter::once(format!("x{process}"))
                         .chain(row.iter().map(|cell| {
                             cell.as_ref()
                                 .map_or_else(|| "—".to_owned(), |c| c.summaries[k].text())
@@ -202,13 +198,8 @@ impl RegimeMap {
     /// One line per ratio: the cells where the paper's ordering holds on every output or signal,
     /// those where a majority agrees, and the largest ratio of the map.
     fn finding(&self, k: usize, title: &str) -> String {
-        let name = |c: &MapCell| {
-            format!(
-                "(noise x{}, process x{})",
-                fmt_num(c.noise_scale),
-                fmt_num(c.process_scale)
-            )
-        };
+        let name =
+            |c: &MapCell| format!("(noise x{}, process x{})", c.noise_scale, c.process_scale);
         let list = |cells: Vec<&MapCell>| {
             if cells.is_empty() {
                 "none".to_owned()

@@ -81,7 +81,7 @@ pub fn files(
             md,
             "The first four tables are the one-axis study at the main protocol's process-disturbance scale x{}; \
              the map over both axes follows them.\n",
-            fmt_num(main.process_scale)
+            main.process_scale
         );
     }
     md.push_str(&ratio_tables(&per_scale));

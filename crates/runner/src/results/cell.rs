@@ -228,6 +228,9 @@ pub struct EStarSummary {
     pub criterion: String,
     /// The chosen candidate.
     pub chosen: Option<String>,
+    /// Candidates with `ρ(A - E C)` at or above this are scored but not chosen (their warm-up
+    /// would outlast the records; fdd's `SelectConfig::max_spectral_radius`).
+    pub max_spectral_radius: f64,
     /// Every candidate.
     pub candidates: Vec<EStarCandidate>,
 }

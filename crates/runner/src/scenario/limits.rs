@@ -403,12 +403,14 @@ mod tests {
         assert_eq!(stage(&work, Stage::Trajectories), samples(3_000, 3_000));
         assert_eq!(stage(&work, Stage::Calibration), samples(0, 360_000));
         assert_eq!(stage(&work, Stage::FalseAlarms), samples(0, 60_000));
-        // Plant 1 x 1 x (2 x 7 + 3 x 8) x 500 x 2; residual (3 x 20 x 500 + 3 x 1 x 500 +
-        // 3 x 1 x 15 x 500) x 2.
-        assert_eq!(stage(&work, Stage::Table2), samples(38_000, 108_000));
+        // alpha is searched in both signs (2 actuator searches), each with a cap trajectory per
+        // scan size and bisection step and each design's bisections:
+        // plant 2 x 1 x (2 x 7 + 8 + 3 x 8) x 500 x 2 = 92,000; residual (3 x 1 x 20 x 500 +
+        // 3 x 1 x 1 x 500 + 3 x 2 x 1 x 15 x 500) x 2 = 153,000.
+        assert_eq!(stage(&work, Stage::Table2), samples(92_000, 153_000));
         assert_eq!(stage(&work, Stage::FaultRuns), samples(10_000, 30_000));
-        assert_eq!(work.plant_samples(), 61_500);
-        assert_eq!(work.residual_samples(), 573_600);
+        assert_eq!(work.plant_samples(), 115_500);
+        assert_eq!(work.residual_samples(), 618_600);
     }
 
     #[test]
@@ -417,11 +419,13 @@ mod tests {
         assert_eq!(stage(&work, Stage::Trajectories), samples(0, 0));
         assert_eq!(stage(&work, Stage::Calibration), samples(60_000, 180_000));
         assert_eq!(stage(&work, Stage::FalseAlarms), samples(20_000, 60_000));
-        // Plant (3 x 1 x 1 x 7 x 500 + 3 x 2 x 1 x 15 x 20 x 500) x 2; residual the searches.
-        assert_eq!(stage(&work, Stage::Table2), samples(1_821_000, 1_800_000));
+        // Every seed of every size is a plant run: searches 3 designs x (1 sensor + 2 signs of
+        // alpha) x 1 load x 15 sizes x 20 seeds x 500 = 1,350,000 per cell, plus alpha's cap
+        // trajectories 2 x 1 x 15 x 500 = 15,000; x 2 cells. Residual: the searches.
+        assert_eq!(stage(&work, Stage::Table2), samples(2_730_000, 2_700_000));
         assert_eq!(stage(&work, Stage::FaultRuns), samples(10_000, 30_000));
-        assert_eq!(work.plant_samples(), 1_921_500);
-        assert_eq!(work.residual_samples(), 2_082_600);
+        assert_eq!(work.plant_samples(), 2_830_500);
+        assert_eq!(work.residual_samples(), 2_982_600);
     }
 
     #[test]
