@@ -56,6 +56,17 @@ enum Command {
     },
     /// List the plant parameters that `[plant.params]` can override.
     Params,
+    /// Open a recording (`.rrd`) in the Rerun viewer found on PATH (version 0.36).
+    View {
+        /// The recording.
+        file: PathBuf,
+        /// Serve the web viewer and open it in the browser instead of the native viewer.
+        #[arg(long)]
+        web: bool,
+        /// Open the file even if the viewer's minor version is not the recordings' one.
+        #[arg(long)]
+        any_version: bool,
+    },
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -90,7 +101,7 @@ fn main() -> ExitCode {
                 .map(|line| line.trim().trim_start_matches("error: "))
                 .collect();
             let cause = if err.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
-                "a command is required: run, check, simulate or params".to_owned()
+                "a command is required: run, check, simulate, params or view".to_owned()
             } else {
                 cause.join(" ")
             };
@@ -138,5 +149,10 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
             print!("{}", runner::app::params_table());
             Ok(())
         }
+        Command::View {
+            file,
+            web,
+            any_version,
+        } => runner::app::view(&file, runner::app::ViewOptions { web, any_version }),
     }
 }

@@ -457,6 +457,9 @@ pub struct FaultRun {
 pub struct OutputConfig {
     /// Write `.rrd` recordings.
     pub rrd: bool,
+    /// Write the Table-2 recordings (one per `[mdf]` signal, each design at its minimal detectable
+    /// fault).
+    pub rrd_table2: bool,
     /// Log every n-th sample.
     pub decimation: usize,
     /// Draw PNG figures.
@@ -1726,6 +1729,7 @@ impl Ctx<'_> {
     ) -> Res<OutputConfig> {
         let spec = spec.unwrap_or(spec::OutputsSpec {
             rrd: None,
+            rrd_table2: None,
             decimation: None,
             figures: None,
             figure_fault: None,
@@ -1753,6 +1757,7 @@ impl Ctx<'_> {
         };
         Ok(OutputConfig {
             rrd: spec.rrd.unwrap_or(true),
+            rrd_table2: spec.rrd_table2.unwrap_or(false),
             decimation: self.count(
                 &key.key("decimation"),
                 spec.decimation.unwrap_or(1),
@@ -1805,6 +1810,21 @@ impl Ctx<'_> {
                         "load {} % is not one of the test loads {:?} (records.test.loads_pct)",
                         fault.load_pct, scn.test.loads_pct
                     ),
+                ));
+            }
+        }
+        if scn.outputs.rrd_table2 {
+            let key = root.key("outputs").key("rrd_table2");
+            if scn.mdf.is_none() {
+                return Err(self.err(
+                    &key,
+                    "the Table-2 recordings need a [mdf] section (the minimal detectable faults they show)",
+                ));
+            }
+            if !crate::recording::ENABLED {
+                return Err(self.err(
+                    &key,
+                    "this gtfdd was built without the `rrd` feature: set outputs.rrd_table2 = false or rebuild with default features",
                 ));
             }
         }

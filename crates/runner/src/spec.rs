@@ -293,6 +293,8 @@ pub struct FaultSpec {
 pub struct OutputsSpec {
     /// Write `.rrd` recordings of the logged runs.
     pub rrd: Option<bool>,
+    /// Write the Table-2 recordings (one per `[mdf]` signal).
+    pub rrd_table2: Option<bool>,
     /// Log every n-th sample to the recordings.
     pub decimation: Option<u64>,
     /// Draw the PNG figures.

@@ -1,8 +1,10 @@
 //! The commands of the `gtfdd` binary as library functions: `run`, `check`, `simulate`, `params`,
+//! `view`,
 //! plus the error and panic reporting of the command line. This is the one layer that reads the
 //! inputs, drives the pipeline, renders and writes the outputs, and talks to the terminal.
 
 pub mod console;
+pub mod view;
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -17,6 +19,8 @@ use crate::plant::{PlantSetup, check_param};
 use crate::scenario::{self, FaultRun, Scenario};
 use crate::seeds::{Stream, derive};
 use crate::{faults, pipeline, report};
+
+pub use self::view::{ViewOptions, view};
 
 /// Installs a panic hook that turns an unexpected panic into one bug-report line on stderr instead
 /// of Rust's panic message (a panic is always a bug of gtfdd, never a user error).

@@ -19,6 +19,7 @@ pub mod residuals;
 pub mod runs;
 pub mod table1;
 pub mod table2;
+pub mod table2_runs;
 
 use std::time::Instant;
 
@@ -220,6 +221,15 @@ pub fn run_cell(
     } else {
         runs::FaultRuns::default()
     };
+    let table2_recordings = if cell.main && scn.outputs.rrd_table2 {
+        timings
+            .time("table 2 recordings", || {
+                table2_runs::table2_recordings(&bench, scn, &calibrated, table2.as_ref())
+            })
+            .with_context(|| format!("{label}: Table-2 recordings"))?
+    } else {
+        Vec::new()
+    };
     let igv = IgvFacts {
         positions_deg: bench.igv_positions_deg(),
         stop_deg: ctx.setup.plant.spec().igv_max_deg,
@@ -241,6 +251,7 @@ pub fn run_cell(
         igv,
         faults: fault_runs.results,
         logged: fault_runs.logged,
+        table2_recordings,
         timings: timings.0,
     })
 }

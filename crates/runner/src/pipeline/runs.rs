@@ -102,11 +102,7 @@ pub fn fault_runs(
                     write_recording: fault.log && scn.outputs.rrd,
                     figures,
                     record: record_series(record),
-                    residuals: residuals.map(|_, r| {
-                        r.column_iter()
-                            .map(|col| col.iter().copied().collect())
-                            .collect()
-                    }),
+                    residuals: residual_columns(residuals),
                     verdicts: verdicts.map(|_, v| verdict(*v)),
                 });
             }
@@ -201,7 +197,17 @@ pub fn verdict(outcome: Outcome) -> Verdict {
     }
 }
 
-fn record_series(record: &turbine::Record) -> RecordSeries {
+/// The residuals of every design as one vector per component (for the recordings and figures).
+pub(super) fn residual_columns(residuals: &PerDesign<DMatrix<f64>>) -> PerDesign<Vec<Vec<f64>>> {
+    residuals.map(|_, r| {
+        r.column_iter()
+            .map(|col| col.iter().copied().collect())
+            .collect()
+    })
+}
+
+/// The signals of a measured record, for the recordings and figures.
+pub(super) fn record_series(record: &turbine::Record) -> RecordSeries {
     RecordSeries {
         time_secs: record.time_secs.clone(),
         commanded_inputs: record.commanded_inputs.to_vec(),
@@ -209,5 +215,13 @@ fn record_series(record: &turbine::Record) -> RecordSeries {
         actuator_positions: record.actuator_positions.to_vec(),
         true_outputs: record.true_outputs.to_vec(),
         measured_outputs: record.measured_outputs.to_vec(),
+        fault_active: (0..record.time_secs.len())
+            .map(|k| {
+                record
+                    .fault_active
+                    .iter()
+                    .any(|col| col.get(k).copied().unwrap_or(false))
+            })
+            .collect(),
     }
 }

@@ -102,7 +102,10 @@ pub fn render(
         if run.write_recording {
             out.push(Artifact {
                 path: format!("runs/{}.rrd", run.id),
-                content: Content::Recording(Box::new(runs::recording(scn, main, run))),
+                content: Content::Recording(Box::new(
+                    runs::recording(scn, main, run)
+                        .with_context(|| format!("the recording of `{}`", run.id))?,
+                )),
             });
         }
         if run.figures {
@@ -116,6 +119,15 @@ pub fn render(
                 });
             }
         }
+    }
+    for rec in &main.table2_recordings {
+        out.push(Artifact {
+            path: format!("runs/{}.rrd", rec.id),
+            content: Content::Recording(Box::new(
+                runs::table2_recording(scn, main, rec)
+                    .with_context(|| format!("the Table-2 recording of {}", rec.signal))?,
+            )),
+        });
     }
     out.push(Artifact::bytes(
         "summary.json",

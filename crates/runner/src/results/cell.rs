@@ -345,6 +345,8 @@ pub struct RecordSeries {
     pub true_outputs: Vec<Vec<f64>>,
     /// Measured outputs.
     pub measured_outputs: Vec<Vec<f64>>,
+    /// Whether any injected fault is active, per sample.
+    pub fault_active: Vec<bool>,
 }
 
 /// The first seed of a logged fault run: its record, every design's residuals and verdicts, for
@@ -375,6 +377,30 @@ pub struct LoggedRunData {
     pub residuals: PerDesign<Vec<Vec<f64>>>,
     /// Verdict per design.
     pub verdicts: PerDesign<Verdict>,
+}
+
+/// The Table-2 recording of one signal (`[outputs] rrd_table2`): per design, the faulty record
+/// at that design's minimal detectable size.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Table2Recording {
+    /// Recording id and file stem (scenario and signal).
+    pub id: String,
+    /// Faulty signal name.
+    pub signal: String,
+    /// Fault kind name (`actuator_bias` or `sensor_bias`).
+    pub kind: String,
+    /// Per design, its record (`None` when the search has no load to show).
+    pub per_design: PerDesign<Option<Table2DesignRun>>,
+}
+
+/// One design's record of a [`Table2Recording`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Table2DesignRun {
+    /// Whether `run.size_pct` is the minimal detectable fault (`false`: the search's effective cap,
+    /// nothing being detected up to it).
+    pub at_mdf: bool,
+    /// The record (first test seed) at that size and load, with every design's residuals.
+    pub run: LoggedRunData,
 }
 
 /// Everything of one cell.
@@ -408,6 +434,8 @@ pub struct CellResult {
     pub faults: Vec<FaultRunResult>,
     /// Logged runs (main cell only).
     pub logged: Vec<LoggedRunData>,
+    /// Table-2 recordings, one per `[mdf]` signal (main cell, `[outputs] rrd_table2` only).
+    pub table2_recordings: Vec<Table2Recording>,
     /// Stage wall times, s.
     pub timings: Vec<StageTime>,
 }

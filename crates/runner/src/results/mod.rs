@@ -14,7 +14,7 @@ pub use cell::{
     CellResult, ClusteringSummary, DirectAttempt, EStarCandidate, EStarSummary, FalseAlarms,
     FaultRunResult, IdentificationSummary, IgvFacts, Layout, LoggedRunData, NormTriple,
     OutputValidation, PerRule, RecordSeries, RegionFit, RunStats, StageA, StageTime, Table1,
-    Verdict,
+    Table2DesignRun, Table2Recording, Verdict,
 };
 pub use model_file::{
     ChannelStatistics, DesignModel, MODEL_SCHEMA_VERSION, Matrix, ModelFile, NormalisationEntry,
