@@ -18,6 +18,9 @@ pub enum FddError {
     /// Identification failure.
     #[error(transparent)]
     Ident(#[from] crate::ident::IdentError),
+    /// Realisation failure (invalid state-space matrices or covariances).
+    #[error(transparent)]
+    Realise(#[from] crate::realise::RealiseError),
     /// Observer design failure (including structural infeasibility).
     #[error(transparent)]
     Design(#[from] crate::observer::DesignError),
@@ -27,4 +30,10 @@ pub enum FddError {
     /// Residual evaluation failure.
     #[error(transparent)]
     Eval(#[from] crate::evaluate::EvalError),
+    /// Fault isolation failure.
+    #[error(transparent)]
+    Isolate(#[from] crate::isolate::IsolateError),
+    /// Invalid input to a classification statistic.
+    #[error(transparent)]
+    Stats(#[from] crate::stats::StatsError),
 }

@@ -22,5 +22,5 @@ pub mod results;
 pub mod scenario;
 pub mod seeds;
 pub mod signal;
-pub mod spec;
+mod spec;
 pub mod stats;

@@ -23,9 +23,9 @@ use runner::design::Design;
 use runner::faults::{Size, plant_fault};
 use runner::pipeline::model::{Identified, identify};
 use runner::pipeline::residuals::NoiseMatrices;
-use runner::plant::{PlantSetup, check_param};
+use runner::plant::PlantSetup;
 use runner::results::Layout;
-use runner::scenario::{FaultKind, SAMPLE_SECS, Scenario, parse};
+use runner::scenario::{SAMPLE_SECS, Scenario, SignalFaultKind, parse};
 use runner::seeds::{Stream, derive};
 use runner::signal::{self, Signal};
 use serde_json::Value;
@@ -47,10 +47,14 @@ struct Fixture {
 
 impl Fixture {
     fn new(source: &str) -> Self {
-        let scn = parse("tiny.toml", source, &check_param).unwrap();
+        let scn = parse("tiny.toml", source).unwrap();
         let setup = PlantSetup::new(&scn).unwrap();
         let means = runner::app::reference_means(&scn, &setup).unwrap();
-        let (ident, _, _) = identify(&scn, &setup, 1.0).unwrap();
+        let scales = runner::pipeline::records::Scales {
+            noise: 1.0,
+            process: 0.0,
+        };
+        let (ident, _, _) = identify(&scn, &setup, scales).unwrap();
         let sigmas = setup.noise(&scn.noise, 1.0).unwrap();
         let layout = runner::pipeline::layout(&scn, &ident).unwrap();
         let load_pct = scn.test.loads_pct[0];
@@ -93,7 +97,7 @@ impl Fixture {
         )
     }
 
-    fn fault(&self, kind: FaultKind, sig: Signal, size_pct: f64) -> turbine::ResolvedFault {
+    fn fault(&self, kind: SignalFaultKind, sig: Signal, size_pct: f64) -> turbine::ResolvedFault {
         plant_fault(kind, sig, self.onset_secs(), None, Size::Pct(size_pct))
             .resolve(&self.means)
             .unwrap()
@@ -216,7 +220,7 @@ fn superposition_fast_path_equals_the_explicit_path() {
                     .sensor_step_response(k, fx.means.get(sig).abs(), onset_idx, n)
                     .unwrap();
                 for &size in &sensor_sizes {
-                    let fault = fx.fault(FaultKind::SensorBias, sig, size);
+                    let fault = fx.fault(SignalFaultKind::SensorBias, sig, size);
                     let record = turbine::measure(&trajectory, &[fault], &fx.sigmas, seed).unwrap();
                     let explicit = res.run_record(&record).unwrap();
                     let fast = &base + &unit * size;
@@ -255,7 +259,7 @@ fn superposition_fast_path_equals_the_explicit_path() {
     for sig in [Signal::Alpha, Signal::MFuel] {
         for size in [0.05, 2.0] {
             let faulty = fx
-                .trajectory(&[fx.fault(FaultKind::ActuatorBias, sig, size)])
+                .trajectory(&[fx.fault(SignalFaultKind::ActuatorBias, sig, size)])
                 .unwrap();
             for design in Design::ALL {
                 let res = fx.ident.design(design);
@@ -347,7 +351,7 @@ fn extreme_actuator_fault_is_a_recorded_failure_and_caps_the_search() {
     let out = dir.path().join("out");
     let output = run_scenario(&scenario, &out, &[]);
     assert_success(&output);
-    let scn = parse("surge.toml", &source, &check_param).unwrap();
+    let scn = parse("surge.toml", &source).unwrap();
     let seeds = scn.test.seeds;
 
     // faults.csv: every design, every seed failed.
@@ -411,30 +415,46 @@ fn extreme_actuator_fault_is_a_recorded_failure_and_caps_the_search() {
         "{caps:?}"
     );
     assert!(cap < mdf.max_pct, "the cap {cap} was not lowered");
-    let cap_idx = sizes
-        .iter()
-        .position(|s| s.to_bits() == cap.to_bits())
-        .unwrap_or_else(|| panic!("cap {cap} is not a scan size of {sizes:?}"));
-    let cap = sizes[cap_idx];
+    // The cap is the bisected boundary: the plant survives it and fails at `failed_pct`, less than
+    // the bisection tolerance above it.
+    let cause =
+        &summary["table2_detail"]["classical"]["m_f"]["per_load"][0]["positive"]["cap"]["cause"];
+    let failed = cause["failed_pct"].as_f64().unwrap();
+    assert!(
+        failed > cap && failed - cap <= config.rel_tol * failed,
+        "{cap} {failed}"
+    );
+    assert!(sizes.iter().any(|s| *s > cap), "{sizes:?}");
     let fx = Fixture::new(&source);
-    fx.trajectory(&[fx.fault(FaultKind::ActuatorBias, Signal::MFuel, cap)])
+    fx.trajectory(&[fx.fault(SignalFaultKind::ActuatorBias, Signal::MFuel, cap)])
         .unwrap_or_else(|err| panic!("the plant does not survive the cap {cap} %: {err}"));
-    let next = sizes[cap_idx + 1];
     let err = fx
-        .trajectory(&[fx.fault(FaultKind::ActuatorBias, Signal::MFuel, next)])
-        .expect_err("the scan size above the cap is physical");
+        .trajectory(&[fx.fault(SignalFaultKind::ActuatorBias, Signal::MFuel, failed)])
+        .expect_err("the size above the cap is physical");
     assert!(
         matches!(err, TurbineError::Unphysical { .. }),
-        "{next} %: {err}"
+        "{failed} %: {err}"
     );
+    // A note names the surge interval exactly where a search ended at it without detection.
     let md = std::fs::read_to_string(out.join("table2.md")).unwrap();
+    let capped = Design::ALL.iter().any(|d| {
+        summary["table2_detail"][d.name()]["m_f"]["per_load"][0]["positive"]["answer"]["answer"]
+            == "not_detected"
+    });
+    assert_eq!(
+        md.contains("- M_f, positive sign: a larger bias drives the plant out of its physical domain (surge)"),
+        capped,
+        "table2.md:\n{md}"
+    );
+    let detail = std::fs::read_to_string(out.join("table2_detail.csv")).unwrap();
     assert!(
-        md.contains("M_f at 100 % load: an actuator bias above")
-            && md.contains("drives the plant out"),
-        "table2.md has no note on the capped search:\n{md}"
+        detail
+            .lines()
+            .any(|l| l.starts_with("classical,m_f,100,1,") && l.contains(",surge,")),
+        "{detail}"
     );
     eprintln!(
-        "surge: {seeds}/{seeds} seeds failed per design; M_f search capped at {cap} % (next scan size {next} % unphysical)"
+        "surge: {seeds}/{seeds} seeds failed per design; M_f search capped at {cap} % (surge at {failed} %)"
     );
 }
 
@@ -462,7 +482,7 @@ fn search_reaching_its_cap_reports_not_detected() {
     }
     let md = std::fs::read_to_string(out.join("table2.md")).unwrap();
     assert!(
-        md.matches("(not detected)").count() >= Design::ALL.len(),
+        md.matches("(not detected; search limit)").count() >= Design::ALL.len(),
         "table2.md:\n{md}"
     );
 }

@@ -12,7 +12,6 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use common::{TINY, assert_one_line_failure, assert_success, edit, run_gtfdd, write_scenario};
 
@@ -112,6 +111,7 @@ fn table2_recordings_need_an_mdf_section() {
 mod rrd {
     use std::collections::BTreeMap;
     use std::path::{Path, PathBuf};
+    use std::process::Command;
     use std::sync::OnceLock;
 
     use runner::recording::inspect::{self, Inspection, Row, Store};

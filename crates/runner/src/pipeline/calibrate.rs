@@ -3,7 +3,7 @@
 
 use anyhow::Context as _;
 use fdd::evaluate::{
-    Calibration, Detector, RecordSummary, ThresholdRule as FddRule, Thresholds, Window,
+    Detector, RecordSummary, ThresholdCalibration, ThresholdRule as FddRule, Thresholds, Window,
     minimum_records,
 };
 use rayon::prelude::*;
@@ -13,7 +13,7 @@ use super::bench::Bench;
 use super::records::Realisation;
 use crate::design::PerDesign;
 use crate::results::{FalseAlarms, PerRule};
-use crate::scenario::{Scenario, ThresholdRule};
+use crate::scenario::{Scenario, ThresholdChoice};
 use crate::seeds::Stream;
 
 /// Thresholds and false alarms of every design under every rule.
@@ -93,8 +93,8 @@ fn thresholds(
         min_records: minimum_records(thr.false_alarm_probability, turbine::N_OUTPUTS)?,
     };
     PerDesign::try_from_fn(|d| {
-        let mut all = Calibration::new();
-        let mut single = Calibration::new();
+        let mut all = ThresholdCalibration::new();
+        let mut single = ThresholdCalibration::new();
         for (&(_, c), per_design) in jobs.iter().zip(&summaries) {
             all.add_summary(per_design[d].clone())?;
             if c == 0 {
@@ -103,9 +103,9 @@ fn thresholds(
         }
         PerRule::try_from_fn(|rule| {
             let (fdd_rule, source) = match rule {
-                ThresholdRule::MonteCarlo => (monte_carlo, &all),
-                ThresholdRule::Paper => (FddRule::SingleRecordMax { kappa: thr.kappa }, &single),
-                ThresholdRule::Sigma => (FddRule::KSigma { k: thr.sigma_k }, &all),
+                ThresholdChoice::MonteCarlo => (monte_carlo, &all),
+                ThresholdChoice::Paper => (FddRule::SingleRecordMax { kappa: thr.kappa }, &single),
+                ThresholdChoice::Sigma => (FddRule::KSigma { k: thr.sigma_k }, &all),
             };
             source
                 .thresholds(&fdd_rule)

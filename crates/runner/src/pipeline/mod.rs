@@ -31,6 +31,7 @@ use self::model::Identified;
 pub use self::progress::{Progress, Silent, Ticker};
 use crate::plant::PlantSetup;
 use crate::results::{CellResult, IgvFacts, Layout, RunResults, StageTime};
+pub use crate::scenario::plan::{Cell, plan, regime_cells, regime_grid};
 use crate::scenario::{SAMPLE_SECS, Scenario};
 
 /// What every cell shares: the scenario, the plant built from it and the reference means.
@@ -52,76 +53,17 @@ impl<'s> Context<'s> {
     }
 }
 
-/// One cell of a run.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Cell {
-    /// Noise scale relative to `[noise]`.
-    pub noise_scale: f64,
-    /// The main protocol: also the explicit fault runs, figures and recordings.
-    pub main: bool,
-}
-
-/// The cells of a run, in a fixed order: the main protocol (noise scale 1) first, then every
-/// other regime-study scale in the scenario's order.
-#[must_use]
-pub fn plan(scn: &Scenario) -> Vec<Cell> {
-    let mut cells = vec![Cell {
-        noise_scale: 1.0,
-        main: true,
-    }];
-    for &scale in scn.regimes.iter().flatten() {
-        if !is_main_scale(scale) {
-            cells.push(Cell {
-                noise_scale: scale,
-                main: false,
-            });
-        }
-    }
-    cells
-}
-
-fn is_main_scale(scale: f64) -> bool {
-    (scale - 1.0).abs() < 1e-12
-}
-
-/// The index in `cells` of each regime-study scale, in the scenario's order.
-#[must_use]
-pub fn regime_cells(scn: &Scenario, cells: &[CellResult]) -> Vec<usize> {
-    scn.regimes
-        .iter()
-        .flatten()
-        .filter_map(|&scale| {
-            cells.iter().position(|c| {
-                if is_main_scale(scale) {
-                    c.main
-                } else {
-                    !c.main && c.noise_scale.to_bits() == scale.to_bits()
-                }
-            })
-        })
-        .collect()
-}
-
 /// Runs the whole scenario.
 pub fn run(scn: &Scenario, progress: &dyn Progress) -> anyhow::Result<RunResults> {
     let started = Instant::now();
     let ctx = Context::new(scn)?;
     let shared_secs = started.elapsed().as_secs_f64();
     let plan = plan(scn);
-    let mut cells = Vec::with_capacity(plan.len());
-    let ticker = progress.stage(
-        "regime study (noise scales)",
-        plan.len().saturating_sub(1) as u64,
-    );
-    for cell in &plan {
-        let quiet = Silent;
-        let cell_progress: &dyn Progress = if cell.main { progress } else { &quiet };
-        cells.push(run_cell(&ctx, cell, cell_progress)?);
-        if !cell.main {
-            ticker.tick();
-        }
-    }
-    drop(ticker);
+    let all: Vec<usize> = (0..plan.len()).collect();
+    let cells = run_cells(&ctx, &plan, &all, progress)?
+        .into_iter()
+        .map(|(_, cell)| cell)
+        .collect();
     assemble(
         &ctx,
         cells,
@@ -130,6 +72,34 @@ pub fn run(scn: &Scenario, progress: &dyn Progress) -> anyhow::Result<RunResults
             secs: shared_secs,
         }],
     )
+}
+
+/// Runs the cells of `plan` at the indices `selected` (in that order); progress bars are shown
+/// for the main cell, a counter for the others.
+pub fn run_cells(
+    ctx: &Context<'_>,
+    plan: &[Cell],
+    selected: &[usize],
+    progress: &dyn Progress,
+) -> anyhow::Result<Vec<(usize, CellResult)>> {
+    let n_other = selected
+        .iter()
+        .filter(|&&idx| plan.get(idx).is_some_and(|c| !c.main))
+        .count();
+    let ticker = progress.stage("regime study (noise scales)", n_other as u64);
+    let mut out = Vec::with_capacity(selected.len());
+    for &idx in selected {
+        let cell = plan
+            .get(idx)
+            .with_context(|| format!("the plan has no cell {idx}"))?;
+        let quiet = Silent;
+        let cell_progress: &dyn Progress = if cell.main { progress } else { &quiet };
+        out.push((idx, run_cell(ctx, cell, cell_progress)?));
+        if !cell.main {
+            ticker.tick();
+        }
+    }
+    Ok(out)
 }
 
 /// The results of a run from its cells (in plan order).
@@ -152,7 +122,8 @@ pub fn assemble(
             .iter()
             .map(|s| s.name().to_owned())
             .collect(),
-        regime_cells: regime_cells(scn, &cells),
+        regime_cells: regime_cells(scn, &plan(scn)),
+        regime_grid: regime_grid(scn, &plan(scn)),
         main_cell,
         cells,
         timings,
@@ -183,10 +154,20 @@ pub fn run_cell(
 ) -> anyhow::Result<CellResult> {
     let scn = ctx.scn;
     let mut timings = Timings::default();
-    let label = format!("noise x{}", cell.noise_scale);
+    let label = format!(
+        "noise x{}, process x{}",
+        cell.noise_scale, cell.process_scale
+    );
     let (ident, _ident_record, val_record) = timings
         .time("identification", || {
-            model::identify(scn, &ctx.setup, cell.noise_scale)
+            model::identify(
+                scn,
+                &ctx.setup,
+                records::Scales {
+                    noise: cell.noise_scale,
+                    process: cell.process_scale,
+                },
+            )
         })
         .with_context(|| format!("{label}: identification"))?;
     progress.note(&format!("{label}: model identified and observers designed"));
@@ -194,7 +175,7 @@ pub fn run_cell(
     let layout = layout(scn, &ident).with_context(|| format!("{label}: test record layout"))?;
     let bench = timings
         .time("test and calibration trajectories", || {
-            Bench::new(ctx, &ident, sigmas, layout)
+            Bench::new(ctx, &ident, sigmas, layout, cell.process_scale)
         })
         .with_context(|| format!("{label}: trajectories"))?;
     let calibrated = timings
@@ -233,11 +214,13 @@ pub fn run_cell(
     let igv = IgvFacts {
         positions_deg: bench.igv_positions_deg(),
         stop_deg: ctx.setup.plant.spec().igv_max_deg,
+        min_stop_deg: ctx.setup.plant.spec().igv_min_deg,
         alpha_mean_deg: ctx.means.get(turbine::Signal::Alpha),
     };
     drop(bench);
     Ok(CellResult {
         noise_scale: cell.noise_scale,
+        process_scale: cell.process_scale,
         main: cell.main,
         layout,
         model: convert::model_file(&scn.name, &ident, &calibrated.thresholds),
@@ -275,25 +258,22 @@ impl Layout {
 pub fn layout(scn: &Scenario, ident: &Identified) -> anyhow::Result<Layout> {
     let mut t0_idx = scn.test.transient_samples();
     for (design, residualiser) in ident.designs.iter() {
-        let rho = residualiser.generator.spectral_radius();
-        if rho.is_nan() || rho >= 1.0 {
-            anyhow::bail!(
-                "the {} design is not stable (spectral radius {rho})",
-                design.name()
-            );
-        }
-        let design_t0 = if rho <= 1e-12 {
-            50.0
-        } else {
-            (5.0 / -rho.ln()).ceil().max(50.0)
-        };
+        let generator = &residualiser.generator;
+        let design_t0 = generator.transient_samples().map_err(|_| {
+            anyhow::anyhow!(
+                "the {} design is not stable (spectral radius {})",
+                design.name(),
+                generator.spectral_radius()
+            )
+        })?;
         if design_t0 > crate::scenario::limits::MAX_RECORD_SAMPLES {
             anyhow::bail!(
-                "the {} design has an observer mode at {rho} that would need a transient of {design_t0:.3e} samples",
-                design.name()
+                "the {} design has an observer mode at {} that would need a transient of {design_t0} samples",
+                design.name(),
+                generator.spectral_radius()
             );
         }
-        t0_idx = t0_idx.max(design_t0 as usize);
+        t0_idx = t0_idx.max(design_t0);
     }
     let pre_onset = (scn.test.pre_onset_secs / SAMPLE_SECS).round() as usize;
     let horizon_samples = (scn.test.horizon_secs / SAMPLE_SECS).round() as usize;

@@ -22,7 +22,7 @@ use super::residuals::{Residualiser, columns_to_matrices};
 use crate::design::{Design, PerDesign};
 use crate::plant::PlantSetup;
 use crate::results::{ClusteringSummary, DirectAttempt};
-use crate::scenario::{ClusterMethod, NormKind as ScenarioNorm, Scenario, WeightKind};
+use crate::scenario::{ClusterMethod, EStarNorm, Scenario, WeightKind};
 use crate::seeds::{Stream, derive};
 
 /// The identified model and the designs built on it.
@@ -153,14 +153,15 @@ fn ident_scope(err: &IdentError) -> String {
     }
 }
 
-/// The identification and validation records at noise `scale` (steps 1), then steps 2-3 on them.
+/// The identification and validation records at the cell's scales (step 1), then steps 2-3 on
+/// them.
 pub fn identify(
     scn: &Scenario,
     setup: &PlantSetup,
-    scale: f64,
+    scales: super::records::Scales,
 ) -> anyhow::Result<(Identified, Record, Record)> {
-    let ident_record = super::records::identification(scn, setup, scale)?;
-    let val_record = super::records::validation(scn, setup, scale)?;
+    let ident_record = super::records::identification(scn, setup, scales)?;
+    let val_record = super::records::validation(scn, setup, scales)?;
     let identified = identify_records(scn, &ident_record, &val_record)?;
     Ok((identified, ident_record, val_record))
 }
@@ -310,9 +311,9 @@ fn select_e_star(
 ) -> anyhow::Result<Selection> {
     let faults = FaultDirections::all(sys, InputFaultKind::Actuator);
     let criterion = match scn.observers.e_star_norm {
-        ScenarioNorm::H2 => NormKind::H2,
-        ScenarioNorm::Hinf => NormKind::HInf,
-        ScenarioNorm::Dc => NormKind::Dc,
+        EStarNorm::H2 => NormKind::H2,
+        EStarNorm::Hinf => NormKind::HInf,
+        EStarNorm::Dc => NormKind::Dc,
     };
     let select = SelectConfig {
         criterion,

@@ -5,6 +5,7 @@
 pub mod faults;
 pub mod format;
 pub mod json;
+pub mod notes;
 pub mod paper;
 pub mod protocol;
 pub mod ratio;
@@ -20,7 +21,10 @@ use anyhow::Context as _;
 
 use self::format::fmt_num;
 use crate::design::Design;
-use crate::figures::{RatioPlot, ResidualFigure};
+use crate::figures::{
+    ConfusionFigure, DelayFigure, HeatMapFigure, PdCurveFigure, RatioPlot, ResidualFigure,
+    RocFigure,
+};
 use crate::recording::LoggedRun;
 use crate::results::RunResults;
 use crate::scenario::Scenario;
@@ -40,6 +44,16 @@ pub enum Content {
         /// Subplots.
         plots: Vec<RatioPlot>,
     },
+    /// Heat maps over two scales (the regime map), drawn as PNG.
+    HeatMapFigure(HeatMapFigure),
+    /// A confusion matrix (isolation), drawn as PNG.
+    ConfusionFigure(ConfusionFigure),
+    /// ROC curves, drawn as PNG.
+    RocFigure(RocFigure),
+    /// P_d against fault size, drawn as PNG.
+    PdCurveFigure(PdCurveFigure),
+    /// Detection-delay distributions, drawn as PNG.
+    DelayFigure(DelayFigure),
     /// A Rerun recording.
     Recording(Box<LoggedRun>),
 }
@@ -75,9 +89,10 @@ pub fn render(
     let (md, csv) = table1::files(scn, main)?;
     out.push(Artifact::bytes("table1.md", md.into_bytes()));
     out.push(Artifact::bytes("table1.csv", csv));
-    if let Some((md, csv)) = table2::files(scn, main)? {
-        out.push(Artifact::bytes("table2.md", md.into_bytes()));
-        out.push(Artifact::bytes("table2.csv", csv));
+    if let Some(files) = table2::files(scn, main)? {
+        out.push(Artifact::bytes("table2.md", files.markdown.into_bytes()));
+        out.push(Artifact::bytes("table2.csv", files.cells_csv));
+        out.push(Artifact::bytes("table2_detail.csv", files.detail_csv));
     }
     let regime_cells: Vec<_> = results.regimes().collect();
     if !regime_cells.is_empty() {

@@ -24,7 +24,7 @@ use crate::report::format::{fmt_num, md_table};
 use crate::results::{
     CellResult, LoggedRunData, RecordSeries, Table2Recording, ThresholdSet, Verdict,
 };
-use crate::scenario::{SAMPLE_SECS, Scenario, ThresholdRule};
+use crate::scenario::{SAMPLE_SECS, Scenario, ThresholdChoice};
 use crate::signal::{self, Signal};
 
 /// Residual colour of each design (classical, decoupled, dead-beat).
@@ -229,9 +229,9 @@ impl Alarms {
 fn rule_text(scn: &Scenario) -> String {
     let t = &scn.thresholds;
     let rule = match t.rule {
-        ThresholdRule::MonteCarlo => format!("monte_carlo P_fa {}", t.false_alarm_probability),
-        ThresholdRule::Paper => format!("paper (1+κ) max, κ {}", t.kappa),
-        ThresholdRule::Sigma => format!("{} σ", t.sigma_k),
+        ThresholdChoice::MonteCarlo => format!("monte_carlo P_fa {}", t.false_alarm_probability),
+        ThresholdChoice::Paper => format!("paper (1+κ) max, κ {}", t.kappa),
+        ThresholdChoice::Sigma => format!("{} σ", t.sigma_k),
     };
     format!("{rule}, {} samples", t.consecutive_samples)
 }

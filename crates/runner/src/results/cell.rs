@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{ModelFile, Table2};
 use crate::design::PerDesign;
-use crate::scenario::ThresholdRule;
+use crate::scenario::ThresholdChoice;
 
 /// Wall time of one named stage, s.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -42,53 +42,53 @@ pub struct PerRule<T> {
 
 impl<T> PerRule<T> {
     /// The rules in file order.
-    pub const RULES: [ThresholdRule; 3] = [
-        ThresholdRule::MonteCarlo,
-        ThresholdRule::Paper,
-        ThresholdRule::Sigma,
+    pub const RULES: [ThresholdChoice; 3] = [
+        ThresholdChoice::MonteCarlo,
+        ThresholdChoice::Paper,
+        ThresholdChoice::Sigma,
     ];
 
     /// The value of `f` for every rule.
-    pub fn from_fn(mut f: impl FnMut(ThresholdRule) -> T) -> Self {
+    pub fn from_fn(mut f: impl FnMut(ThresholdChoice) -> T) -> Self {
         Self {
-            monte_carlo: f(ThresholdRule::MonteCarlo),
-            paper: f(ThresholdRule::Paper),
-            sigma: f(ThresholdRule::Sigma),
+            monte_carlo: f(ThresholdChoice::MonteCarlo),
+            paper: f(ThresholdChoice::Paper),
+            sigma: f(ThresholdChoice::Sigma),
         }
     }
 
     /// The value of a fallible `f` for every rule, or the first error (in [`Self::RULES`] order).
-    pub fn try_from_fn<E>(mut f: impl FnMut(ThresholdRule) -> Result<T, E>) -> Result<Self, E> {
+    pub fn try_from_fn<E>(mut f: impl FnMut(ThresholdChoice) -> Result<T, E>) -> Result<Self, E> {
         Ok(Self {
-            monte_carlo: f(ThresholdRule::MonteCarlo)?,
-            paper: f(ThresholdRule::Paper)?,
-            sigma: f(ThresholdRule::Sigma)?,
+            monte_carlo: f(ThresholdChoice::MonteCarlo)?,
+            paper: f(ThresholdChoice::Paper)?,
+            sigma: f(ThresholdChoice::Sigma)?,
         })
     }
 
     /// The value of `rule`.
     #[must_use]
-    pub fn get(&self, rule: ThresholdRule) -> &T {
+    pub fn get(&self, rule: ThresholdChoice) -> &T {
         match rule {
-            ThresholdRule::MonteCarlo => &self.monte_carlo,
-            ThresholdRule::Paper => &self.paper,
-            ThresholdRule::Sigma => &self.sigma,
+            ThresholdChoice::MonteCarlo => &self.monte_carlo,
+            ThresholdChoice::Paper => &self.paper,
+            ThresholdChoice::Sigma => &self.sigma,
         }
     }
 
     /// `(rule, value)` pairs in file order.
-    pub fn iter(&self) -> impl Iterator<Item = (ThresholdRule, &T)> {
+    pub fn iter(&self) -> impl Iterator<Item = (ThresholdChoice, &T)> {
         Self::RULES
             .into_iter()
             .map(move |rule| (rule, self.get(rule)))
     }
 
     /// A new value per rule from this one.
-    pub fn map<U>(&self, mut f: impl FnMut(ThresholdRule, &T) -> U) -> PerRule<U> {
+    pub fn map<U>(&self, mut f: impl FnMut(ThresholdChoice, &T) -> U) -> PerRule<U> {
         PerRule {
-            monte_carlo: f(ThresholdRule::MonteCarlo, &self.monte_carlo),
-            paper: f(ThresholdRule::Paper, &self.paper),
-            sigma: f(ThresholdRule::Sigma, &self.sigma),
+            monte_carlo: f(ThresholdChoice::MonteCarlo, &self.monte_carlo),
+            paper: f(ThresholdChoice::Paper, &self.paper),
+            sigma: f(ThresholdChoice::Sigma, &self.sigma),
         }
     }
 }
@@ -260,6 +260,8 @@ pub struct IgvFacts {
     pub positions_deg: Vec<f64>,
     /// The IGV's mechanical maximum, deg.
     pub stop_deg: f64,
+    /// The IGV's mechanical minimum, deg.
+    pub min_stop_deg: f64,
     /// Mean α over the identification record (the reference of % sizes), deg.
     pub alpha_mean_deg: f64,
 }
@@ -408,6 +410,8 @@ pub struct Table2DesignRun {
 pub struct CellResult {
     /// Noise scale relative to `[noise]`.
     pub noise_scale: f64,
+    /// Process-disturbance scale.
+    pub process_scale: f64,
     /// Whether this is the main protocol (explicit faults, figures, recordings).
     pub main: bool,
     /// The record layout.
