@@ -58,12 +58,24 @@ fn synthetic_run(n: usize, step: usize) -> LoggedRun {
             let base = format!("fdi/{design}/{output}");
             series.push(line(format!("{base}/residual"), times.clone(), noise()));
             for which in ["upper", "lower"] {
-                series.push(line(format!("{base}/{which}"), vec![0.0, end], vec![1.0, 1.0]));
+                series.push(line(
+                    format!("{base}/{which}"),
+                    vec![0.0, end],
+                    vec![1.0, 1.0],
+                ));
             }
             for which in ["onset", "alarm"] {
-                series.push(line(format!("{base}/{which}"), vec![60.0, 60.0], vec![-1.0, 1.0]));
+                series.push(line(
+                    format!("{base}/{which}"),
+                    vec![60.0, 60.0],
+                    vec![-1.0, 1.0],
+                ));
             }
-            column.push(Block::view(ViewKind::TimeSeries, &base, &base));
+            column.push(Block::view(
+                ViewKind::TimeSeries { legend: false },
+                &base,
+                &base,
+            ));
         }
         views.push(Block::container(Arrangement::Rows, design, column));
     }

@@ -67,7 +67,10 @@ fn view_refuses_a_viewer_of_another_minor_version() {
     let line = assert_one_line_failure(&run_gtfdd(&["view", file_arg], &[("PATH", path)]));
     assert!(line.contains("version 0.35.1"), "{line}");
     assert!(line.contains("pip install rerun-sdk==0.36.3"), "{line}");
-    assert!(!dir.path().join("args.txt").exists(), "the viewer was started");
+    assert!(
+        !dir.path().join("args.txt").exists(),
+        "the viewer was started"
+    );
     assert_success(&run_gtfdd(
         &["view", "--any-version", file_arg],
         &[("PATH", path)],
@@ -118,7 +121,6 @@ mod rrd {
     use serde_json::Value;
 
     use super::common::{TINY, assert_success, edit, run_scenario, write_scenario};
-    use super::*;
 
     const DESIGNS: [&str; 3] = ["classical", "decoupled", "dead_beat"];
     const OUTPUTS: [&str; 6] = ["p_ic", "p_oc", "p_ot", "t_oc", "t_ot", "p_e"];
@@ -151,7 +153,11 @@ mod rrd {
             let first = dir.path().join("first");
             let second = dir.path().join("second");
             assert_success(&run_scenario(&scenario, &first, &[]));
-            assert_success(&run_scenario(&scenario, &second, &[("RAYON_NUM_THREADS", "1")]));
+            assert_success(&run_scenario(
+                &scenario,
+                &second,
+                &[("RAYON_NUM_THREADS", "1")],
+            ));
             Runs {
                 _dir: dir,
                 first,
@@ -288,7 +294,12 @@ mod rrd {
         assert_eq!(files, expected);
         for file in &files {
             let inspection = inspect::read(file).unwrap();
-            assert_eq!(inspection.activation, Some((true, true)), "{}", file.display());
+            assert_eq!(
+                inspection.activation,
+                Some((true, true)),
+                "{}",
+                file.display()
+            );
             let bp = blueprint(&inspection);
             let viewport = "/viewport";
             assert_eq!(
@@ -383,7 +394,10 @@ mod rrd {
                         );
                     }
                     let name = series_name(&rec, &entity);
-                    assert!(name.contains("monte_carlo") && name.contains("P_fa"), "{name}");
+                    assert!(
+                        name.contains("monte_carlo") && name.contains("P_fa"),
+                        "{name}"
+                    );
                     let color = rec.rows(&entity, "SeriesLines:colors")[0].value.numbers()[0];
                     // Packed RGBA: not black, which is invisible on the dark theme.
                     assert!((color as u32) >> 8 != 0, "{entity}: black thresholds");
@@ -396,7 +410,10 @@ mod rrd {
             for entity in rec.entities_under("/plant/") {
                 if !rec.rows(entity, "Scalars:scalars").is_empty() {
                     let name = series_name(&rec, entity);
-                    assert!(name.ends_with(']') && name.contains(" ["), "{entity}: {name}");
+                    assert!(
+                        name.ends_with(']') && name.contains(" ["),
+                        "{entity}: {name}"
+                    );
                 }
             }
         }
@@ -417,7 +434,12 @@ mod rrd {
         let lane = rec.rows("markers/fault", "StateChange:state");
         let states: Vec<(f64, &str)> = lane
             .iter()
-            .map(|r| (r.times["sim_time"] as f64 * 1e-9, r.value.texts()[0].as_str()))
+            .map(|r| {
+                (
+                    r.times["sim_time"] as f64 * 1e-9,
+                    r.value.texts()[0].as_str(),
+                )
+            })
             .collect();
         assert_eq!(states[0], (0.0, "fault-free"));
         assert!((states[1].0 - onset_secs).abs() < 1e-9, "{states:?}");
@@ -440,7 +462,10 @@ mod rrd {
                 .any(|e| (e.0 - onset_secs).abs() < 1e-9 && e.1.starts_with("INFO fault onset")),
             "{events:?}"
         );
-        let horizon_end = samples(rec, "fdi/classical/p_ic/residual").last().unwrap().0;
+        let horizon_end = samples(rec, "fdi/classical/p_ic/residual")
+            .last()
+            .unwrap()
+            .0;
         let persistence: usize = properties(rec)["consecutive_samples"].parse().unwrap();
         for design in DESIGNS {
             let residual_t: Vec<f64> = samples(rec, &format!("fdi/{design}/p_ic/residual"))
@@ -492,7 +517,10 @@ mod rrd {
             .text("__properties", "RecordingInfo:name")
             .unwrap()
             .to_owned();
-        assert!(name.contains("tiny") && name.contains("alpha_actuator"), "{name}");
+        assert!(
+            name.contains("tiny") && name.contains("alpha_actuator"),
+            "{name}"
+        );
         let props = properties(rec);
         for (key, value) in [
             ("scenario", "tiny"),
@@ -506,7 +534,10 @@ mod rrd {
         ] {
             assert_eq!(props.get(key).map(String::as_str), Some(value), "{props:?}");
         }
-        assert!(props.contains_key("t0_after_record_start_secs"), "{props:?}");
+        assert!(
+            props.contains_key("t0_after_record_start_secs"),
+            "{props:?}"
+        );
         assert!(props.contains_key("gtfdd_version"), "{props:?}");
         // The Table-2 recordings: their own application, each design at its Table-2 size.
         let summary = json(&out.join("summary.json"));
@@ -600,6 +631,9 @@ mod rrd {
             .args([&first[0], &first[1]])
             .output()
             .unwrap();
-        assert!(!status.status.success(), "different recordings compared equal");
+        assert!(
+            !status.status.success(),
+            "different recordings compared equal"
+        );
     }
 }

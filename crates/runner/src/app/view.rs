@@ -128,8 +128,8 @@ mod tests {
     #[test]
     fn a_missing_directory_on_path_is_skipped() {
         let dir = tempfile::tempdir().unwrap();
-        let path = std::env::join_paths([dir.path().join("missing"), dir.path().to_path_buf()])
-            .unwrap();
+        let path =
+            std::env::join_paths([dir.path().join("missing"), dir.path().to_path_buf()]).unwrap();
         assert_eq!(find_on_path(Some(path.clone())), None);
         let exe = dir.path().join("rerun");
         std::fs::write(&exe, "#!/bin/sh\n").unwrap();

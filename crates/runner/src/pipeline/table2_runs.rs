@@ -17,20 +17,14 @@ use super::calibrate::Calibrated;
 use super::records::PlantRun;
 use super::runs::{record_series, residual_columns, verdict};
 use crate::design::{Design, PerDesign};
-use crate::results::{
-    LoggedRunData, MdfAnswer, MdfCell, Table2, Table2DesignRun, Table2Recording,
-};
+use crate::results::{LoggedRunData, MdfAnswer, MdfCell, Table2, Table2DesignRun, Table2Recording};
 use crate::scenario::Scenario;
 use crate::signal::{self, Signal};
 
 /// The size (signed, % of the mean), test load index and whether it is the MDF, of the record
 /// that shows `cell`: the worst load at its MDF, or the first undetected load at its cap.
 fn shown_size(cell: &MdfCell, loads_pct: &[f64]) -> Option<(f64, usize, bool)> {
-    let load_idx = |load_pct: f64| {
-        loads_pct
-            .iter()
-            .position(|&l| (l - load_pct).abs() < 1e-9)
-    };
+    let load_idx = |load_pct: f64| loads_pct.iter().position(|&l| (l - load_pct).abs() < 1e-9);
     if let Some(mdf) = cell.mdf_pct {
         return cell.per_load.iter().find_map(|load| {
             let best = load.best();
@@ -70,44 +64,46 @@ pub fn table2_recordings(
         .collect();
     let runs: Vec<Option<Table2DesignRun>> = jobs
         .par_iter()
-        .map(|&(sig, design)| -> anyhow::Result<Option<Table2DesignRun>> {
-            let Some(cell) = table.cell(design, sig) else {
-                return Ok(None);
-            };
-            let Some((size_pct, load_idx, at_mdf)) = shown_size(cell, &table.loads_pct) else {
-                return Ok(None);
-            };
-            let fault = bench.table2_fault(sig, size_pct)?;
-            let PlantRun::Simulated(record) = bench.fault_record(load_idx, &[fault], 0)? else {
-                return Ok(None);
-            };
-            let residuals =
-                PerDesign::try_from_fn(|d| bench.ident().design(d).run_record(&record))?;
-            let verdicts = PerDesign::try_from_fn(|d| {
-                detectors[d]
-                    .verdict(&residuals[d], &window)
-                    .map(verdict)
-                    .map_err(anyhow::Error::from)
-            })?;
-            let load_pct = table.loads_pct.get(load_idx).copied().unwrap_or(f64::NAN);
-            Ok(Some(Table2DesignRun {
-                at_mdf,
-                run: LoggedRunData {
-                    id: format!("{}-table2-{}-{}", scn.name, sig.name(), design.name()),
-                    fault: format!("table2_{}", sig.name()),
-                    kind: kind(sig).to_owned(),
-                    signal: sig.name().to_owned(),
-                    size_pct,
-                    load_pct,
-                    onset_idx: layout.onset_idx,
-                    write_recording: true,
-                    figures: false,
-                    record: record_series(&record),
-                    residuals: residual_columns(&residuals),
-                    verdicts,
-                },
-            }))
-        })
+        .map(
+            |&(sig, design)| -> anyhow::Result<Option<Table2DesignRun>> {
+                let Some(cell) = table.cell(design, sig) else {
+                    return Ok(None);
+                };
+                let Some((size_pct, load_idx, at_mdf)) = shown_size(cell, &table.loads_pct) else {
+                    return Ok(None);
+                };
+                let fault = bench.table2_fault(sig, size_pct)?;
+                let PlantRun::Simulated(record) = bench.fault_record(load_idx, &[fault], 0)? else {
+                    return Ok(None);
+                };
+                let residuals =
+                    PerDesign::try_from_fn(|d| bench.ident().design(d).run_record(&record))?;
+                let verdicts = PerDesign::try_from_fn(|d| {
+                    detectors[d]
+                        .verdict(&residuals[d], &window)
+                        .map(verdict)
+                        .map_err(anyhow::Error::from)
+                })?;
+                let load_pct = table.loads_pct.get(load_idx).copied().unwrap_or(f64::NAN);
+                Ok(Some(Table2DesignRun {
+                    at_mdf,
+                    run: LoggedRunData {
+                        id: format!("{}-table2-{}-{}", scn.name, sig.name(), design.name()),
+                        fault: format!("table2_{}", sig.name()),
+                        kind: kind(sig).to_owned(),
+                        signal: sig.name().to_owned(),
+                        size_pct,
+                        load_pct,
+                        onset_idx: layout.onset_idx,
+                        write_recording: true,
+                        figures: false,
+                        record: record_series(&record),
+                        residuals: residual_columns(&residuals),
+                        verdicts,
+                    },
+                }))
+            },
+        )
         .collect::<anyhow::Result<Vec<_>>>()
         .context("the Table-2 recordings")?;
     let mut runs = runs.into_iter();

@@ -222,7 +222,10 @@ mod tests {
         assert_ne!(a, uuid_string("0.2"));
         assert_eq!(a.len(), 36);
         let parts: Vec<&str> = a.split('-').collect();
-        assert_eq!(parts.iter().map(|p| p.len()).collect::<Vec<_>>(), [8, 4, 4, 4, 12]);
+        assert_eq!(
+            parts.iter().map(|p| p.len()).collect::<Vec<_>>(),
+            [8, 4, 4, 4, 12]
+        );
         // Version 8, RFC variant.
         assert!(parts[2].starts_with('8'));
         assert!(matches!(&parts[3][..1], "8" | "9" | "a" | "b"));

@@ -14,8 +14,8 @@ use std::path::Path;
 
 use anyhow::Context as _;
 use rerun::external::arrow::array::{
-    Array, ArrayRef, BooleanArray, Float32Array, Float64Array, Int64Array, StringArray,
-    UInt8Array, UInt32Array,
+    Array, ArrayRef, BooleanArray, Float32Array, Float64Array, Int64Array, StringArray, UInt8Array,
+    UInt32Array,
 };
 use rerun::external::re_log_encoding::DecoderApp;
 use rerun::external::re_log_types::{LogMsg, StoreId, StoreKind};
@@ -169,7 +169,11 @@ pub fn read(path: &Path) -> anyhow::Result<Inspection> {
             StoreKind::Blueprint => &mut blueprint,
         };
         if slot.replace(store).is_some() {
-            anyhow::bail!("{} holds more than one {:?} store", path.display(), id.kind());
+            anyhow::bail!(
+                "{} holds more than one {:?} store",
+                path.display(),
+                id.kind()
+            );
         }
     }
     Ok(Inspection {
@@ -228,10 +232,7 @@ fn entities(chunks: &[Chunk]) -> anyhow::Result<BTreeMap<String, BTreeMap<String
                     .timelines()
                     .iter()
                     .filter_map(|(name, column)| {
-                        column
-                            .times_raw()
-                            .get(row)
-                            .map(|t| (name.to_string(), *t))
+                        column.times_raw().get(row).map(|t| (name.to_string(), *t))
                     })
                     .collect()
             })
@@ -269,7 +270,13 @@ fn value(array: &ArrayRef) -> Value {
             })*
         };
     }
-    numbers!(Float64Array, Float32Array, Int64Array, UInt32Array, UInt8Array);
+    numbers!(
+        Float64Array,
+        Float32Array,
+        Int64Array,
+        UInt32Array,
+        UInt8Array
+    );
     if let Some(a) = any.downcast_ref::<BooleanArray>() {
         return Value::Numbers(
             a.iter()

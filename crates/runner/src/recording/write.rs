@@ -42,9 +42,13 @@ pub(super) fn write(path: &Path, run: &LoggedRun) -> anyhow::Result<()> {
             .changes
             .iter()
             .map(|(t, state)| (at(*t), StateChange::single(state.as_str())));
-        send_rows(&rec, lane.entity.as_str(), std::iter::once((TimePoint::default(), config)))
-            .and_then(|()| send_rows(&rec, lane.entity.as_str(), rows))
-            .with_context(|| format!("logging the lane {}", lane.entity))?;
+        send_rows(
+            &rec,
+            lane.entity.as_str(),
+            std::iter::once((TimePoint::default(), config)),
+        )
+        .and_then(|()| send_rows(&rec, lane.entity.as_str(), rows))
+        .with_context(|| format!("logging the lane {}", lane.entity))?;
     }
     let events = run.events.iter().map(|event| {
         let level = match event.level {
@@ -60,8 +64,12 @@ pub(super) fn write(path: &Path, run: &LoggedRun) -> anyhow::Result<()> {
     send_rows(&rec, EVENTS_ENTITY, events).context("logging the events")?;
     for doc in &run.documents {
         let text = TextDocument::from_markdown(doc.markdown.as_str());
-        send_rows(&rec, doc.entity.as_str(), std::iter::once((TimePoint::default(), text)))
-            .with_context(|| format!("logging the document {}", doc.entity))?;
+        send_rows(
+            &rec,
+            doc.entity.as_str(),
+            std::iter::once((TimePoint::default(), text)),
+        )
+        .with_context(|| format!("logging the document {}", doc.entity))?;
     }
     // The blueprint last: its time panel names the timeline of the data above.
     super::blueprint::send(&rec, run)?;
@@ -116,7 +124,11 @@ fn send_series(rec: &RecordingStream, series: &super::content::Series) -> anyhow
                 .with_names(name)
                 .with_colors([series.color])
                 .with_widths([width]);
-            send_rows(rec, series.entity.as_str(), std::iter::once((TimePoint::default(), style)))?;
+            send_rows(
+                rec,
+                series.entity.as_str(),
+                std::iter::once((TimePoint::default(), style)),
+            )?;
         }
         Style::Points { marker, size } => {
             let shape = match marker {
@@ -129,7 +141,11 @@ fn send_series(rec: &RecordingStream, series: &super::content::Series) -> anyhow
                 .with_colors([series.color])
                 .with_markers([shape])
                 .with_marker_sizes([size]);
-            send_rows(rec, series.entity.as_str(), std::iter::once((TimePoint::default(), style)))?;
+            send_rows(
+                rec,
+                series.entity.as_str(),
+                std::iter::once((TimePoint::default(), style)),
+            )?;
         }
     }
     rec.send_columns(

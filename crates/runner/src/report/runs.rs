@@ -378,7 +378,11 @@ fn plant_series(
             ],
             Some(k) => vec![
                 ("true", COMMANDED_COLOR, column(&record.true_outputs, k)),
-                ("measured", MEASURED_COLOR, column(&record.measured_outputs, k)),
+                (
+                    "measured",
+                    MEASURED_COLOR,
+                    column(&record.measured_outputs, k),
+                ),
             ],
         };
         for (channel, color, values) in channels {
@@ -561,11 +565,7 @@ fn events_row() -> Block {
         "events",
         vec![
             Block::view(ViewKind::States, "fault and alarm signals a(t)", MARKERS),
-            Block::view(
-                ViewKind::TextLog,
-                "events",
-                crate::recording::EVENTS_ENTITY,
-            ),
+            Block::view(ViewKind::TextLog, "events", crate::recording::EVENTS_ENTITY),
             Block::view(ViewKind::Document, "summary", SUMMARY_ENTITY),
         ],
     )
@@ -647,7 +647,11 @@ fn run_layout(selection: (f64, f64)) -> Layout {
 }
 
 /// The content of the recording of a logged run.
-pub fn recording(scn: &Scenario, cell: &CellResult, run: &LoggedRunData) -> anyhow::Result<LoggedRun> {
+pub fn recording(
+    scn: &Scenario,
+    cell: &CellResult,
+    run: &LoggedRunData,
+) -> anyhow::Result<LoggedRun> {
     let span = Span::new(scn, cell, &run.record);
     let rule = rule_text(scn);
     let mut series = Vec::new();
@@ -740,11 +744,12 @@ pub fn recording(scn: &Scenario, cell: &CellResult, run: &LoggedRunData) -> anyh
     ];
     let mut all = common_properties(scn, cell, span);
     all.splice(1..1, properties);
-    all.extend(
-        Design::ALL
-            .iter()
-            .map(|&d| Property::text(&format!("verdict_{}", d.name()), verdict_phrase(run.verdicts[d]))),
-    );
+    all.extend(Design::ALL.iter().map(|&d| {
+        Property::text(
+            &format!("verdict_{}", d.name()),
+            verdict_phrase(run.verdicts[d]),
+        )
+    }));
     Ok(LoggedRun {
         application_id: APPLICATION_ID,
         recording_id: run.id.clone(),
@@ -932,8 +937,15 @@ pub fn table2_recording(
         rec.signal,
         secs(span.t0_idx),
         md_table(
-            &["design", "size (% of mean)", "size is", "load", "verdict", "out of band"]
-                .map(str::to_owned),
+            &[
+                "design",
+                "size (% of mean)",
+                "size is",
+                "load",
+                "verdict",
+                "out of band"
+            ]
+            .map(str::to_owned),
             &rows
         )
     );

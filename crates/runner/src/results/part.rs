@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use super::{CellResult, StageTime};
 
 /// The format version of part files this build reads and writes.
-pub const PART_FORMAT: u32 = 1;
+pub const PART_FORMAT: u32 = 2;
 
 /// The file extension of part files.
 pub const PART_EXTENSION: &str = "gtfdd-part";
