@@ -1,7 +1,8 @@
 //! The sharded-run check of `cargo xtask reproduce --check --shards N`: the quick protocol run as
 //! N shards (in reverse order, the last one twice) and merged must give the bytes of the
 //! unsharded run, every file (tables, CSV, JSON, figures, recordings), `summary.json`'s wall-clock
-//! `timing` member aside.
+//! `timing` member and the footers of the `.rrd` recordings aside (the chunk index the Rerun
+//! SDK's encoder appends is built from hash maps; every message before it is compared).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -82,7 +83,33 @@ fn compare(a: &Path, b: &Path) -> anyhow::Result<Vec<String>> {
     Ok(differences)
 }
 
-/// Every file under `dir` by relative path, `summary.json` without `timing`.
+/// The bytes of an `.rrd` file before its footer: the fixed-size stream footer at the end (20
+/// bytes per entry: the footer payload's start and length as `u64` and its CRC as `u32`, little
+/// endian, then `RRF2`, `FOOT` and the entry count as `u32`) points at the footer payload, which
+/// follows its 16-byte message header. A file without that ending is kept whole.
+fn rrd_without_footer(bytes: Vec<u8>) -> Vec<u8> {
+    let n = bytes.len();
+    let Some(tail) = n.checked_sub(32).and_then(|at| bytes.get(at..)) else {
+        return bytes;
+    };
+    if tail.get(20..28) != Some(b"RRF2FOOT".as_slice()) {
+        return bytes;
+    }
+    let start = tail
+        .get(..8)
+        .and_then(|b| <[u8; 8]>::try_from(b).ok())
+        .map(u64::from_le_bytes)
+        .and_then(|start| usize::try_from(start).ok())
+        .and_then(|start| start.checked_sub(16))
+        .filter(|&start| start <= n);
+    match start {
+        Some(start) => bytes.get(..start).map(<[u8]>::to_vec).unwrap_or(bytes),
+        None => bytes,
+    }
+}
+
+/// Every file under `dir` by relative path, `summary.json` without `timing`, `.rrd` files
+/// without their footer.
 fn files(dir: &Path) -> anyhow::Result<BTreeMap<String, Vec<u8>>> {
     let mut out = BTreeMap::new();
     let mut stack: Vec<PathBuf> = vec![dir.to_path_buf()];
@@ -111,6 +138,8 @@ fn files(dir: &Path) -> anyhow::Result<BTreeMap<String, Vec<u8>>> {
                     members.retain(|(key, _)| key != "timing");
                 }
                 bytes = value.pretty().into_bytes();
+            } else if name.ends_with(".rrd") {
+                bytes = rrd_without_footer(bytes);
             }
             out.insert(name, bytes);
         }
@@ -121,6 +150,25 @@ fn files(dir: &Path) -> anyhow::Result<BTreeMap<String, Vec<u8>>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_rrd_footer_is_cut_at_its_message_header() {
+        let body = b"RRF2....messages".to_vec();
+        let mut file = body.clone();
+        file.extend_from_slice(&[9; 16]); // the footer's message header
+        let start = file.len() as u64;
+        file.extend_from_slice(b"footer payload");
+        file.extend_from_slice(&start.to_le_bytes());
+        file.extend_from_slice(&14_u64.to_le_bytes());
+        file.extend_from_slice(&[0; 4]);
+        file.extend_from_slice(b"RRF2FOOT");
+        file.extend_from_slice(&1_u32.to_le_bytes());
+        assert_eq!(rrd_without_footer(file), body);
+        // Anything else is kept whole.
+        assert_eq!(rrd_without_footer(b"short".to_vec()), b"short");
+        let other = vec![7_u8; 64];
+        assert_eq!(rrd_without_footer(other.clone()), other);
+    }
 
     #[test]
     fn finds_changed_missing_and_extra_files_and_ignores_the_timing() -> anyhow::Result<()> {

@@ -574,8 +574,25 @@ mod rrd {
         for (a, b) in first.iter().zip(&second) {
             inspect::compare(a, b)
                 .unwrap_or_else(|err| panic!("{} vs {}: {err:#}", a.display(), b.display()));
-            // Not the same bytes: the comparison is of content, not of ids.
-            assert_ne!(std::fs::read(a).unwrap(), std::fs::read(b).unwrap());
+            // The same bytes up to the footer, too: ids come from counters, not from the clock
+            // (what the merge of a sharded run relies on).
+            let (x, y) = (std::fs::read(a).unwrap(), std::fs::read(b).unwrap());
+            let (x, y) = (
+                inspect::without_footer(&x).unwrap(),
+                inspect::without_footer(&y).unwrap(),
+            );
+            assert!(
+                x.len() > 1000,
+                "{}: {} bytes before the footer",
+                a.display(),
+                x.len()
+            );
+            assert!(
+                x == y,
+                "{} and {} differ in bytes",
+                a.display(),
+                b.display()
+            );
         }
         // A different recording does not compare equal.
         assert!(inspect::compare(&first[0], &first[1]).is_err());

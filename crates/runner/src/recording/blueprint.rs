@@ -8,10 +8,7 @@
 //! series view shows the whole timeline (the viewer's default is a window of about 60 s around the
 //! time cursor, which leaves the fault off screen).
 
-use anyhow::Context as _;
-use rerun::RecordingStream;
-use rerun::RecordingStreamBuilder;
-use rerun::external::re_log_types::BlueprintActivationCommand;
+use rerun::external::re_log_types::StoreKind;
 use rerun::external::re_sdk_types::blueprint::archetypes::{
     ContainerBlueprint, PlotLegend, TimeAxis, TimePanelBlueprint, ViewBlueprint, ViewContents,
     ViewportBlueprint,
@@ -26,7 +23,7 @@ use rerun::time::{TimeInt, TimePoint, Timeline};
 use super::TIMELINE;
 use super::content::LoggedRun;
 use super::layout::{Arrangement, Block, ViewKind};
-use super::write::send_rows;
+use super::write::Store;
 
 /// The Rerun view class of a view kind.
 #[must_use]
@@ -39,26 +36,24 @@ pub fn view_class(kind: ViewKind) -> &'static str {
     }
 }
 
-/// Builds the blueprint of `run` in its own blueprint store and sends it through `rec`, to become
-/// the active and default layout of the recording's application when the file is opened.
-pub fn send(rec: &RecordingStream, run: &LoggedRun) -> anyhow::Result<()> {
-    let (bp, storage) = RecordingStreamBuilder::new(run.application_id)
-        .recording_id(format!("{}-blueprint", run.recording_id))
-        .blueprint()
-        .memory()
-        .context("opening the blueprint stream")?;
-    let blueprint_id = bp
-        .store_info()
-        .map(|info| info.store_id)
-        .context("the blueprint stream has no store id")?;
+/// Builds the blueprint of `run` as its own blueprint store (application `run.application_id`,
+/// recording id `<recording id>-blueprint`), for [`super::write`] to send after the data with
+/// the command that makes it the active and default layout when the file is opened.
+pub(super) fn build(run: &LoggedRun) -> anyhow::Result<Store> {
+    let mut bp = Store::new(
+        StoreKind::Blueprint,
+        run.application_id,
+        &format!("{}-blueprint", run.recording_id),
+        1 << 32,
+    );
     // Blueprint data lives on the `blueprint` timeline (what the viewer expects of a blueprint).
     let now = || TimePoint::default().with(Timeline::new_sequence("blueprint"), TimeInt::ZERO);
-    let root_id = log_block(&bp, &now, &run.layout.root, "0")?;
+    let root_id = log_block(&mut bp, &now, &run.layout.root, "0")?;
     let viewport = ViewportBlueprint::new()
         .with_root_container(RootContainer(uuid(&root_id)))
         .with_auto_layout(AutoLayout(datatypes::Bool(false)))
         .with_auto_views(AutoViews(datatypes::Bool(false)));
-    send_rows(&bp, "viewport", [(now(), viewport)])?;
+    bp.rows("viewport", [(now(), viewport)])?;
     let mut panel = TimePanelBlueprint::new().with_timeline(TimelineName::from(TIMELINE));
     if let Some((start, end)) = run.layout.selection_secs {
         panel = panel.with_time_selection(AbsoluteTimeRange(datatypes::AbsoluteTimeRange {
@@ -66,27 +61,16 @@ pub fn send(rec: &RecordingStream, run: &LoggedRun) -> anyhow::Result<()> {
             max: datatypes::TimeInt(TimeInt::from_secs(end).as_i64()),
         }));
     }
-    send_rows(&bp, "time_panel", [(now(), panel)])?;
+    bp.rows("time_panel", [(now(), panel)])?;
     // The play state is static (as the Python SDK logs it): the recording opens paused.
-    send_rows(
-        &bp,
+    bp.rows(
         "time_panel",
         [(
             TimePoint::default(),
             TimePanelBlueprint::new().with_play_state(PlayState::Paused),
         )],
     )?;
-    bp.flush_blocking()
-        .map_err(|err| anyhow::anyhow!("flushing the blueprint: {err}"))?;
-    rec.send_blueprint(
-        storage.take(),
-        BlueprintActivationCommand {
-            blueprint_id,
-            make_active: true,
-            make_default: true,
-        },
-    );
-    Ok(())
+    Ok(bp)
 }
 
 /// The blueprint path of a block (`view/<uuid>` or `container/<uuid>`).
@@ -100,7 +84,7 @@ fn block_path(block: &Block, key: &str) -> String {
 
 /// Logs `block` (children first) and returns its key.
 fn log_block(
-    bp: &RecordingStream,
+    bp: &mut Store,
     now: &dyn Fn() -> TimePoint,
     block: &Block,
     key: &str,
@@ -134,18 +118,17 @@ fn log_block(
                     Arrangement::Tabs => arch,
                 };
             }
-            send_rows(bp, path.as_str(), [(now(), arch)])?;
+            bp.rows(path.as_str(), [(now(), arch)])?;
         }
         Block::View { kind, name, origin } => {
-            send_rows(
-                bp,
+            bp.rows(
                 format!("{path}/ViewContents").as_str(),
                 [(now(), ViewContents::new(["$origin/**"]))],
             )?;
             let arch = ViewBlueprint::new(ViewClass::from(view_class(*kind)))
                 .with_display_name(name.as_str())
                 .with_space_origin(format!("/{}", origin.trim_start_matches('/')));
-            send_rows(bp, path.as_str(), [(now(), arch)])?;
+            bp.rows(path.as_str(), [(now(), arch)])?;
             if let ViewKind::TimeSeries { legend } = *kind {
                 let whole_timeline = datatypes::TimeRange {
                     start: datatypes::TimeRangeBoundary::Infinite,
@@ -154,11 +137,11 @@ fn log_block(
                 let axis = TimeAxis::new()
                     .with_link(LinkAxis::Independent)
                     .with_view_range(TimeRange(whole_timeline));
-                send_rows(bp, format!("{path}/TimeAxis").as_str(), [(now(), axis)])?;
+                bp.rows(format!("{path}/TimeAxis").as_str(), [(now(), axis)])?;
                 let legend = PlotLegend::new()
                     .with_corner(Corner2D::RightBottom)
                     .with_visible(legend);
-                send_rows(bp, format!("{path}/PlotLegend").as_str(), [(now(), legend)])?;
+                bp.rows(format!("{path}/PlotLegend").as_str(), [(now(), legend)])?;
             }
         }
     }

@@ -17,7 +17,7 @@ use rerun::external::arrow::array::{
     Array, ArrayRef, BooleanArray, Float32Array, Float64Array, Int64Array, StringArray, UInt8Array,
     UInt32Array,
 };
-use rerun::external::re_log_encoding::DecoderApp;
+use rerun::external::re_log_encoding::{Decodable as _, DecoderApp, MessageHeader, StreamFooter};
 use rerun::external::re_log_types::{LogMsg, StoreId, StoreKind};
 use rerun::log::Chunk;
 
@@ -182,6 +182,26 @@ pub fn read(path: &Path) -> anyhow::Result<Inspection> {
         blueprint,
         activation: activation(path)?.map(|(_, active, default)| (active, default)),
     })
+}
+
+/// The bytes of an `.rrd` file (one stream) before its footer: the stream header and every
+/// message. The footer (the chunk index the SDK's encoder appends, a protobuf `RrdFooter`, then
+/// the fixed-size stream footer that points at it) is built from hash maps and varies from run to
+/// run; everything before it is the same for the same run ([`super::write`]).
+pub fn without_footer(bytes: &[u8]) -> anyhow::Result<&[u8]> {
+    let tail_start = bytes
+        .len()
+        .checked_sub(StreamFooter::ENCODED_SIZE_BYTES)
+        .context("too short for a stream footer")?;
+    let footer = StreamFooter::from_rrd_bytes(bytes.get(tail_start..).unwrap_or_default())?;
+    let [entry] = footer.entries.as_slice() else {
+        anyhow::bail!("{} footer entries, expected one", footer.entries.len());
+    };
+    // The footer payload follows its message header (kind and length, 16 bytes).
+    let start = usize::try_from(entry.rrd_footer_byte_span_from_start_excluding_header.start)?;
+    bytes
+        .get(..start.saturating_sub(MessageHeader::ENCODED_SIZE_BYTES))
+        .context("the footer span is out of the file")
 }
 
 /// Compares two `.rrd` files in content, as `rerun rrd compare` does for the data recording and
