@@ -266,10 +266,10 @@ mod rrd {
             })
             .collect();
         for t in 0..columns[0].len() {
-            for (k, run) in runs.iter_mut().enumerate() {
-                let r = columns[k][t].1;
+            for ((column, &(lower, upper)), run) in columns.iter().zip(&bands).zip(runs.iter_mut())
+            {
+                let r = column[t].1;
                 // |r - μ| > τ, with μ ± τ the band.
-                let (lower, upper) = bands[k];
                 let mu = 0.5 * (upper + lower);
                 let tau = 0.5 * (upper - lower);
                 *run = if (r - mu).abs() > tau { *run + 1 } else { 0 };
