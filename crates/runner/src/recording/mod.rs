@@ -16,7 +16,8 @@
 //! - event levels for a diagnosis engineer ([`content::Level`]): the experiment's facts and
 //!   correct detections are `INFO`, a miss or a false alarm is a `WARN` finding, a run without a
 //!   verdict an `ERROR`;
-//! - no wall-clock `log_time`, a stable recording id and deterministic chunks: the same run gives
+//! - no wall-clock `log_time`, a stable recording id, and chunk and row ids from counters: the
+//!   same run gives the same bytes up to the file's footer ([`inspect::without_footer`]), and
 //!   recordings equal under `rerun rrd compare` ([`inspect::compare`]).
 
 pub mod content;
