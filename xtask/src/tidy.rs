@@ -3,7 +3,7 @@
 //! Also a test (`tidy` below), so the README's test command `cargo test --workspace --release`
 //! runs it. The invariants (ARCHITECTURE.md):
 //! - every `.rs` file of the workspace starts with a `//!` line;
-//! - the rerun crate is used only in `crates/runner/src/recording.rs`, and only `runner` depends
+//! - the rerun crate is used only in `crates/runner/src/recording/`, and only `runner` depends
 //!   on it;
 //! - `turbine` and `fdd` are pure libraries: their dependency trees (resolved for each alone, by
 //!   `cargo tree`) hold no I/O, serde, rerun or application crate, their sources do no I/O
@@ -23,8 +23,8 @@ use anyhow::{Context, bail};
 use crate::cargo;
 use crate::json::{self, Json};
 
-/// The only file that may use the rerun crate.
-const RECORDING: &str = "crates/runner/src/recording.rs";
+/// The only module (a directory) whose files may use the rerun crate.
+const RECORDING: &str = "crates/runner/src/recording/";
 /// The libraries that must stay pure.
 const PURE: &[&str] = &["turbine", "fdd"];
 /// Crates a pure library must not depend on, even indirectly (with every `serde*` and `re_*`).
@@ -91,7 +91,7 @@ pub(crate) fn check(root: &Path) -> anyhow::Result<Vec<String>> {
         if !text.starts_with("//!") {
             problems.push(format!("{relative}: does not start with a `//!` line"));
         }
-        if relative != RECORDING {
+        if !relative.starts_with(RECORDING) {
             for (n, line) in code_lines(text) {
                 if uses_crate(line, "rerun") {
                     problems.push(format!("{relative}:{n}: uses rerun (only {RECORDING} may)"));

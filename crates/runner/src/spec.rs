@@ -330,6 +330,8 @@ pub(crate) struct FaultToml {
 pub(crate) struct OutputsToml {
     /// Write `.rrd` recordings of the logged runs.
     pub(crate) rrd: Option<bool>,
+    /// Write the Table-2 recordings (one per `[mdf]` signal).
+    pub(crate) rrd_table2: Option<bool>,
     /// Log every n-th sample to the recordings.
     pub(crate) decimation: Option<u64>,
     /// Draw the PNG figures.

@@ -501,6 +501,9 @@ pub struct FaultRun {
 pub struct OutputConfig {
     /// Write `.rrd` recordings.
     pub rrd: bool,
+    /// Write the Table-2 recordings (one per `[mdf]` signal, each design at its minimal detectable
+    /// fault).
+    pub rrd_table2: bool,
     /// Log every n-th sample.
     pub decimation: usize,
     /// Draw PNG figures.

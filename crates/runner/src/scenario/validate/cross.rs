@@ -79,8 +79,24 @@ fn calibration_seeds(doc: &Doc<'_>, scn: &Scenario) -> Res<()> {
     Ok(())
 }
 
-/// Logged fault runs ask for recordings only a build with the `rrd` feature writes.
+/// Logged fault runs and the Table-2 recordings ask for recordings only a build with the `rrd`
+/// feature writes; the Table-2 recordings show the minimal detectable faults of `[mdf]`.
 fn recordings(doc: &Doc<'_>, scn: &Scenario) -> Res<()> {
+    if scn.outputs.rrd_table2 {
+        let key = KeyPath::root().key("outputs").key("rrd_table2");
+        if scn.mdf.is_none() {
+            return Err(doc.err(
+                &key,
+                "the Table-2 recordings need a [mdf] section (the minimal detectable faults they show)",
+            ));
+        }
+        if !crate::recording::ENABLED {
+            return Err(doc.err(
+                &key,
+                "this gtfdd was built without the `rrd` feature: set outputs.rrd_table2 = false or rebuild with default features",
+            ));
+        }
+    }
     if scn.outputs.rrd && !crate::recording::ENABLED && scn.faults.iter().any(|f| f.log) {
         return Err(doc.err(
             &KeyPath::root().key("outputs").key("rrd"),
