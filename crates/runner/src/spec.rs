@@ -45,6 +45,8 @@ pub(crate) struct ScenarioToml {
     pub(crate) mdf: Option<MdfToml>,
     /// Noise-scale regime study; absent: no regime study.
     pub(crate) regimes: Option<RegimesToml>,
+    /// Fault isolation study (issue 14); absent: no isolation.
+    pub(crate) isolation: Option<IsolationToml>,
     /// Explicit fault runs (logged runs, figures, size sweeps).
     #[serde(default)]
     pub(crate) faults: Vec<FaultToml>,
@@ -261,6 +263,57 @@ pub(crate) struct MdfToml {
 pub(crate) struct RegimesToml {
     /// Measurement-noise scales relative to `[noise]`.
     pub(crate) noise_scales: Vec<f64>,
+}
+
+/// `[isolation]`: the fault isolation study.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct IsolationToml {
+    /// Schemes to run: `"signature"`, `"glr"` (default both).
+    pub(crate) schemes: Option<Vec<String>>,
+    /// Fault sizes as multiples of each signal's Table-2 MDF (default `[1, 2, 4]`).
+    pub(crate) size_multiples: Option<Vec<f64>>,
+    /// Isolation window after the alarm, s (default: the horizon less the onset lags).
+    pub(crate) window_secs: Option<f64>,
+    /// Largest onset lag before the alarm the size fit may place the onset at, s.
+    pub(crate) max_onset_lag_secs: Option<f64>,
+    /// Calibration seeds per test load for the noise model, the margin and the firing thresholds.
+    pub(crate) calibration_seeds: Option<u64>,
+    /// Confidence level of the size intervals.
+    pub(crate) confidence: Option<f64>,
+    /// Size of the actuator bias whose measured plant response is the actuator signature, % of
+    /// the mean.
+    pub(crate) reference_pct: Option<f64>,
+    /// `glr` settings.
+    pub(crate) glr: Option<IsolationGlrToml>,
+    /// `signature` settings.
+    pub(crate) signature: Option<IsolationSignatureToml>,
+}
+
+/// `[isolation.glr]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct IsolationGlrToml {
+    /// Target fraction of fault-free windows in which a fault is named (margin quantile).
+    pub(crate) margin_alpha: Option<f64>,
+    /// Safety factor on the margin.
+    pub(crate) margin_kappa: Option<f64>,
+    /// Samples from the alarm before a fault can be named.
+    pub(crate) min_samples: Option<u64>,
+}
+
+/// `[isolation.signature]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct IsolationSignatureToml {
+    /// How long a unique exact match must hold before it is decided, s.
+    pub(crate) settle_secs: Option<f64>,
+    /// Consecutive samples beyond the firing threshold for a residual to fire.
+    pub(crate) persistence: Option<u64>,
+    /// Entries at most this fraction of their column's largest are structural zeros.
+    pub(crate) zero_fraction: Option<f64>,
+    /// Entries at least this fraction of their column's largest are expected to fire.
+    pub(crate) strong_fraction: Option<f64>,
 }
 
 /// One `[[faults]]` entry: an explicit fault run.

@@ -37,7 +37,7 @@
 //! samples: the run lengthens the transient of a slow observer (method.md §5), which the file
 //! cannot know, so a run may use longer windows than estimated here.
 
-use super::types::{Control, FaultRun, MdfSearch, Scenario, TestConfig};
+use super::types::{Control, FaultRun, IsolationConfig, MdfSearch, Scenario, TestConfig};
 use crate::signal;
 
 /// Largest scenario file, bytes.
@@ -95,6 +95,8 @@ pub enum Stage {
     Table2,
     /// The explicit `[[faults]]` runs (main noise scale only).
     FaultRuns,
+    /// The fault isolation study (main noise scale only).
+    Isolation,
 }
 
 impl Stage {
@@ -109,13 +111,17 @@ impl Stage {
             Stage::FalseAlarms => "the false-alarm runs",
             Stage::Table2 => "the Table 2 search",
             Stage::FaultRuns => "the explicit fault runs",
+            Stage::Isolation => "the isolation study",
         }
     }
 
     /// Whether the stage runs once per noise scale (rather than once per run).
     #[must_use]
     pub fn per_noise_scale(self) -> bool {
-        !matches!(self, Stage::SignalMeans | Stage::FaultRuns)
+        !matches!(
+            self,
+            Stage::SignalMeans | Stage::FaultRuns | Stage::Isolation
+        )
     }
 }
 
@@ -179,6 +185,13 @@ impl Work {
             )
         }));
         stages.push((Stage::FaultRuns, counts.fault_runs(&scenario.faults)));
+        stages.push((
+            Stage::Isolation,
+            scenario
+                .isolation
+                .as_ref()
+                .map_or_else(Samples::default, |iso| counts.isolation(iso, closed)),
+        ));
         Self {
             n_noise_scales,
             stages,
@@ -319,6 +332,35 @@ impl Counts {
                 residual: product(&[d, l, s, w])
                     .saturating_add(product(&[d, n_signals - n_actuators, l, w]))
                     .saturating_add(product(&[d, n_actuators, l, sizes, w])),
+            }
+        }
+    }
+
+    fn isolation(&self, iso: &IsolationConfig, closed: bool) -> Samples {
+        let (d, l, w, s) = (N_DESIGNS, self.loads, self.window, self.test_seeds);
+        let classes = turbine::N_SIGNALS as u128;
+        let actuators = turbine::N_INPUTS as u128;
+        let m = iso.size_multiples.len() as u128;
+        let k = iso.schemes.len() as u128;
+        let c = iso.calibration_seeds as u128;
+        let runs = product(&[1 + k, d, l, s, classes * m + 1, w]);
+        if closed {
+            Samples {
+                plant: product(&[c, l, w])
+                    .saturating_add(product(&[l, s, w]))
+                    .saturating_add(product(&[d, classes, m, l, s, w]))
+                    .saturating_add(product(&[classes + 1, l, w])),
+                residual: product(&[1 + k, d, c, l, w])
+                    .saturating_add(runs)
+                    .saturating_add(product(&[d, classes + 1, l, w])),
+            }
+        } else {
+            Samples {
+                plant: product(&[actuators, l, d * m + 1, w]),
+                residual: product(&[2 + k, d, c, l, w])
+                    .saturating_add(product(&[d, l, s, w]))
+                    .saturating_add(product(&[d, actuators, l, m + 1, w]))
+                    .saturating_add(runs),
             }
         }
     }

@@ -19,8 +19,8 @@ pub use error::ScenarioError;
 pub use load::{load, parse};
 pub use types::{
     CalibrationConfig, ClusterMethod, ClusteringConfig, Control, DisturbanceConfig, EStarNorm,
-    ExcitationShape, FaultRun, FaultSizes, IdentificationConfig, LoadStaircase, MdfSearch,
-    NoiseConfig, ObserverConfig, OutputConfig, PlantConfig, PlantMode, ProgrammeConfig,
-    SAMPLE_SECS, Scenario, SignalFaultKind, TestConfig, ThresholdChoice, ThresholdConfig,
-    WeightKind,
+    ExcitationShape, FaultRun, FaultSizes, GlrSettings, IdentificationConfig, IsolationConfig,
+    IsolationScheme, LoadStaircase, MdfSearch, NoiseConfig, ObserverConfig, OutputConfig,
+    PlantConfig, PlantMode, ProgrammeConfig, SAMPLE_SECS, Scenario, SignalFaultKind,
+    SignatureSettings, TestConfig, ThresholdChoice, ThresholdConfig, WeightKind,
 };

@@ -368,6 +368,101 @@ impl MdfSearch {
     }
 }
 
+/// An isolation scheme (`fdd::isolate::Isolator` has one variant per scheme).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum IsolationScheme {
+    /// Structured residuals and pattern matching (`fdd::isolate::SignatureIsolator`).
+    Signature,
+    /// Directional generalised likelihood ratio (`fdd::isolate::Glr`).
+    Glr,
+}
+
+impl IsolationScheme {
+    /// Every scheme with its name in files, in report order.
+    pub const ALL: [(IsolationScheme, &'static str); 2] = [
+        (IsolationScheme::Signature, "signature"),
+        (IsolationScheme::Glr, "glr"),
+    ];
+
+    /// Name in files (`signature`, `glr`).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            IsolationScheme::Signature => "signature",
+            IsolationScheme::Glr => "glr",
+        }
+    }
+}
+
+/// `[isolation.glr]`: the margin rule of the `glr` scheme (`fdd::isolate::MarginRule`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GlrSettings {
+    /// Target fraction `α` of fault-free windows in which a fault is named.
+    pub margin_alpha: f64,
+    /// Safety factor `κ`: margin `(1 + κ) q`.
+    pub margin_kappa: f64,
+    /// Samples from the alarm (included) before a fault can be named, `n_min`.
+    pub min_samples: usize,
+}
+
+/// `[isolation.signature]`: the settings of the `signature` scheme
+/// (`fdd::isolate::SignatureConfig`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SignatureSettings {
+    /// How long a unique exact match must hold before it is decided, s.
+    pub settle_secs: f64,
+    /// Consecutive samples beyond the firing threshold for a residual to fire.
+    pub persistence: usize,
+    /// `ε_0`: entries at most this fraction of their column's largest are structural zeros.
+    pub zero_fraction: f64,
+    /// Entries at least this fraction of their column's largest are expected to fire.
+    pub strong_fraction: f64,
+}
+
+/// `[isolation]`: the fault isolation study of issue 14 (sizes from Table 2, per design and load).
+#[derive(Debug, Clone, PartialEq)]
+pub struct IsolationConfig {
+    /// The schemes to run (distinct, in [`IsolationScheme::ALL`] order).
+    pub schemes: Vec<IsolationScheme>,
+    /// Fault sizes as multiples of each signal's Table-2 MDF (distinct, ascending).
+    pub size_multiples: Vec<f64>,
+    /// Isolation window `L` after the alarm, s.
+    pub window_secs: f64,
+    /// Largest onset lag `D` before the alarm of the size fit, s.
+    pub max_onset_lag_secs: f64,
+    /// Calibration seeds per test load used by isolation (the first of `records.calibration`).
+    pub calibration_seeds: usize,
+    /// Confidence level of the size intervals.
+    pub confidence: f64,
+    /// Size of the actuator bias whose measured response is the actuator signature, % of the
+    /// mean.
+    pub reference_pct: f64,
+    /// `glr` settings.
+    pub glr: GlrSettings,
+    /// `signature` settings.
+    pub signature: SignatureSettings,
+}
+
+impl IsolationConfig {
+    /// The isolation window `L`, samples.
+    #[must_use]
+    pub fn window_samples(&self) -> usize {
+        samples_in(self.window_secs)
+    }
+
+    /// The largest onset lag `D`, samples.
+    #[must_use]
+    pub fn max_onset_lag_samples(&self) -> usize {
+        samples_in(self.max_onset_lag_secs)
+    }
+
+    /// Samples a unique exact signature match must hold.
+    #[must_use]
+    pub fn settle_samples(&self) -> usize {
+        samples_in(self.signature.settle_secs)
+    }
+}
+
 /// Fault kinds of the catalogue: the plant's fault kind together with its target (sensor or
 /// actuator).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -533,6 +628,8 @@ pub struct Scenario {
     pub mdf: Option<MdfSearch>,
     /// Regime-study noise scales (distinct), if requested.
     pub regimes: Option<Vec<f64>>,
+    /// The fault isolation study, if requested.
+    pub isolation: Option<IsolationConfig>,
     /// Explicit fault runs.
     pub faults: Vec<FaultRun>,
     /// Outputs.

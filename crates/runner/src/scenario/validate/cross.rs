@@ -243,6 +243,25 @@ fn largest_factor(stage: Stage, scn: &Scenario, work: &Work) -> KeyPath {
             let sizes: usize = scn.faults.iter().map(|f| f.size.len()).sum();
             vec![(root.key("faults"), sizes as f64, 2.0), seeds, window]
         }
+        Stage::Isolation => {
+            let iso = scn.isolation.as_ref();
+            let isolation = root.key("isolation");
+            vec![
+                (
+                    isolation.key("size_multiples"),
+                    iso.map_or(3.0, |i| i.size_multiples.len() as f64),
+                    3.0,
+                ),
+                seeds,
+                (
+                    isolation.key("calibration_seeds"),
+                    iso.map_or(300.0, |i| i.calibration_seeds as f64),
+                    300.0,
+                ),
+                loads,
+                window,
+            ]
+        }
     };
     let mut best: Option<(KeyPath, f64)> = None;
     for (key, value, default) in factors {

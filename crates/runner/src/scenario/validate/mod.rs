@@ -6,6 +6,7 @@
 mod cross;
 mod detection;
 mod faults;
+mod isolation;
 mod model;
 mod plant;
 mod records;
@@ -64,6 +65,18 @@ pub(crate) fn scenario(doc: &Doc<'_>, toml: ScenarioToml) -> Res<Scenario> {
         .regimes
         .map(|reg| detection::regimes(doc, &root.key("regimes"), reg))
         .transpose()?;
+    let isolation = toml
+        .isolation
+        .map(|iso| {
+            let ctx = isolation::Context {
+                test: &test,
+                calibration: &calibration,
+                thresholds: &thresholds,
+                mdf: mdf.as_ref(),
+            };
+            isolation::isolation(doc, &root.key("isolation"), iso, &ctx)
+        })
+        .transpose()?;
     let faults = faults::faults(doc, &root.key("faults"), toml.faults, &test)?;
     let outputs = faults::outputs(doc, &root.key("outputs"), toml.outputs, &faults)?;
     let scenario = Scenario {
@@ -83,6 +96,7 @@ pub(crate) fn scenario(doc: &Doc<'_>, toml: ScenarioToml) -> Res<Scenario> {
         thresholds,
         mdf,
         regimes,
+        isolation,
         faults,
         outputs,
     };
