@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{ModelFile, Table2};
+use super::{IsolationResult, ModelFile, Table2};
 use crate::design::PerDesign;
 use crate::scenario::ThresholdChoice;
 
@@ -410,6 +410,8 @@ pub struct CellResult {
     pub faults: Vec<FaultRunResult>,
     /// Logged runs (main cell only).
     pub logged: Vec<LoggedRunData>,
+    /// The isolation study (main cell, with `[isolation]`).
+    pub isolation: Option<IsolationResult>,
     /// Stage wall times, s.
     pub timings: Vec<StageTime>,
 }

@@ -7,6 +7,7 @@
 //! definitions below.
 
 mod cell;
+mod isolation;
 mod model_file;
 mod table2;
 
@@ -15,6 +16,11 @@ pub use cell::{
     FaultRunResult, IdentificationSummary, IgvFacts, Layout, LoggedRunData, NormTriple,
     OutputValidation, PerRule, RecordSeries, RegionFit, RunStats, StageA, StageTime, Table1,
     Verdict,
+};
+pub use isolation::{
+    ClassScore, ClassSizes, ConfusionFigure, ConfusionPanel, DesignIsolation, FiringThresholds,
+    HypothesisIsolability, IsolabilityReason, IsolationProtocol, IsolationResult, LoadSignatures,
+    NotEvaluable, Quantiles, Rate, SchemeResult, Scores, SignatureEntry, SignatureSource,
 };
 pub use model_file::{
     ChannelStatistics, DesignModel, MODEL_SCHEMA_VERSION, Matrix, ModelFile, NormalisationEntry,
