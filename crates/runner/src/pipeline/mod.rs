@@ -12,6 +12,7 @@
 pub mod bench;
 pub mod calibrate;
 pub mod convert;
+pub mod isolation;
 pub mod model;
 pub mod progress;
 pub mod records;
@@ -220,6 +221,15 @@ pub fn run_cell(
     } else {
         runs::FaultRuns::default()
     };
+    let isolation = if cell.main {
+        timings
+            .time("isolation", || {
+                isolation::isolation(ctx, &bench, &calibrated, table2.as_ref(), progress)
+            })
+            .with_context(|| format!("{label}: isolation"))?
+    } else {
+        None
+    };
     let igv = IgvFacts {
         positions_deg: bench.igv_positions_deg(),
         stop_deg: ctx.setup.plant.spec().igv_max_deg,
@@ -242,6 +252,7 @@ pub fn run_cell(
         igv,
         faults: fault_runs.results,
         logged: fault_runs.logged,
+        isolation,
         timings: timings.0,
     })
 }
