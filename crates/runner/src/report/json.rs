@@ -283,6 +283,9 @@ pub struct Summary<'a> {
     pub direct_design: &'a [DirectAttempt],
     /// The explicit fault runs.
     pub faults: &'a [FaultRunResult],
+    /// The isolation study (`null` without `[isolation]`): `confusion[design][scheme][true][decided]`,
+    /// `ccr`, `kappa`, delays and size errors, per size in `by_size`.
+    pub isolation: Option<super::isolation::IsolationJson<'a>>,
     /// Wall time per stage (not reproducible; everything else is).
     pub timing: TimingJson,
 }
@@ -465,6 +468,7 @@ pub fn summary(
         e_star: &main.e_star,
         direct_design: &main.direct,
         faults: &main.faults,
+        isolation: main.isolation.as_ref().map(super::isolation::json),
         timing: TimingJson {
             wall_time_secs: timings(results, total_secs),
             threads: rayon::current_num_threads(),

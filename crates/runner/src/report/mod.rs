@@ -4,6 +4,7 @@
 
 pub mod faults;
 pub mod format;
+pub mod isolation;
 pub mod json;
 pub mod notes;
 pub mod paper;
@@ -118,6 +119,17 @@ pub fn render(
                 });
             }
         }
+    }
+    if let Some(iso) = &main.isolation {
+        out.push(Artifact::bytes(
+            "isolation.md",
+            isolation::markdown(scn, main, iso).into_bytes(),
+        ));
+        out.push(Artifact::bytes("isolation.csv", isolation::csv(iso)?));
+        // LEAD HOOK (issue 14, figures): `isolation::figures(iso)` gives the data and path of
+        // one confusion-matrix figure per design (`figures/isolation_<design>.png`, a
+        // `results::ConfusionFigure`). When the figures module has the confusion-matrix kind,
+        // push them here as artifacts, under `if scn.outputs.figures`.
     }
     out.push(Artifact::bytes(
         "summary.json",
