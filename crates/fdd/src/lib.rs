@@ -1,7 +1,8 @@
 //! Fault-detection core of gtfdd: operating-point clustering, MIMO ARMAX identification by the
 //! prediction error method, state-space realisation, observer-based residual generators with
-//! disturbance decoupling, residual evaluation (thresholds, alarms, minimal detectable faults),
-//! fault isolation (structured residuals, directional GLR) and the statistics that score it.
+//! disturbance decoupling, residual evaluation (threshold, chi-square, CUSUM and GLR detectors,
+//! alarms, minimal detectable faults), fault isolation (structured residuals, directional GLR) and
+//! the statistics that score them.
 //!
 //! The crate works on plain input-output data from any plant, measured data included; it does not
 //! know the gas turbine. The equations are those of `method.md` (section numbers in the docs).
@@ -18,6 +19,7 @@ pub mod data;
 pub mod evaluate;
 pub mod ident;
 pub mod isolate;
+mod linalg;
 pub mod model;
 pub mod norms;
 pub mod observer;
@@ -30,8 +32,9 @@ pub use cluster::{ClusterConfig, ClusterError, Clustering, cluster};
 pub use data::{Channel, IoData, Normalisation};
 pub use error::FddError;
 pub use evaluate::{
-    Calibration, Detector, EvalError, MdfConfig, MdfReport, Outcome, RunWindow, ThresholdRule,
-    Thresholds, minimal_detectable_fault,
+    AnyDetector, Detect, Detector, DetectorConfig, DetectorKind, EvalError, MdfConfig, MdfReport,
+    MonteCarloRule, Outcome, Reference, RunWindow, ThresholdCalibration, ThresholdRule, Thresholds,
+    minimal_detectable_fault,
 };
 pub use ident::{
     ArmaxFit, HardWeightRule, IdentError, PemConfig, RegionWeights, RegionalConfig, RegionalFit,
@@ -43,5 +46,5 @@ pub use observer::{
     DesignError, FaultDirections, GeneratorState, ResidualGenerator, classical, dead_beat,
     decoupled, direct,
 };
-pub use realise::{StateSpace, realise};
+pub use realise::{RealiseError, StateSpace, realise};
 pub use stats::{ConfusionMatrix, StatsError};

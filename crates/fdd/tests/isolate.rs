@@ -5,7 +5,7 @@
 //! E d`, `y = C x + d`), so the fault directions `R1 = B e_l` (actuator), `R2 = e_k` (sensor) are
 //! exact and every deviation of a decision comes from the noise or the scheme.
 
-use fdd::evaluate::{Calibration, Detector, ThresholdRule, Thresholds, Window};
+use fdd::evaluate::{Detector, ThresholdCalibration, ThresholdRule, Thresholds, Window};
 use fdd::isolate::{
     BankConfig, Decision, EstimatorConfig, FaultResponse, GainKind, Glr, GlrCalibration,
     IncidenceMatrix, IncidenceRule, Isolability, IsolabilityConfig, Isolator, MarginRule,
@@ -159,7 +159,7 @@ fn setup(parallel_inputs: bool, noise_std: f64, n_cal: u64) -> Setup {
     };
     let glr = calibrated_glr(&response, &cal, &cal, LAG, rule);
     let bank = StructuredBank::new(&sys, &generator, &BankConfig::standard()).unwrap();
-    let mut firing_cal = Calibration::new();
+    let mut firing_cal = ThresholdCalibration::new();
     for r in &cal {
         firing_cal
             .add_record(&bank.run(r).unwrap(), window)

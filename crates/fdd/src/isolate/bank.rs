@@ -45,8 +45,8 @@ use nalgebra::DMatrix;
 
 use crate::isolate::error::{check_sample, check_width};
 use crate::isolate::{FaultResponse, IsolateError};
+use crate::linalg;
 use crate::observer::ResidualGenerator;
-use crate::observer::linalg;
 use crate::realise::StateSpace;
 
 /// The common filter `1 / φ(z)` of the parity residuals.
@@ -154,7 +154,7 @@ impl StructuredBank {
                 .map(|j| d_k.get(j).map_or(0.0, |d_j| d_j.diagonal().mean()))
                 .collect(),
             BankFilter::Poles(poles) => {
-                linalg::check_poles(poles)?;
+                crate::observer::check_poles(poles)?;
                 monic_from_poles(poles)
             }
         };

@@ -12,7 +12,7 @@
 //!
 //! After the alarm at `t_a`, component `i` **fires** once `|s_i - μ_i| > τ_i` has held for
 //! `n_p` consecutive samples from `t_a` on (thresholds from fault-free calibration of `s`, e.g.
-//! [`crate::evaluate::Calibration`] on [`StructuredBank::run`] of fault-free records); fired
+//! [`crate::evaluate::ThresholdCalibration`] on [`StructuredBank::run`] of fault-free records); fired
 //! components stay fired (latching). For the fired set `F(t)`, hypothesis `j` has
 //! `violations_j = #{i ∈ F: zero}` (a residual insensitive to `j` fired: evidence against `j`)
 //! and `missing_j = #{i ∉ F: strong}`; the ranking is by `(violations, missing)`

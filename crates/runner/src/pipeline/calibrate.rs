@@ -3,7 +3,7 @@
 
 use anyhow::Context as _;
 use fdd::evaluate::{
-    Calibration, Detector, RecordSummary, ThresholdRule as FddRule, Thresholds, Window,
+    Detector, RecordSummary, ThresholdCalibration, ThresholdRule as FddRule, Thresholds, Window,
     minimum_records,
 };
 use rayon::prelude::*;
@@ -86,15 +86,9 @@ fn thresholds(
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
     drop(ticker);
-    let thr = &scn.thresholds;
-    let monte_carlo = FddRule::MonteCarlo {
-        p_fa: thr.false_alarm_probability,
-        kappa: thr.kappa,
-        min_records: minimum_records(thr.false_alarm_probability, turbine::N_OUTPUTS)?,
-    };
     PerDesign::try_from_fn(|d| {
-        let mut all = Calibration::new();
-        let mut single = Calibration::new();
+        let mut all = ThresholdCalibration::new();
+        let mut single = ThresholdCalibration::new();
         for (&(_, c), per_design) in jobs.iter().zip(&summaries) {
             all.add_summary(per_design[d].clone())?;
             if c == 0 {
@@ -102,16 +96,39 @@ fn thresholds(
             }
         }
         PerRule::try_from_fn(|rule| {
-            let (fdd_rule, source) = match rule {
-                ThresholdChoice::MonteCarlo => (monte_carlo, &all),
-                ThresholdChoice::Paper => (FddRule::SingleRecordMax { kappa: thr.kappa }, &single),
-                ThresholdChoice::Sigma => (FddRule::KSigma { k: thr.sigma_k }, &all),
-            };
-            source
-                .thresholds(&fdd_rule)
+            rule_thresholds(scn, rule, &all, &single, turbine::N_OUTPUTS)
                 .with_context(|| format!("{} thresholds of the {} design", rule.name(), d.name()))
         })
     })
+}
+
+/// The thresholds of `rule` over `n_components` residuals: the Monte Carlo quantile and `k σ` from
+/// `all` the calibration records, the paper's single-record maximum from `single` (the first
+/// calibration seed of every load).
+///
+/// # Errors
+/// Too few records for the rule, or non-finite summaries.
+pub fn rule_thresholds(
+    scn: &Scenario,
+    rule: ThresholdChoice,
+    all: &ThresholdCalibration,
+    single: &ThresholdCalibration,
+    n_components: usize,
+) -> anyhow::Result<Thresholds> {
+    let thr = &scn.thresholds;
+    let (fdd_rule, source) = match rule {
+        ThresholdChoice::MonteCarlo => (
+            FddRule::MonteCarlo {
+                p_fa: thr.false_alarm_probability,
+                kappa: thr.kappa,
+                min_records: minimum_records(thr.false_alarm_probability, n_components)?,
+            },
+            all,
+        ),
+        ThresholdChoice::Paper => (FddRule::SingleRecordMax { kappa: thr.kappa }, single),
+        ThresholdChoice::Sigma => (FddRule::KSigma { k: thr.sigma_k }, all),
+    };
+    Ok(source.thresholds(&fdd_rule)?)
 }
 
 /// The measured false alarms on separate fault-free seeds of the test trajectories.

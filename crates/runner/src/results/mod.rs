@@ -9,6 +9,7 @@
 mod cell;
 mod isolation;
 mod model_file;
+mod part;
 mod table2;
 
 pub use cell::{
@@ -26,6 +27,7 @@ pub use model_file::{
     ChannelStatistics, DesignModel, MODEL_SCHEMA_VERSION, Matrix, ModelFile, NormalisationEntry,
     Polynomial, ThresholdSet,
 };
+pub use part::{PART_EXTENSION, PART_FORMAT, PartFile};
 pub use table2::{CapCause, LoadMdf, MdfAnswer, MdfCell, SearchCap, SignedSearch, Table2};
 
 use serde::{Deserialize, Serialize};
@@ -46,8 +48,11 @@ pub struct RunResults {
     pub cells: Vec<CellResult>,
     /// Index in `cells` of the main protocol (noise scale 1).
     pub main_cell: usize,
-    /// Indices in `cells` of the regime study, in the scenario's order of noise scales.
+    /// Indices in `cells` of the regime study along the noise axis (at the main protocol's
+    /// process scale), in the scenario's order of noise scales.
     pub regime_cells: Vec<usize>,
+    /// The regime map: `[process scale][noise scale]` cell indices, in the scenario's orders.
+    pub regime_grid: Vec<Vec<usize>>,
     /// Wall time of the stages outside the cells, s.
     pub timings: Vec<StageTime>,
 }

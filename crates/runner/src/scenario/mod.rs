@@ -15,12 +15,14 @@ mod load;
 mod types;
 mod validate;
 
+pub mod plan;
+
 pub use error::ScenarioError;
 pub use load::{load, parse};
 pub use types::{
     CalibrationConfig, ClusterMethod, ClusteringConfig, Control, DisturbanceConfig, EStarNorm,
     ExcitationShape, FaultRun, FaultSizes, GlrSettings, IdentificationConfig, IsolationConfig,
     IsolationScheme, LoadStaircase, MdfSearch, NoiseConfig, ObserverConfig, OutputConfig,
-    PlantConfig, PlantMode, ProgrammeConfig, SAMPLE_SECS, Scenario, SignalFaultKind,
-    SignatureSettings, TestConfig, ThresholdChoice, ThresholdConfig, WeightKind,
+    PlantConfig, PlantMode, ProcessNoiseConfig, ProgrammeConfig, Regimes, SAMPLE_SECS, Scenario,
+    SignalFaultKind, SignatureSettings, TestConfig, ThresholdChoice, ThresholdConfig, WeightKind,
 };

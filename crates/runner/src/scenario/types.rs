@@ -59,16 +59,27 @@ pub struct PlantConfig {
     pub params: Vec<(String, f64)>,
     /// Unknown-input disturbances.
     pub disturbances: DisturbanceConfig,
+    /// Stochastic process disturbances.
+    pub process_noise: ProcessNoiseConfig,
 }
 
-impl PlantConfig {
-    /// The integrator of an explicit `step_secs`: plain RK4 with `round(SAMPLE_SECS / step_secs)`
-    /// sub-steps per sample; `None` without one (the plant then chooses its fast setting).
-    #[must_use]
-    pub fn integrator(&self) -> Option<turbine::IntegratorSettings> {
-        self.step_secs
-            .map(|step| turbine::IntegratorSettings::rk4((SAMPLE_SECS / step).round() as usize))
-    }
+/// The stochastic process disturbances of turbine-model.md §4.1: the five processes (the table's
+/// values with the scenario's overrides) at scale 1, and the scale of the main protocol.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ProcessNoiseConfig {
+    /// Scale factor of the main protocol (0: off, the default).
+    pub scale: f64,
+    /// The processes at scale 1, in `turbine::UnknownInput` order.
+    pub processes: [turbine::OuProcess; turbine::N_UNKNOWN_INPUTS],
+}
+
+/// The regime study: the protocol repeated at every pair (noise scale, process scale).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Regimes {
+    /// Measurement-noise scales relative to `[noise]`.
+    pub noise_scales: Vec<f64>,
+    /// Process-disturbance scales (`[plant.process_noise].scale` alone unless a map is asked for).
+    pub process_scales: Vec<f64>,
 }
 
 /// Unknown-input disturbances (all zero by default).
@@ -424,7 +435,7 @@ pub struct SignatureSettings {
 pub struct IsolationConfig {
     /// The schemes to run (distinct, in [`IsolationScheme::ALL`] order).
     pub schemes: Vec<IsolationScheme>,
-    /// Fault sizes as multiples of each signal's Table-2 MDF (distinct, ascending).
+    /// Fault sizes as multiples of each signal's Table-2 MDF (distinct, in file order).
     pub size_multiples: Vec<f64>,
     /// Isolation window `L` after the alarm, s.
     pub window_secs: f64,
@@ -627,7 +638,7 @@ pub struct Scenario {
     /// Table 2 search, if requested.
     pub mdf: Option<MdfSearch>,
     /// Regime-study noise scales (distinct), if requested.
-    pub regimes: Option<Vec<f64>>,
+    pub regimes: Option<Regimes>,
     /// The fault isolation study, if requested.
     pub isolation: Option<IsolationConfig>,
     /// Explicit fault runs.

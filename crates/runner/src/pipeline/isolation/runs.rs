@@ -33,7 +33,7 @@ use super::setup::Setup;
 use crate::design::{Design, PerDesign};
 use crate::pipeline::Progress;
 use crate::pipeline::bench::Bench;
-use crate::pipeline::records::PlantRun;
+use crate::pipeline::records::{PlantRun, Realisation};
 use crate::pipeline::residuals::Residualiser;
 use crate::results::{ClassSizes, Layout, MdfAnswer, NotEvaluable, Table2};
 use crate::scenario::{IsolationConfig, Scenario};
@@ -134,8 +134,8 @@ pub struct Run {
     pub outcome: Option<RunDecision>,
 }
 
-/// The detector's alarm and every scheme's decision on one residual record (see the module
-/// documentation).
+/// The detector's alarm and every scheme's decision on one residual record with its fault onset
+/// at `onset_idx` (see the module documentation).
 ///
 /// # Errors
 /// Residuals of the wrong shape or with non-finite values.
@@ -144,9 +144,9 @@ pub fn decide(
     isolators: &[Isolator],
     residual: &DMatrix<f64>,
     layout: &Layout,
+    onset_idx: usize,
 ) -> anyhow::Result<RunDecision> {
-    let end = layout
-        .onset_idx
+    let end = onset_idx
         .saturating_add(layout.horizon_samples)
         .saturating_add(1)
         .min(residual.nrows());
@@ -208,7 +208,9 @@ impl<'a> Sources<'a> {
                 .collect::<anyhow::Result<Vec<_>>>()
         })?;
         let mut jobs = Vec::new();
-        if bench.is_open_loop() {
+        // One noise-free faulty trajectory per size serves every seed, unless each seed has its
+        // own plant realisation (process disturbances: computed per run).
+        if bench.is_open_loop() && !bench.has_process_noise() {
             for (design, per_signal) in plan.iter() {
                 for (j, per_load) in per_signal.iter().enumerate() {
                     let Some(&sig) = Signal::ALL.get(j) else {
@@ -226,7 +228,7 @@ impl<'a> Sources<'a> {
         let residuals = jobs
             .par_iter()
             .map(|&(design, sig, l, size)| {
-                let run = bench.actuator_trajectory(sig, l, size)?;
+                let run = bench.actuator_trajectory(sig, l, size, 0)?;
                 run.as_simulated()
                     .map(|tr| bench.ident().design(design).run_clean(tr))
                     .transpose()
@@ -254,7 +256,7 @@ impl<'a> Sources<'a> {
             return Ok(SeedBase {
                 fault_free: self.bench.fault_free(
                     load_idx,
-                    crate::pipeline::records::Realisation::Test,
+                    Realisation::Test,
                     Stream::TestNoise,
                     &indices,
                 )?,
@@ -262,12 +264,18 @@ impl<'a> Sources<'a> {
             });
         }
         let noise = self.bench.noise_residuals(Stream::TestNoise, &indices)?;
-        let fault_free = PerDesign::try_from_fn(|d| {
+        let fault_free = if self.bench.has_process_noise() {
+            // This seed's own plant realisation, its noise superposed (the same residual).
             self.bench
-                .clean_test(d, load_idx)
-                .map(|clean| clean + &noise[d])
-                .context("missing clean test residual")
-        })?;
+                .fault_free(load_idx, Realisation::Test, Stream::TestNoise, &indices)?
+        } else {
+            PerDesign::try_from_fn(|d| {
+                self.bench
+                    .clean_test(d, load_idx)
+                    .map(|clean| clean + &noise[d])
+                    .context("missing clean test residual")
+            })?
+        };
         Ok(SeedBase {
             fault_free,
             noise: Some(noise),
@@ -314,7 +322,7 @@ impl<'a> Sources<'a> {
             Some(faulty) => faulty.clone(),
             None => self
                 .bench
-                .actuator_trajectory(sig, load_idx, size_pct)?
+                .actuator_trajectory(sig, load_idx, size_pct, seed_idx)?
                 .as_simulated()
                 .map(|tr| residualiser.run_clean(tr))
                 .transpose()?,
@@ -393,6 +401,7 @@ fn seed_runs(
                 isolators,
                 &base.fault_free[design],
                 layout,
+                layout.onset_idx,
             )?),
         });
         for (j, &sig) in Signal::ALL.iter().enumerate() {
@@ -403,7 +412,7 @@ fn seed_runs(
                 let residual = sources
                     .fault_residual(design, load_idx, seed_idx, sig, size_pct, &base, path)?;
                 let outcome = residual
-                    .map(|r| decide(detector, isolators, &r, layout))
+                    .map(|r| decide(detector, isolators, &r, layout, layout.onset_idx))
                     .transpose()?;
                 out.push(Run {
                     design,

@@ -30,7 +30,7 @@
 //! (the operating point is known to the diagnoser) except the firing thresholds.
 
 use anyhow::Context as _;
-use fdd::evaluate::{Calibration, RecordSummary, ThresholdRule, Thresholds, Window};
+use fdd::evaluate::{RecordSummary, ThresholdCalibration, Thresholds, Window};
 use fdd::isolate::{
     BankConfig, EstimatorConfig, FaultResponse, GainKind, Glr, GlrCalibration, IncidenceMatrix,
     IncidenceRule, Isolability, IsolabilityConfig, Isolator, MarginRule, NoiseCalibration,
@@ -43,13 +43,14 @@ use rayon::prelude::*;
 use crate::design::{Design, PerDesign};
 use crate::pipeline::Context;
 use crate::pipeline::bench::Bench;
-use crate::pipeline::records::{self, PlantRun, Realisation};
+use crate::pipeline::calibrate::rule_thresholds;
+use crate::pipeline::records::{self, PlantRun, ProcessDraw, Realisation};
 use crate::pipeline::residuals::Residualiser;
 use crate::results::{
     FiringThresholds, HypothesisIsolability, IsolabilityReason, LoadSignatures, SignatureEntry,
     SignatureSource,
 };
-use crate::scenario::{IsolationConfig, IsolationScheme, Scenario, ThresholdChoice};
+use crate::scenario::{IsolationConfig, IsolationScheme, Scenario};
 use crate::seeds::Stream;
 use crate::signal::{self, Signal};
 
@@ -268,18 +269,34 @@ impl Inputs<'_> {
         };
         let sign_of = |sig: Signal| signs.get(sig.index()).copied().map_or(1.0, f64::from);
         if self.bench.is_open_loop() {
+            // Without process disturbances the shared clean test residuals; with them, the plant
+            // realisation of test seed 0 (as the Table-2 search's physical boundary).
+            let own_clean = if self.bench.has_process_noise() {
+                let Some(trajectory) = self.bench.test_trajectory(load_idx, 0)?.simulated() else {
+                    anyhow::bail!(
+                        "the fault-free test trajectory of seed 0 left the plant's domain"
+                    );
+                };
+                Some(PerDesign::try_from_fn(|d| {
+                    self.residualiser(d).run_clean(&trajectory)
+                })?)
+            } else {
+                None
+            };
+            let clean = |d: Design| {
+                own_clean
+                    .as_ref()
+                    .map_or_else(|| self.bench.clean_test(d, load_idx), |own| Some(&own[d]))
+            };
             return Signal::ALL
                 .iter()
                 .filter(|s| signal::is_input(**s))
                 .map(|&sig| {
                     let size = sign_of(sig) * reference;
-                    let run = self.bench.actuator_trajectory(sig, load_idx, size)?;
+                    let run = self.bench.actuator_trajectory(sig, load_idx, size, 0)?;
                     let columns = match run.as_simulated() {
                         Some(trajectory) => Some(PerDesign::try_from_fn(|d| {
-                            let clean = self
-                                .bench
-                                .clean_test(d, load_idx)
-                                .context("missing clean test residual")?;
+                            let clean = clean(d).context("missing clean test residual")?;
                             Ok::<_, anyhow::Error>(window(
                                 &self.residualiser(d).run_clean(trajectory)?,
                                 clean,
@@ -301,7 +318,7 @@ impl Inputs<'_> {
                 &sigmas,
                 layout.n_samples,
                 load_idx,
-                Realisation::Test,
+                (Realisation::Test, ProcessDraw::OFF),
                 faults,
                 0,
             )
@@ -482,9 +499,8 @@ impl Inputs<'_> {
     /// The firing thresholds of one design's bank outputs: the scenario's threshold rule over
     /// the calibration records of every load (load-major, seed order).
     fn firing(&self, parts: &[LoadPart]) -> anyhow::Result<Thresholds> {
-        let thr = &self.scn.thresholds;
-        let mut all = Calibration::new();
-        let mut single = Calibration::new();
+        let mut all = ThresholdCalibration::new();
+        let mut single = ThresholdCalibration::new();
         for part in parts {
             for (c, summary) in part.bank_summaries.iter().enumerate() {
                 all.add_summary(summary.clone())?;
@@ -496,24 +512,13 @@ impl Inputs<'_> {
         let n_components = parts
             .first()
             .map_or(turbine::N_OUTPUTS, |p| p.bank.n_outputs());
-        let (rule, source) = match thr.rule {
-            ThresholdChoice::MonteCarlo => (
-                ThresholdRule::MonteCarlo {
-                    p_fa: thr.false_alarm_probability,
-                    kappa: thr.kappa,
-                    min_records: fdd::evaluate::minimum_records(
-                        thr.false_alarm_probability,
-                        n_components,
-                    )?,
-                },
-                &all,
-            ),
-            ThresholdChoice::Paper => {
-                (ThresholdRule::SingleRecordMax { kappa: thr.kappa }, &single)
-            }
-            ThresholdChoice::Sigma => (ThresholdRule::KSigma { k: thr.sigma_k }, &all),
-        };
-        Ok(source.thresholds(&rule)?)
+        rule_thresholds(
+            self.scn,
+            self.scn.thresholds.rule,
+            &all,
+            &single,
+            n_components,
+        )
     }
 
     /// The isolators of one load and what the report prints of them.

@@ -63,7 +63,7 @@ pub(crate) fn scenario(doc: &Doc<'_>, toml: ScenarioToml) -> Res<Scenario> {
         .transpose()?;
     let regimes = toml
         .regimes
-        .map(|reg| detection::regimes(doc, &root.key("regimes"), reg))
+        .map(|reg| detection::regimes(doc, &root.key("regimes"), reg, plant.process_noise.scale))
         .transpose()?;
     let isolation = toml
         .isolation
