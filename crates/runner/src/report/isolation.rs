@@ -10,10 +10,11 @@ use super::json::Named;
 use super::protocol::protocol_text;
 use super::table2::cause_name;
 use crate::design::{Design, PerDesign};
+use crate::figures::ConfusionFigure;
 use crate::results::{
-    CellResult, ClassSizes, ConfusionFigure, ConfusionPanel, FiringThresholds, IsolabilityReason,
-    IsolationProtocol, IsolationResult, LoadSignatures, NotEvaluable, Quantiles, Rate,
-    SchemeResult, Scores, SignatureEntry, SignatureSource,
+    CellResult, ClassSizes, FiringThresholds, IsolabilityReason, IsolationProtocol,
+    IsolationResult, LoadSignatures, NotEvaluable, Quantiles, Rate, SchemeResult, Scores,
+    SignatureEntry, SignatureSource,
 };
 use crate::scenario::Scenario;
 use crate::signal::{self, Signal};
@@ -1001,46 +1002,82 @@ pub fn json(iso: &IsolationResult) -> IsolationJson<'_> {
     }
 }
 
-/// The data of the confusion-matrix figure of every design, with its path
-/// (`figures/isolation_<design>.png`): one panel per scheme, every size together.
+/// The path of the confusion-matrix figure of `design` under `scheme`: the `glr` scheme (the one
+/// the targets name), or the only scheme run, at `figures/isolation_<design>.png`; the other at
+/// `figures/isolation_<design>_<scheme>.png`.
+fn figure_path(iso: &IsolationResult, design: Design, scheme: &str) -> String {
+    let primary = iso
+        .protocol
+        .schemes
+        .iter()
+        .find(|s| s.as_str() == "glr")
+        .or_else(|| iso.protocol.schemes.first());
+    if primary.is_some_and(|p| p == scheme) {
+        format!("figures/isolation_{}.png", design.name())
+    } else {
+        format!("figures/isolation_{}_{scheme}.png", design.name())
+    }
+}
+
+/// The confusion-matrix figure of every design and scheme, with its path (see [`figure_path`]):
+/// every size together, the `no fault` class first.
 #[must_use]
 pub fn figures(iso: &IsolationResult) -> Vec<(String, ConfusionFigure)> {
-    let sizes: Vec<String> = iso
-        .protocol
-        .size_multiples
+    let p = &iso.protocol;
+    let sizes: Vec<String> = p.size_multiples.iter().map(|k| multiple_key(*k)).collect();
+    let n_faults = Signal::ALL.len();
+    // Figure order: `no fault`, then the faults; decided: the same, `unknown` last.
+    let order: Vec<usize> = std::iter::once(n_faults).chain(0..n_faults).collect();
+    let classes: Vec<String> = order
         .iter()
-        .map(|k| multiple_key(*k))
+        .filter_map(|&i| iso.classes.get(i))
+        .map(|c| label(c))
         .collect();
-    Design::ALL
-        .into_iter()
-        .map(|design| {
-            let figure = ConfusionFigure {
-                title: format!(
-                    "Fault isolation, {} design: runs by true and decided class (sizes {} MDF together)",
-                    design.name(),
-                    sizes.join(", ")
-                ),
-                rows: iso.classes.iter().map(|c| label(c)).collect(),
-                columns: iso.decided.iter().map(|c| label(c)).collect(),
-                panels: iso.designs[design]
-                    .schemes
+    let unknown_col = n_faults + 1;
+    let mut out = Vec::new();
+    for (design, scheme) in scheme_rows(iso) {
+        let scores = &scheme.all_sizes;
+        let counts: Vec<Vec<u64>> = order
+            .iter()
+            .map(|&t| {
+                let row = scores.confusion.get(t);
+                order
                     .iter()
-                    .map(|s| ConfusionPanel {
-                        title: format!(
-                            "{}: overall CCR {}, κ = {}",
-                            s.scheme,
-                            s.all_sizes
-                                .overall
-                                .map_or("—".to_owned(), |r| format!("{:.1} %", 100.0 * r.estimate)),
-                            s.all_sizes
-                                .kappa
-                                .map_or("—".to_owned(), |k| format!("{k:.3}"))
-                        ),
-                        counts: s.all_sizes.confusion.clone(),
-                    })
-                    .collect(),
-            };
-            (format!("figures/isolation_{}.png", design.name()), figure)
-        })
-        .collect()
+                    .chain(std::iter::once(&unknown_col))
+                    .map(|&d| row.and_then(|r| r.get(d)).copied().unwrap_or(0))
+                    .collect()
+            })
+            .collect();
+        let figure = ConfusionFigure {
+            title: format!(
+                "Isolation, {} design, {} (sizes {} MDF together)",
+                design.name(),
+                scheme.scheme,
+                sizes.join(", ")
+            ),
+            classes: classes.clone(),
+            counts,
+            notes: vec![
+                format!(
+                    "Overall correct classification {}, faulty runs {}, kappa {}.",
+                    fmt_rate(scores.overall.as_ref()),
+                    fmt_rate(scores.faults.as_ref()),
+                    scores.kappa.map_or("—".to_owned(), |k| format!("{k:.3}"))
+                ),
+                format!(
+                    "Single faults at every test load {:?} %, S = {} test seeds each, plus the fault-free \
+                     records; {} (see isolation.md).",
+                    p.loads_pct,
+                    p.test_seeds,
+                    if p.open_loop {
+                        "open loop, by superposition"
+                    } else {
+                        "closed loop, every run simulated"
+                    }
+                ),
+            ],
+        };
+        out.push((figure_path(iso, design, &scheme.scheme), figure));
+    }
+    out
 }

@@ -139,10 +139,16 @@ pub fn render(
             isolation::markdown(scn, main, iso).into_bytes(),
         ));
         out.push(Artifact::bytes("isolation.csv", isolation::csv(iso)?));
-        // LEAD HOOK (issue 14, figures): `isolation::figures(iso)` gives the data and path of
-        // one confusion-matrix figure per design (`figures/isolation_<design>.png`, a
-        // `results::ConfusionFigure`). When the figures module has the confusion-matrix kind,
-        // push them here as artifacts, under `if scn.outputs.figures`.
+        if scn.outputs.figures {
+            out.extend(
+                isolation::figures(iso)
+                    .into_iter()
+                    .map(|(path, figure)| Artifact {
+                        path,
+                        content: Content::ConfusionFigure(figure),
+                    }),
+            );
+        }
     }
     out.push(Artifact::bytes(
         "summary.json",

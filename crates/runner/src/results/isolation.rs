@@ -1,7 +1,6 @@
 //! Isolation results (issue 14): for every design, the fault sizes each class was run at (or why
 //! it could not be), the signature matrices and isolability per test load, and for every scheme
-//! the confusion matrix with its scores, over all sizes and per size multiple. Also the data of
-//! the confusion-matrix figure of each design ([`ConfusionFigure`]).
+//! the confusion matrix with its scores, over all sizes and per size multiple.
 //!
 //! Classes are the eight signals in `Signal::ALL` order (`alpha`, `m_f`, `p_ic` .. `p_e`: an
 //! actuator bias on each input, a sensor bias on each output) followed by `no_fault`; the decided
@@ -24,6 +23,41 @@ pub struct IsolationResult {
     pub decided: Vec<String>,
     /// Per design.
     pub designs: PerDesign<DesignIsolation>,
+    /// The decisions on the logged `[[faults]]` runs (the Rerun recordings' first seed), in
+    /// `CellResult::logged` order.
+    pub logged: Vec<LoggedIsolation>,
+}
+
+/// The isolation decisions on one logged run (`LoggedRunData` with the same `id`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LoggedIsolation {
+    /// The logged run's id (`LoggedRunData::id`).
+    pub id: String,
+    /// Per design, one decision per scheme in `protocol.schemes` order.
+    pub decisions: PerDesign<Vec<RunIsolation>>,
+}
+
+/// The decision of one scheme on one record.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunIsolation {
+    /// `signature` or `glr`.
+    pub scheme: String,
+    /// The detector's first alarm in `[T0, onset + horizon]` (`None`: decided `no_fault`).
+    pub alarm_idx: Option<usize>,
+    /// The sample of the decision (`None` without an alarm).
+    pub decided_idx: Option<usize>,
+    /// The decided class: a signal name, `no_fault` or `unknown`.
+    pub decided: String,
+    /// The best-ranked hypothesis (the decided one unless `unknown`).
+    pub best: Option<String>,
+    /// The runner-up hypothesis.
+    pub runner_up: Option<String>,
+    /// The best hypothesis's estimated size, % of its signal mean, with its interval.
+    pub size_pct: Option<f64>,
+    /// Lower end of the size interval, % of the mean.
+    pub size_lower_pct: Option<f64>,
+    /// Upper end of the size interval, % of the mean.
+    pub size_upper_pct: Option<f64>,
 }
 
 /// The protocol of the isolation study.
@@ -305,29 +339,6 @@ pub struct SchemeResult {
     pub all_sizes: Scores,
     /// Per size multiple, in `protocol.size_multiples` order.
     pub by_size: Vec<Scores>,
-}
-
-/// The data of one confusion-matrix figure (`figures/isolation_<design>.png`): one panel per
-/// scheme, rows the true classes, columns the decided classes, a count in every cell.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ConfusionFigure {
-    /// Figure title.
-    pub title: String,
-    /// Row labels (true classes, display labels).
-    pub rows: Vec<String>,
-    /// Column labels (decided classes, display labels).
-    pub columns: Vec<String>,
-    /// One panel per scheme.
-    pub panels: Vec<ConfusionPanel>,
-}
-
-/// One panel of a [`ConfusionFigure`].
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ConfusionPanel {
-    /// Panel title (scheme, overall correct classification rate).
-    pub title: String,
-    /// `[row][column]` run counts.
-    pub counts: Vec<Vec<u64>>,
 }
 
 impl IsolationResult {

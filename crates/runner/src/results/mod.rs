@@ -19,9 +19,10 @@ pub use cell::{
     Verdict,
 };
 pub use isolation::{
-    ClassScore, ClassSizes, ConfusionFigure, ConfusionPanel, DesignIsolation, FiringThresholds,
-    HypothesisIsolability, IsolabilityReason, IsolationProtocol, IsolationResult, LoadSignatures,
-    NotEvaluable, Quantiles, Rate, SchemeResult, Scores, SignatureEntry, SignatureSource,
+    ClassScore, ClassSizes, DesignIsolation, FiringThresholds, HypothesisIsolability,
+    IsolabilityReason, IsolationProtocol, IsolationResult, LoadSignatures, LoggedIsolation,
+    NotEvaluable, Quantiles, Rate, RunIsolation, SchemeResult, Scores, SignatureEntry,
+    SignatureSource,
 };
 pub use model_file::{
     ChannelStatistics, DesignModel, MODEL_SCHEMA_VERSION, Matrix, ModelFile, NormalisationEntry,
