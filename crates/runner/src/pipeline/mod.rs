@@ -132,10 +132,15 @@ pub fn assemble(
 
 /// Wall times of named stages.
 #[derive(Debug, Default)]
-struct Timings(Vec<StageTime>);
+pub(crate) struct Timings(Vec<StageTime>);
 
 impl Timings {
-    fn time<T>(&mut self, stage: &str, f: impl FnOnce() -> anyhow::Result<T>) -> anyhow::Result<T> {
+    /// Runs `f` and records its wall time as `stage`.
+    pub(crate) fn time<T>(
+        &mut self,
+        stage: &str,
+        f: impl FnOnce() -> anyhow::Result<T>,
+    ) -> anyhow::Result<T> {
         let start = Instant::now();
         let res = f();
         self.0.push(StageTime {
@@ -203,11 +208,16 @@ pub fn run_cell(
         runs::FaultRuns::default()
     };
     let isolation = if cell.main {
-        timings
-            .time("isolation", || {
-                isolation::isolation(ctx, &bench, &calibrated, table2.as_ref(), progress)
-            })
-            .with_context(|| format!("{label}: isolation"))?
+        isolation::isolation(
+            ctx,
+            &bench,
+            &calibrated,
+            table2.as_ref(),
+            &fault_runs.logged,
+            progress,
+            &mut timings,
+        )
+        .with_context(|| format!("{label}: isolation"))?
     } else {
         None
     };
