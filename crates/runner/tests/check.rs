@@ -663,6 +663,29 @@ fn across_sections() -> Vec<Case> {
             "400 realisations need at least as many seeds, got 300",
         ),
         case(
+            "isolation without Table 2",
+            doc("[isolation]\nschemes = [\"glr\"]\n"),
+            "isolation",
+            (4, 2),
+            "the isolation sizes are multiples of the Table-2 minimal detectable faults: add an [mdf] section",
+        ),
+        case(
+            "isolation window and onset lags longer than the test horizon",
+            doc("[mdf]\n[isolation]\nwindow_secs = 59.0\nmax_onset_lag_secs = 2.0\n"),
+            "isolation.window_secs",
+            (6, 1),
+            "must fit in the test horizon of 600 samples",
+        ),
+        case(
+            "a glr margin quantile the isolation seeds cannot resolve",
+            doc(
+                "[mdf]\n[isolation]\ncalibration_seeds = 9\n[isolation.glr]\nmargin_alpha = 0.05\n",
+            ),
+            "isolation.calibration_seeds",
+            (6, 1),
+            "it needs at least 10 seeds, got 9",
+        ),
+        case(
             "fault load not a test load",
             doc(&format!("{FAULT}size_pct = 1.0\nload_pct = 60.0\n")),
             "faults[0].load_pct",
@@ -1135,6 +1158,8 @@ fn the_fixes_of_the_cases_are_accepted() {
         "[records.validation]\nloads_pct = [100.0, 50.0, 100.0]\ndwell_secs = 300.0\n".to_owned(),
         "[thresholds]\nrule = \"paper\"\n[records.calibration]\nseeds = 300\n".to_owned(),
         "[regimes]\nnoise_scales = [0.5, 1.0, 2.0]\n".to_owned(),
+        "[mdf]\n[isolation]\nwindow_secs = 58.0\nmax_onset_lag_secs = 2.0\n".to_owned(),
+        "[mdf]\n[isolation]\nschemes = [\"glr\"]\ncalibration_seeds = 10\n".to_owned(),
         format!("{FAULT}size_pct = 1.0\nonset_secs = 119.94\n"),
         format!("{FAULT}size_pct = 1.0\nonset_secs = 80.0\nend_secs = 80.06\n"),
     ];
@@ -1496,6 +1521,9 @@ fn the_readme_documents_every_key_with_an_example_and_its_examples_pass_check() 
         "[thresholds]",
         "[mdf]",
         "[regimes]",
+        "[isolation]",
+        "[isolation.glr]",
+        "[isolation.signature]",
         "[[faults]]",
         "[outputs]",
     ];

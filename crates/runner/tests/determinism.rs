@@ -1,7 +1,8 @@
 //! Determinism (issue 5): the quick protocol (scenarios/paper_quick.toml with `outputs.rrd =
 //! false`) run three times through the binary, twice with `RAYON_NUM_THREADS=2` and once with
-//! `RAYON_NUM_THREADS=1`, gives byte-identical outputs: models.json, table1/table2/regimes md and
-//! csv, faults.csv and the PNG figures compare byte for byte; summary.json compares byte for byte
+//! `RAYON_NUM_THREADS=1`, gives byte-identical outputs: models.json, table1/table2/regimes/isolation
+//! md and csv, faults.csv and the PNG figures (the isolation confusion matrices included) compare
+//! byte for byte; summary.json compares byte for byte
 //! once its `timing` member is removed, because that member holds wall-clock times and the thread
 //! count, which differ between runs by definition. The removal is textual (the member's lines of
 //! the pretty-printed file), and the parsed JSON without `timing` is compared as well; the test
@@ -80,6 +81,11 @@ fn quick_protocol_is_bit_identical_across_runs_and_thread_counts() {
         "figures/fig2.png",
         "figures/fig3.png",
         "figures/regimes.png",
+        "isolation.md",
+        "isolation.csv",
+        "figures/isolation_classical.png",
+        "figures/isolation_decoupled.png",
+        "figures/isolation_dead_beat.png",
     ] {
         assert!(
             reference.contains_key(Path::new(expected)),
