@@ -892,97 +892,54 @@ fn quantiles_json<'a>(
     )
 }
 
+/// `[design][scheme]`: `value` of every scheme of every design.
+fn per_scheme<'a, T>(
+    iso: &'a IsolationResult,
+    value: impl Fn(&'a SchemeResult) -> T,
+) -> PerDesign<Named<T>> {
+    PerDesign::from_fn(|d| {
+        Named(
+            iso.designs[d]
+                .schemes
+                .iter()
+                .map(|s| (s.scheme.clone(), value(s)))
+                .collect(),
+        )
+    })
+}
+
 /// The `isolation` member of `summary.json`.
 #[must_use]
 pub fn json(iso: &IsolationResult) -> IsolationJson<'_> {
-    let per_scheme = |design: Design| &iso.designs[design].schemes;
     IsolationJson {
         protocol: &iso.protocol,
         classes: &iso.classes,
         decided: &iso.decided,
-        confusion: PerDesign::from_fn(|d| {
+        confusion: per_scheme(iso, |s| confusion_json(iso, &s.all_sizes.confusion)),
+        ccr: per_scheme(iso, |s| ccr_json(&s.all_sizes)),
+        kappa: per_scheme(iso, |s| s.all_sizes.kappa),
+        delay_secs: per_scheme(iso, |s| {
+            quantiles_json(
+                &s.all_sizes,
+                |c| c.delay_secs.as_ref(),
+                s.all_sizes.delay_secs.as_ref(),
+            )
+        }),
+        size_error_pct: per_scheme(iso, |s| {
+            quantiles_json(
+                &s.all_sizes,
+                |c| c.size_error_pct.as_ref(),
+                s.all_sizes.size_error_pct.as_ref(),
+            )
+        }),
+        by_size: per_scheme(iso, |s| {
             Named(
-                per_scheme(d)
+                s.by_size
                     .iter()
-                    .map(|s| {
+                    .map(|scores| {
                         (
-                            s.scheme.clone(),
-                            confusion_json(iso, &s.all_sizes.confusion),
-                        )
-                    })
-                    .collect(),
-            )
-        }),
-        ccr: PerDesign::from_fn(|d| {
-            Named(
-                per_scheme(d)
-                    .iter()
-                    .map(|s| (s.scheme.clone(), ccr_json(&s.all_sizes)))
-                    .collect(),
-            )
-        }),
-        kappa: PerDesign::from_fn(|d| {
-            Named(
-                per_scheme(d)
-                    .iter()
-                    .map(|s| (s.scheme.clone(), s.all_sizes.kappa))
-                    .collect(),
-            )
-        }),
-        delay_secs: PerDesign::from_fn(|d| {
-            Named(
-                per_scheme(d)
-                    .iter()
-                    .map(|s| {
-                        (
-                            s.scheme.clone(),
-                            quantiles_json(
-                                &s.all_sizes,
-                                |c| c.delay_secs.as_ref(),
-                                s.all_sizes.delay_secs.as_ref(),
-                            ),
-                        )
-                    })
-                    .collect(),
-            )
-        }),
-        size_error_pct: PerDesign::from_fn(|d| {
-            Named(
-                per_scheme(d)
-                    .iter()
-                    .map(|s| {
-                        (
-                            s.scheme.clone(),
-                            quantiles_json(
-                                &s.all_sizes,
-                                |c| c.size_error_pct.as_ref(),
-                                s.all_sizes.size_error_pct.as_ref(),
-                            ),
-                        )
-                    })
-                    .collect(),
-            )
-        }),
-        by_size: PerDesign::from_fn(|d| {
-            Named(
-                per_scheme(d)
-                    .iter()
-                    .map(|s| {
-                        (
-                            s.scheme.clone(),
-                            Named(
-                                s.by_size
-                                    .iter()
-                                    .map(|scores| {
-                                        (
-                                            scores
-                                                .size_multiple
-                                                .map_or_else(String::new, multiple_key),
-                                            scores_json(iso, scores),
-                                        )
-                                    })
-                                    .collect(),
-                            ),
+                            scores.size_multiple.map_or_else(String::new, multiple_key),
+                            scores_json(iso, scores),
                         )
                     })
                     .collect(),
