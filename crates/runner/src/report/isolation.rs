@@ -492,15 +492,20 @@ fn target_lines(iso: &IsolationResult) -> Vec<String> {
                     reasons.push(not_evaluable_text(reason));
                 }
                 if let Some(h) = signatures.get(l).and_then(|s| s.isolability.get(j)) {
-                    reasons.extend(h.reasons.iter().map(reason_text));
-                    if let (Some(other), Some(cos)) = (&h.nearest, h.nearest_cosine)
-                        && h.reasons.is_empty()
-                    {
+                    // The glr scheme separates directions; the incidence reasons are the
+                    // signature bank's.
+                    if let (Some(other), Some(cos)) = (&h.nearest, h.nearest_cosine) {
                         reasons.push(format!(
-                            "nearest direction {} at |cos| = {cos:.4}",
+                            "glr: nearest direction {} at |cos| = {cos:.4}",
                             label(other)
                         ));
                     }
+                    reasons.extend(h.reasons.iter().map(|r| match r {
+                        IsolabilityReason::ZeroColumn | IsolabilityReason::SameIncidence { .. } => {
+                            format!("signature bank: {}", reason_text(r))
+                        }
+                        _ => reason_text(r),
+                    }));
                 }
                 let confused = scores
                     .per_load
@@ -1016,7 +1021,7 @@ pub fn figures(iso: &IsolationResult) -> Vec<(String, ConfusionFigure)> {
             counts,
             notes: vec![
                 format!(
-                    "Overall correct classification {}, faulty runs {}, kappa {}.",
+                    "Correct classification, % [Wilson 95 % interval]: overall {}, faulty runs {}; kappa {}.",
                     fmt_rate(scores.overall.as_ref()),
                     fmt_rate(scores.faults.as_ref()),
                     scores.kappa.map_or("—".to_owned(), |k| format!("{k:.3}"))
