@@ -467,6 +467,38 @@ mod tests {
     }
 
     #[test]
+    fn open_loop_isolation_work_follows_the_formula() {
+        let text = "[isolation]\nschemes = [\"glr\"]\nsize_multiples = [1.0, 2.0]\ncalibration_seeds = 20\n";
+        let plain = small("open_loop");
+        assert_eq!(stage(&Work::of(&plain), Stage::Isolation), samples(0, 0));
+        let mut scenario = plain;
+        let with = crate::scenario::parse(
+            "small.toml",
+            &format!(
+                "schema_version = 1\nname = \"small\"\nseed = 1\n\
+                 [records.identification]\nloads_pct = [100.0, 50.0]\ndwell_secs = 100.0\nramp_secs = 10.0\n\
+                 [records.calibration]\nseeds = 60\nexcitation_realisations = 2\n\
+                 [records.test]\nloads_pct = [75.0]\ntransient_secs = 10.0\npre_onset_secs = 20.0\nhorizon_secs = 20.0\n\
+                 seeds = 20\nfalse_alarm_seeds = 20\n\
+                 [thresholds]\nfalse_alarm_probability = 0.05\n[mdf]\n{text}"
+            ),
+        );
+        scenario.isolation = match with {
+            Ok(s) => s.isolation,
+            Err(err) => panic!("{err}"),
+        };
+        // k = 1 scheme, m = 2 multiples, C = 20, D = 3 designs, L = 1 load, W = 500, S = 20,
+        // 8 classes, 2 actuators. Plant: 2 x 1 x (3 x 2 + 1) x 500; residual: calibration
+        // (2 + 1) x 3 x 20 x 1 x 500, fault-free bases 3 x 1 x 20 x 500, actuator responses
+        // 3 x 2 x 1 x 3 x 500, runs (1 + 1) x 3 x 1 x 20 x (8 x 2 + 1) x 500.
+        let work = Work::of(&scenario);
+        assert_eq!(
+            stage(&work, Stage::Isolation),
+            samples(7_000, 90_000 + 30_000 + 9_000 + 1_020_000)
+        );
+    }
+
+    #[test]
     fn the_table2_bound_holds_for_fdds_search() {
         // fdd's search on a detector that detects every size from `threshold` on: it evaluates at
         // most K + B sizes, and exactly B halvings when the threshold lies inside a scan interval.
