@@ -12,6 +12,7 @@
 pub mod bench;
 pub mod calibrate;
 pub mod convert;
+pub mod isolation;
 pub mod model;
 pub mod progress;
 pub mod records;
@@ -132,10 +133,15 @@ pub fn assemble(
 
 /// Wall times of named stages.
 #[derive(Debug, Default)]
-struct Timings(Vec<StageTime>);
+pub(crate) struct Timings(Vec<StageTime>);
 
 impl Timings {
-    fn time<T>(&mut self, stage: &str, f: impl FnOnce() -> anyhow::Result<T>) -> anyhow::Result<T> {
+    /// Runs `f` and records its wall time as `stage`.
+    pub(crate) fn time<T>(
+        &mut self,
+        stage: &str,
+        f: impl FnOnce() -> anyhow::Result<T>,
+    ) -> anyhow::Result<T> {
         let start = Instant::now();
         let res = f();
         self.0.push(StageTime {
@@ -211,6 +217,20 @@ pub fn run_cell(
     } else {
         Vec::new()
     };
+    let isolation = if cell.main {
+        isolation::isolation(
+            ctx,
+            &bench,
+            &calibrated,
+            table2.as_ref(),
+            &fault_runs.logged,
+            progress,
+            &mut timings,
+        )
+        .with_context(|| format!("{label}: isolation"))?
+    } else {
+        None
+    };
     let igv = IgvFacts {
         positions_deg: bench.igv_positions_deg(),
         stop_deg: ctx.setup.plant.spec().igv_max_deg,
@@ -235,6 +255,7 @@ pub fn run_cell(
         faults: fault_runs.results,
         logged: fault_runs.logged,
         table2_recordings,
+        isolation,
         timings: timings.0,
     })
 }

@@ -4,6 +4,7 @@
 
 pub mod faults;
 pub mod format;
+pub mod isolation;
 pub mod json;
 pub mod notes;
 pub mod paper;
@@ -162,6 +163,23 @@ pub fn render(
                     .with_context(|| format!("the Table-2 recording of {}", rec.signal))?,
             )),
         });
+    }
+    if let Some(iso) = &main.isolation {
+        out.push(Artifact::bytes(
+            "isolation.md",
+            isolation::markdown(scn, main, iso).into_bytes(),
+        ));
+        out.push(Artifact::bytes("isolation.csv", isolation::csv(iso)?));
+        if scn.outputs.figures {
+            out.extend(
+                isolation::figures(iso)
+                    .into_iter()
+                    .map(|(path, figure)| Artifact {
+                        path,
+                        content: Content::ConfusionFigure(figure),
+                    }),
+            );
+        }
     }
     out.push(Artifact::bytes(
         "summary.json",

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{ModelFile, Table2};
+use super::{IsolationResult, ModelFile, Table2};
 use crate::design::PerDesign;
 use crate::scenario::ThresholdChoice;
 
@@ -443,6 +443,8 @@ pub struct CellResult {
     pub logged: Vec<LoggedRunData>,
     /// Table-2 recordings, one per `[mdf]` signal (main cell, `[outputs] rrd_table2` only).
     pub table2_recordings: Vec<Table2Recording>,
+    /// The isolation study (main cell, with `[isolation]`).
+    pub isolation: Option<IsolationResult>,
     /// Stage wall times, s.
     pub timings: Vec<StageTime>,
 }

@@ -7,6 +7,7 @@
 //! definitions below.
 
 mod cell;
+mod isolation;
 mod model_file;
 mod part;
 mod table2;
@@ -16,6 +17,12 @@ pub use cell::{
     FaultRunResult, IdentificationSummary, IgvFacts, Layout, LoggedRunData, NormTriple,
     OutputValidation, PerRule, RecordSeries, RegionFit, RunStats, StageA, StageTime, Table1,
     Table2DesignRun, Table2Recording, Verdict,
+};
+pub use isolation::{
+    ClassScore, ClassSizes, DesignIsolation, FiringThresholds, HypothesisIsolability,
+    IsolabilityReason, IsolationProtocol, IsolationResult, LoadSignatures, LoggedIsolation,
+    NotEvaluable, Quantiles, Rate, RunIsolation, SchemeResult, Scores, SignatureEntry,
+    SignatureSource,
 };
 pub use model_file::{
     ChannelStatistics, DesignModel, MODEL_SCHEMA_VERSION, Matrix, ModelFile, NormalisationEntry,

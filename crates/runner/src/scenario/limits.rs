@@ -37,7 +37,7 @@
 //! samples: the run lengthens the transient of a slow observer (method.md §5), which the file
 //! cannot know, so a run may use longer windows than estimated here.
 
-use super::types::{Control, FaultRun, MdfSearch, Scenario, TestConfig};
+use super::types::{Control, FaultRun, IsolationConfig, MdfSearch, Scenario, TestConfig};
 use crate::signal;
 
 /// Largest scenario file, bytes.
@@ -95,6 +95,8 @@ pub enum Stage {
     Table2,
     /// The explicit `[[faults]]` runs (main noise scale only).
     FaultRuns,
+    /// The fault isolation study (main noise scale only).
+    Isolation,
 }
 
 impl Stage {
@@ -109,13 +111,17 @@ impl Stage {
             Stage::FalseAlarms => "the false-alarm runs",
             Stage::Table2 => "the Table 2 search",
             Stage::FaultRuns => "the explicit fault runs",
+            Stage::Isolation => "the isolation study",
         }
     }
 
     /// Whether the stage runs once per noise scale (rather than once per run).
     #[must_use]
     pub fn per_noise_scale(self) -> bool {
-        !matches!(self, Stage::SignalMeans | Stage::FaultRuns)
+        !matches!(
+            self,
+            Stage::SignalMeans | Stage::FaultRuns | Stage::Isolation
+        )
     }
 }
 
@@ -182,6 +188,13 @@ impl Work {
         )];
         stages.extend(per_cell);
         stages.push((Stage::FaultRuns, counts.fault_runs(&scenario.faults)));
+        stages.push((
+            Stage::Isolation,
+            scenario
+                .isolation
+                .as_ref()
+                .map_or_else(Samples::default, |iso| counts.isolation(iso, closed)),
+        ));
         Self {
             n_noise_scales: cells.len() as u128,
             stages,
@@ -332,6 +345,35 @@ impl Counts {
         }
     }
 
+    fn isolation(&self, iso: &IsolationConfig, closed: bool) -> Samples {
+        let (d, l, w, s) = (N_DESIGNS, self.loads, self.window, self.test_seeds);
+        let classes = turbine::N_SIGNALS as u128;
+        let actuators = turbine::N_INPUTS as u128;
+        let m = iso.size_multiples.len() as u128;
+        let k = iso.schemes.len() as u128;
+        let c = iso.calibration_seeds as u128;
+        let runs = product(&[1 + k, d, l, s, classes * m + 1, w]);
+        if closed {
+            Samples {
+                plant: product(&[c, l, w])
+                    .saturating_add(product(&[l, s, w]))
+                    .saturating_add(product(&[d, classes, m, l, s, w]))
+                    .saturating_add(product(&[classes + 1, l, w])),
+                residual: product(&[1 + k, d, c, l, w])
+                    .saturating_add(runs)
+                    .saturating_add(product(&[d, classes + 1, l, w])),
+            }
+        } else {
+            Samples {
+                plant: product(&[actuators, l, d * m + 1, w]),
+                residual: product(&[2 + k, d, c, l, w])
+                    .saturating_add(product(&[d, l, s, w]))
+                    .saturating_add(product(&[d, actuators, l, m + 1, w]))
+                    .saturating_add(runs),
+            }
+        }
+    }
+
     fn fault_runs(&self, faults: &[FaultRun]) -> Samples {
         let sizes: u128 = faults.iter().map(|fault| fault.size.len() as u128).sum();
         let runs = product(&[sizes, self.test_seeds, self.window]);
@@ -426,6 +468,38 @@ mod tests {
         assert_eq!(stage(&work, Stage::FaultRuns), samples(10_000, 30_000));
         assert_eq!(work.plant_samples(), 2_830_500);
         assert_eq!(work.residual_samples(), 2_982_600);
+    }
+
+    #[test]
+    fn open_loop_isolation_work_follows_the_formula() {
+        let text = "[isolation]\nschemes = [\"glr\"]\nsize_multiples = [1.0, 2.0]\ncalibration_seeds = 20\n";
+        let plain = small("open_loop");
+        assert_eq!(stage(&Work::of(&plain), Stage::Isolation), samples(0, 0));
+        let mut scenario = plain;
+        let with = crate::scenario::parse(
+            "small.toml",
+            &format!(
+                "schema_version = 1\nname = \"small\"\nseed = 1\n\
+                 [records.identification]\nloads_pct = [100.0, 50.0]\ndwell_secs = 100.0\nramp_secs = 10.0\n\
+                 [records.calibration]\nseeds = 60\nexcitation_realisations = 2\n\
+                 [records.test]\nloads_pct = [75.0]\ntransient_secs = 10.0\npre_onset_secs = 20.0\nhorizon_secs = 20.0\n\
+                 seeds = 20\nfalse_alarm_seeds = 20\n\
+                 [thresholds]\nfalse_alarm_probability = 0.05\n[mdf]\n{text}"
+            ),
+        );
+        scenario.isolation = match with {
+            Ok(s) => s.isolation,
+            Err(err) => panic!("{err}"),
+        };
+        // k = 1 scheme, m = 2 multiples, C = 20, D = 3 designs, L = 1 load, W = 500, S = 20,
+        // 8 classes, 2 actuators. Plant: 2 x 1 x (3 x 2 + 1) x 500; residual: calibration
+        // (2 + 1) x 3 x 20 x 1 x 500, fault-free bases 3 x 1 x 20 x 500, actuator responses
+        // 3 x 2 x 1 x 3 x 500, runs (1 + 1) x 3 x 1 x 20 x (8 x 2 + 1) x 500.
+        let work = Work::of(&scenario);
+        assert_eq!(
+            stage(&work, Stage::Isolation),
+            samples(7_000, 90_000 + 30_000 + 9_000 + 1_020_000)
+        );
     }
 
     #[test]
