@@ -203,6 +203,72 @@ fn predicted_memberships_reproduce_the_fit_and_classify_new_points() {
 }
 
 #[test]
+fn a_clustering_rebuilt_from_its_parts_predicts_the_same_memberships() {
+    let (x, _) = three_blobs();
+    for config in [ClusterConfig::fcm(3, 2), ClusterConfig::gk(3, 2)] {
+        let result = cluster(&x, &config).unwrap();
+        let s = result.standardisation();
+        let standardisation =
+            fdd::cluster::Standardisation::new(s.mean().to_vec(), s.std().to_vec()).unwrap();
+        let rebuilt = fdd::Clustering::from_parts(
+            result.fuzzifier(),
+            standardisation,
+            result.centres().clone(),
+            result.norm_matrices().map(<[DMatrix<f64>]>::to_vec),
+        )
+        .unwrap();
+        assert_eq!(
+            rebuilt.algorithm() == Algorithm::Fcm,
+            config.algorithm == Algorithm::Fcm
+        );
+        assert_eq!(
+            rebuilt.predict_memberships(&x).unwrap(),
+            result.predict_memberships(&x).unwrap()
+        );
+        assert_eq!(rebuilt.predict_labels(&x).unwrap(), result.labels());
+        assert_eq!(rebuilt.memberships().shape(), (0, 3));
+    }
+    let (x, _) = three_blobs();
+    let result = cluster(&x, &ClusterConfig::fcm(3, 2)).unwrap();
+    let s = result.standardisation().clone();
+    let bad = |fuzzifier, centres: DMatrix<f64>, norm| {
+        fdd::Clustering::from_parts(fuzzifier, s.clone(), centres, norm)
+    };
+    assert!(matches!(
+        bad(1.0, result.centres().clone(), None),
+        Err(ClusterError::Parameter { .. })
+    ));
+    assert!(matches!(
+        bad(2.0, DMatrix::zeros(3, 2), None),
+        Err(ClusterError::FeatureCount {
+            expected: 3,
+            found: 2
+        })
+    ));
+    let mut nan = result.centres().clone();
+    nan[(1, 2)] = f64::NAN;
+    assert_eq!(
+        bad(2.0, nan, None),
+        Err(ClusterError::NonFinite {
+            feature_idx: 2,
+            sample_idx: 1
+        })
+    );
+    let not_pd = vec![
+        DMatrix::identity(3, 3),
+        -DMatrix::identity(3, 3),
+        DMatrix::identity(3, 3),
+    ];
+    assert_eq!(
+        bad(2.0, result.centres().clone(), Some(not_pd)),
+        Err(ClusterError::Degenerate {
+            cluster_idx: 1,
+            iteration: 0
+        })
+    );
+}
+
+#[test]
 fn hard_weights_of_a_clustering_cover_the_confident_samples() {
     let (x, _) = three_blobs();
     let result = cluster(&x, &ClusterConfig::fcm(3, 1)).unwrap();

@@ -57,6 +57,36 @@ impl Standardisation {
         Ok(Self { mean, std })
     }
 
+    /// A standardisation from stored statistics (e.g. of a saved model): `mean` and `std` per
+    /// feature, in feature units.
+    ///
+    /// Errors: empty or mismatched lists ([`ClusterError::FeatureCount`]), a non-finite mean
+    /// ([`ClusterError::NonFinite`] at sample 0) or a standard deviation that is not finite and
+    /// positive ([`ClusterError::ConstantFeature`]).
+    pub fn new(mean: Vec<f64>, std: Vec<f64>) -> Result<Self, ClusterError> {
+        if mean.is_empty() || std.len() != mean.len() {
+            return Err(ClusterError::FeatureCount {
+                expected: mean.len().max(1),
+                found: std.len(),
+            });
+        }
+        for (feature_idx, (mu, sigma)) in mean.iter().zip(&std).enumerate() {
+            if !mu.is_finite() {
+                return Err(ClusterError::NonFinite {
+                    feature_idx,
+                    sample_idx: 0,
+                });
+            }
+            if !(sigma.is_finite() && *sigma > 0.0) {
+                return Err(ClusterError::ConstantFeature {
+                    feature_idx,
+                    std: *sigma,
+                });
+            }
+        }
+        Ok(Self { mean, std })
+    }
+
     /// Column means, in the units of the features.
     #[must_use]
     pub fn mean(&self) -> &[f64] {
@@ -162,6 +192,24 @@ mod tests {
         }
         let back = s.invert(&z).unwrap();
         assert!((back - x).amax() < 1e-12);
+    }
+
+    #[test]
+    fn stored_statistics_rebuild_the_standardisation() {
+        let x = DMatrix::from_row_slice(3, 2, &[1.0, 10.0, 2.0, 30.0, 3.0, 20.0]);
+        let fitted = Standardisation::fit(&x).unwrap();
+        let rebuilt = Standardisation::new(fitted.mean().to_vec(), fitted.std().to_vec()).unwrap();
+        assert_eq!(rebuilt, fitted);
+        assert!(matches!(
+            Standardisation::new(vec![1.0], vec![0.0]),
+            Err(ClusterError::ConstantFeature { feature_idx: 0, .. })
+        ));
+        assert!(matches!(
+            Standardisation::new(vec![1.0, f64::NAN], vec![1.0, 1.0]),
+            Err(ClusterError::NonFinite { feature_idx: 1, .. })
+        ));
+        assert!(Standardisation::new(vec![1.0, 2.0], vec![1.0]).is_err());
+        assert!(Standardisation::new(vec![], vec![]).is_err());
     }
 
     #[test]

@@ -126,6 +126,98 @@ pub struct Clustering {
 }
 
 impl Clustering {
+    /// A clustering rebuilt from its saved parts, to label new data with
+    /// [`Clustering::predict_memberships`] and [`Clustering::predict_labels`]: the fuzzifier,
+    /// the feature standardisation, the centres (`M x p`, standardised units) and, for
+    /// Gustafson-Kessel, the norm matrices `A_i` (`p x p` each, symmetric positive definite).
+    ///
+    /// It holds no fitting data: [`Clustering::memberships`] is `0 x M`, the labels, objective
+    /// history and restart objectives are empty, and it reports converged.
+    ///
+    /// # Errors
+    /// [`ClusterError::Parameter`] for a fuzzifier not above 1, [`ClusterError::FeatureCount`]
+    /// for centres or norm matrices of the wrong width, [`ClusterError::ClusterCount`] for no
+    /// centre or a number of norm matrices other than `M`, [`ClusterError::NonFinite`] for a
+    /// non-finite centre (its row as the sample) and [`ClusterError::Degenerate`] for a norm
+    /// matrix that is not positive definite.
+    pub fn from_parts(
+        fuzzifier: f64,
+        standardisation: Standardisation,
+        centres: DMatrix<f64>,
+        norm_matrices: Option<Vec<DMatrix<f64>>>,
+    ) -> Result<Self, ClusterError> {
+        if !(fuzzifier.is_finite() && fuzzifier > 1.0) {
+            return Err(ClusterError::Parameter {
+                name: "fuzzifier",
+                value: fuzzifier,
+                valid: "finite, above 1",
+            });
+        }
+        let (n_clusters, p) = centres.shape();
+        if n_clusters == 0 {
+            return Err(ClusterError::ClusterCount {
+                n_clusters,
+                n_samples: 0,
+            });
+        }
+        if p != standardisation.n_features() {
+            return Err(ClusterError::FeatureCount {
+                expected: standardisation.n_features(),
+                found: p,
+            });
+        }
+        for sample_idx in 0..n_clusters {
+            for feature_idx in 0..p {
+                if !centres[(sample_idx, feature_idx)].is_finite() {
+                    return Err(ClusterError::NonFinite {
+                        feature_idx,
+                        sample_idx,
+                    });
+                }
+            }
+        }
+        let algorithm = match &norm_matrices {
+            None => Algorithm::Fcm,
+            Some(norm) => {
+                if norm.len() != n_clusters {
+                    return Err(ClusterError::ClusterCount {
+                        n_clusters: norm.len(),
+                        n_samples: n_clusters,
+                    });
+                }
+                for (cluster_idx, a) in norm.iter().enumerate() {
+                    if a.shape() != (p, p) {
+                        return Err(ClusterError::FeatureCount {
+                            expected: p,
+                            found: a.ncols(),
+                        });
+                    }
+                    if gk::cholesky_rows(a).is_none() {
+                        return Err(ClusterError::Degenerate {
+                            cluster_idx,
+                            iteration: 0,
+                        });
+                    }
+                }
+                Algorithm::Gk(GkParams::standard())
+            }
+        };
+        Ok(Self {
+            algorithm,
+            fuzzifier,
+            standardisation,
+            centres,
+            norm_matrices,
+            covariances: None,
+            memberships: DMatrix::zeros(0, n_clusters),
+            labels: Vec::new(),
+            objective_history: Vec::new(),
+            converged: true,
+            restart_objectives: Vec::new(),
+            best_restart: 0,
+        })
+    }
+
     /// The algorithm that produced this result.
     #[must_use]
     pub fn algorithm(&self) -> Algorithm {

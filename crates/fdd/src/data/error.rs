@@ -116,6 +116,21 @@ pub enum DataError {
         /// The raw mean.
         mean: f64,
     },
+    /// Stored channel statistics that cannot normalise: a non-finite mean, or a standard
+    /// deviation that is not finite and positive.
+    #[error(
+        "{kind} channel {channel_idx} has mean {mean} and std {std}: the mean must be finite and the std finite and positive"
+    )]
+    InvalidStatistics {
+        /// Input or output.
+        kind: ChannelKind,
+        /// Channel index, 0-based.
+        channel_idx: usize,
+        /// Mean given.
+        mean: f64,
+        /// Standard deviation given.
+        std: f64,
+    },
     /// A normalisation was applied to data with other channel counts than those it was fitted on.
     #[error(
         "normalisation has {expected_inputs} inputs and {expected_outputs} outputs, the data has {inputs} and {outputs}"

@@ -52,6 +52,36 @@ impl Normalisation {
         Ok(Self { inputs, outputs })
     }
 
+    /// A normalisation from stored statistics (e.g. of a saved model), one entry per input and
+    /// per output channel. At least one output is needed.
+    ///
+    /// Errors: no output ([`DataError::NoOutput`]); a mean that is not finite, or a standard
+    /// deviation that is not finite and positive ([`DataError::InvalidStatistics`]).
+    pub fn from_stats(
+        inputs: Vec<ChannelStats>,
+        outputs: Vec<ChannelStats>,
+    ) -> Result<Self, DataError> {
+        if outputs.is_empty() {
+            return Err(DataError::NoOutput);
+        }
+        for (kind, stats) in [
+            (ChannelKind::Input, &inputs),
+            (ChannelKind::Output, &outputs),
+        ] {
+            for (channel_idx, s) in stats.iter().enumerate() {
+                if !(s.mean.is_finite() && s.std.is_finite() && s.std > 0.0) {
+                    return Err(DataError::InvalidStatistics {
+                        kind,
+                        channel_idx,
+                        mean: s.mean,
+                        std: s.std,
+                    });
+                }
+            }
+        }
+        Ok(Self { inputs, outputs })
+    }
+
     /// Statistics of the inputs, one per channel.
     #[must_use]
     pub fn inputs(&self) -> &[ChannelStats] {
@@ -194,6 +224,32 @@ mod tests {
         let back = norm.invert(&normalised).unwrap();
         assert!((back.outputs() - data.outputs()).abs().max() < 1e-9);
         assert!((back.inputs() - data.inputs()).abs().max() < 1e-12);
+    }
+
+    #[test]
+    fn a_normalisation_rebuilt_from_its_statistics_is_the_same() {
+        let data = raw();
+        let norm = Normalisation::fit(&data).unwrap();
+        let rebuilt =
+            Normalisation::from_stats(norm.inputs().to_vec(), norm.outputs().to_vec()).unwrap();
+        assert_eq!(rebuilt, norm);
+        let bad = ChannelStats {
+            mean: 1.0,
+            std: 0.0,
+        };
+        assert_eq!(
+            Normalisation::from_stats(vec![bad], norm.outputs().to_vec()),
+            Err(DataError::InvalidStatistics {
+                kind: ChannelKind::Input,
+                channel_idx: 0,
+                mean: 1.0,
+                std: 0.0
+            })
+        );
+        assert_eq!(
+            Normalisation::from_stats(vec![], vec![]),
+            Err(DataError::NoOutput)
+        );
     }
 
     #[test]
