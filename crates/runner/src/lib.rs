@@ -13,6 +13,7 @@ pub mod design;
 pub mod faults;
 pub mod figures;
 pub mod locate;
+pub mod measured;
 pub mod output;
 pub mod pipeline;
 pub mod plant;

@@ -1,4 +1,5 @@
-//! `gtfdd`: run, check and simulate gas-turbine fault-detection scenarios.
+//! `gtfdd`: run, check and simulate gas-turbine fault-detection scenarios, and identify,
+//! diagnose and validate models on measured CSV records.
 //!
 //! A thin command-line shell over the `runner` library: it parses the arguments, calls the library
 //! and turns any error into one line on stderr and a non-zero exit code.
@@ -34,38 +35,116 @@ enum Command {
         /// The scenario file (TOML).
         scenario: PathBuf,
     },
-    /// Simulate one record of a scenario and export it as CSV.
+    /// Simulate one record a run of the scenario uses and export it as CSV.
+    ///
+    /// The record is the run's own: the same excitation and noise streams, the same test layout
+    /// (the transient lengthened to the slowest observer, so the model is identified first for
+    /// steady records) and the same fault placement. Options that do not apply to the chosen
+    /// record are refused. The CSV has `time_secs`, `load_pct`, `<input>_cmd`, `<input>_meas`,
+    /// `<output>_true`, `<output>_meas` and, per fault, `fault_<name>`: the value the fault adds
+    /// to its signal at each sample (SI units, 0 where inactive).
     Simulate {
         /// The scenario file (TOML).
         scenario: PathBuf,
         /// Output CSV file.
         #[arg(long)]
         csv: PathBuf,
-        /// Which record.
+        /// Which record of the run.
         #[arg(long, value_enum, default_value_t = RecordArg::Identification)]
         record: RecordArg,
-        /// For `--record test`: the `[[faults]]` entry to inject (fault-free without it).
-        #[arg(long)]
-        fault: Option<String>,
-        /// For `--record test`: the test load in % (default: the fault's, or the first test load).
+        /// Steady records: the test load in % (one of records.test.loads_pct; default: the
+        /// fault's load, or the first test load).
         #[arg(long)]
         load_pct: Option<f64>,
-        /// Noise seed index.
-        #[arg(long, default_value_t = 0)]
-        seed_idx: u64,
+        /// Steady records: the seed index (calibration, test or false-alarm seed k; default 0).
+        #[arg(long)]
+        seed_idx: Option<usize>,
+        /// Test records: the `[[faults]]` entry to inject (fault-free without it).
+        #[arg(long)]
+        fault: Option<String>,
+        /// With --fault: which of its sizes (0-based; default 0).
+        #[arg(long)]
+        size_idx: Option<usize>,
+        /// The run's cell: 1 (default) or one of the [regimes] noise scales.
+        #[arg(long)]
+        noise_scale: Option<f64>,
     },
     /// List the plant parameters that `[plant.params]` can override.
     Params,
+    /// Identify a model, design the residual generators and calibrate thresholds from measured
+    /// fault-free CSV records, and write the model file.
+    ///
+    /// Thresholds are calibrated on held-out fault-free data: the --holdout files, or the last
+    /// `calibration.holdout_fraction` of every --data record (COLUMNS.toml `[calibration]`:
+    /// disjoint windows, or a moving-block bootstrap of the residuals). A record written by
+    /// `gtfdd simulate --csv` needs no --columns.
+    Identify {
+        /// A fault-free CSV record to identify from (repeat for several; joined in order).
+        #[arg(long = "data", required = true)]
+        data: Vec<PathBuf>,
+        /// A fault-free CSV record held out for validation and threshold calibration (repeat for
+        /// several).
+        #[arg(long = "holdout")]
+        holdout: Vec<PathBuf>,
+        /// The column mapping and settings (COLUMNS.toml).
+        #[arg(long)]
+        columns: Option<PathBuf>,
+        /// The model file to write.
+        #[arg(long, default_value = "model.json")]
+        out: PathBuf,
+    },
+    /// Diagnose a CSV record with a model: residuals, alarms, figures, a Rerun recording and a
+    /// one-line verdict. Exit code 0 whether or not a fault is found.
+    Diagnose {
+        #[command(flatten)]
+        inputs: ModelAndData,
+        /// Output directory (residuals.csv, alarms.csv, summary.json, figures/, diagnose.rrd).
+        #[arg(long)]
+        out: PathBuf,
+        /// Skip the PNG figures.
+        #[arg(long)]
+        no_figures: bool,
+        /// Skip the Rerun recording.
+        #[arg(long)]
+        no_recording: bool,
+    },
+    /// Validate a model on a CSV record: one-step and simulation fit per output and region, and
+    /// the whiteness of the one-step errors, as `gtfdd run` reports them.
+    Validate {
+        #[command(flatten)]
+        inputs: ModelAndData,
+        /// Also write the validation as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
+    },
+}
+
+/// The inputs of `diagnose` and `validate`.
+#[derive(Debug, clap::Args)]
+struct ModelAndData {
+    /// The model file (written by `gtfdd identify` or `gtfdd run` as models.json).
+    #[arg(long)]
+    model: PathBuf,
+    /// The CSV record.
+    #[arg(long)]
+    data: PathBuf,
+    /// The column mapping (default: the columns the model was identified from).
+    #[arg(long)]
+    columns: Option<PathBuf>,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
 enum RecordArg {
     /// The identification record.
     Identification,
-    /// The validation record.
+    /// The validation record (Table 1).
     Validation,
-    /// A test record (steady load, optionally with a fault).
+    /// Calibration seed k at a test load (thresholds).
+    Calibration,
+    /// Test seed k at a test load, fault-free or with a named fault.
     Test,
+    /// False-alarm seed k at a test load.
+    FalseAlarm,
 }
 
 fn main() -> ExitCode {
@@ -90,7 +169,7 @@ fn main() -> ExitCode {
                 .map(|line| line.trim().trim_start_matches("error: "))
                 .collect();
             let cause = if err.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
-                "a command is required: run, check, simulate or params".to_owned()
+                "a command is required: run, check, simulate, params, identify, diagnose or validate".to_owned()
             } else {
                 cause.join(" ")
             };
@@ -123,16 +202,77 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
             scenario,
             csv,
             record,
-            fault,
             load_pct,
             seed_idx,
+            fault,
+            size_idx,
+            noise_scale,
         } => {
-            let which = match record {
-                RecordArg::Identification => runner::app::RecordChoice::Identification,
-                RecordArg::Validation => runner::app::RecordChoice::Validation,
-                RecordArg::Test => runner::app::RecordChoice::Test { fault, load_pct },
+            use runner::app::RecordKind;
+            let kind = match record {
+                RecordArg::Identification => RecordKind::Identification,
+                RecordArg::Validation => RecordKind::Validation,
+                RecordArg::Calibration => RecordKind::Calibration,
+                RecordArg::Test => RecordKind::Test,
+                RecordArg::FalseAlarm => RecordKind::FalseAlarm,
             };
-            runner::app::simulate_csv(&scenario, &csv, &which, seed_idx)
+            let request = runner::app::RecordRequest {
+                kind: Some(kind),
+                load_pct,
+                seed_idx,
+                fault,
+                size_idx,
+                noise_scale,
+            };
+            runner::app::simulate_csv(&scenario, &csv, &request)
+        }
+        Command::Identify {
+            data,
+            holdout,
+            columns,
+            out,
+        } => {
+            println!(
+                "{}",
+                runner::app::identify(&data, &holdout, columns.as_deref(), &out)?
+            );
+            Ok(())
+        }
+        Command::Diagnose {
+            inputs:
+                ModelAndData {
+                    model,
+                    data,
+                    columns,
+                },
+            out,
+            no_figures,
+            no_recording,
+        } => {
+            let outputs = runner::measured::diagnose::DiagnoseOutputs {
+                figures: !no_figures,
+                recording: !no_recording,
+            };
+            println!(
+                "{}",
+                runner::app::diagnose(&model, &data, columns.as_deref(), &out, outputs)?
+            );
+            Ok(())
+        }
+        Command::Validate {
+            inputs:
+                ModelAndData {
+                    model,
+                    data,
+                    columns,
+                },
+            json,
+        } => {
+            print!(
+                "{}",
+                runner::app::validate(&model, &data, columns.as_deref(), json.as_deref())?
+            );
+            Ok(())
         }
         Command::Params => {
             print!("{}", runner::app::params_table());

@@ -25,6 +25,8 @@ pub enum Stream {
     FalseAlarmNoise,
     /// Clustering restarts.
     Clustering,
+    /// Block draws of the moving-block bootstrap (threshold calibration from measured data).
+    Bootstrap,
 }
 
 impl Stream {
@@ -40,6 +42,7 @@ impl Stream {
             Stream::TestNoise => 8,
             Stream::FalseAlarmNoise => 9,
             Stream::Clustering => 10,
+            Stream::Bootstrap => 11,
         }
     }
 }

@@ -21,6 +21,7 @@ use fdd::evaluate::{Detector, MdfConfig, Outcome, Thresholds, scan_sizes};
 use nalgebra::DMatrix;
 use runner::design::Design;
 use runner::faults::{Size, plant_fault};
+use runner::pipeline::Context;
 use runner::pipeline::model::{Identified, identify};
 use runner::pipeline::residuals::NoiseMatrices;
 use runner::plant::PlantSetup;
@@ -50,7 +51,7 @@ impl Fixture {
         let scn = parse("tiny.toml", source).unwrap();
         let setup = PlantSetup::new(&scn).unwrap();
         let means = runner::app::reference_means(&scn, &setup).unwrap();
-        let (ident, _, _) = identify(&scn, &setup, 1.0).unwrap();
+        let (ident, _, _) = identify(&Context::new(&scn).unwrap(), 1.0).unwrap();
         let sigmas = setup.noise(&scn.noise, 1.0).unwrap();
         let layout = runner::pipeline::layout(&scn, &ident).unwrap();
         let load_pct = scn.test.loads_pct[0];

@@ -18,13 +18,12 @@ use turbine::{NoiseSigmas, Operation, ResolvedFault, Trajectory};
 
 use super::Context;
 use super::model::Identified;
-use super::records::{self, PlantRun, Realisation};
+use super::records::{self, PlantRun, Realisation, SteadyId};
 use super::residuals::NoiseMatrices;
 use crate::design::{Design, PerDesign};
 use crate::faults::{Size, plant_fault};
 use crate::results::Layout;
 use crate::scenario::{SAMPLE_SECS, SignalFaultKind};
-use crate::seeds::{Stream, derive};
 use crate::signal::{self, Signal};
 
 /// The fault-free plant trajectories of the test and calibration records (open loop).
@@ -187,22 +186,21 @@ impl<'a> Bench<'a> {
             load_idx,
             realisation,
             actuator_faults,
+            &self.ctx.work,
         )
     }
 
-    /// Residuals of every design for a fault-free run on the realisation `realisation` of load
-    /// `load_idx`, noise stream `noise` at `indices`.
-    pub fn fault_free(
-        &self,
-        load_idx: usize,
-        realisation: Realisation,
-        noise: Stream,
-        indices: &[u64],
-    ) -> anyhow::Result<PerDesign<DMatrix<f64>>> {
-        let seed = derive(self.ctx.scn.seed, noise, indices);
+    /// Residuals of every design for the fault-free steady record `id`.
+    pub fn fault_free(&self, id: SteadyId) -> anyhow::Result<PerDesign<DMatrix<f64>>> {
+        let SteadyId {
+            load_idx,
+            realisation,
+            ..
+        } = id;
+        let seed = id.noise_seed(self.ctx.scn.seed);
         match &self.trajectories {
             Some(trajectories) => {
-                let noise = self.noise_residuals(noise, indices)?;
+                let noise = self.noise_residuals(&id)?;
                 PerDesign::try_from_fn(|d| {
                     let clean = match realisation {
                         Realisation::Calibration(q) => self
@@ -226,13 +224,9 @@ impl<'a> Bench<'a> {
         }
     }
 
-    /// Residuals of every design for the measurement noise of stream `noise` at `indices`.
-    pub fn noise_residuals(
-        &self,
-        noise: Stream,
-        indices: &[u64],
-    ) -> anyhow::Result<PerDesign<DMatrix<f64>>> {
-        let seed = derive(self.ctx.scn.seed, noise, indices);
+    /// Residuals of every design for the measurement noise of the steady record `id`.
+    pub fn noise_residuals(&self, id: &SteadyId) -> anyhow::Result<PerDesign<DMatrix<f64>>> {
+        let seed = id.noise_seed(self.ctx.scn.seed);
         let noise = NoiseMatrices::draw(&self.sigmas, seed, self.layout.n_samples);
         PerDesign::try_from_fn(|d| self.ident.design(d).run_noise(&noise))
     }
@@ -254,6 +248,7 @@ impl<'a> Bench<'a> {
             realisation,
             faults,
             noise_seed,
+            &self.ctx.work,
         )
     }
 
@@ -302,11 +297,7 @@ impl<'a> Bench<'a> {
         faults: &[ResolvedFault],
         seed_idx: usize,
     ) -> anyhow::Result<PlantRun<turbine::Record>> {
-        let seed = derive(
-            self.ctx.scn.seed,
-            Stream::TestNoise,
-            &[load_idx as u64, seed_idx as u64],
-        );
+        let seed = SteadyId::test(load_idx, seed_idx).noise_seed(self.ctx.scn.seed);
         if !self.is_open_loop() {
             return self.closed_loop_record(load_idx, Realisation::Test, faults, seed);
         }

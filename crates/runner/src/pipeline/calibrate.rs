@@ -10,11 +10,10 @@ use rayon::prelude::*;
 
 use super::Progress;
 use super::bench::Bench;
-use super::records::Realisation;
+use super::records::SteadyId;
 use crate::design::PerDesign;
 use crate::results::{FalseAlarms, PerRule};
 use crate::scenario::{Scenario, ThresholdChoice};
-use crate::seeds::Stream;
 
 /// Thresholds and false alarms of every design under every rule.
 #[derive(Debug, Clone)]
@@ -65,7 +64,6 @@ fn thresholds(
 ) -> anyhow::Result<PerDesign<PerRule<Thresholds>>> {
     let window = window(bench);
     let n_loads = scn.test.loads_pct.len();
-    let n_realisations = scn.calibration.excitation_realisations;
     let jobs: Vec<(usize, usize)> = (0..n_loads)
         .flat_map(|l| (0..scn.calibration.seeds).map(move |c| (l, c)))
         .collect();
@@ -73,12 +71,7 @@ fn thresholds(
     let summaries: Vec<PerDesign<RecordSummary>> = jobs
         .par_iter()
         .map(|&(l, c)| {
-            let residuals = bench.fault_free(
-                l,
-                Realisation::Calibration(c % n_realisations),
-                Stream::CalNoise,
-                &[l as u64, c as u64],
-            )?;
+            let residuals = bench.fault_free(SteadyId::calibration(scn, l, c))?;
             ticker.tick();
             PerDesign::try_from_fn(|d| {
                 RecordSummary::new(&residuals[d], window).context("calibration summary")
@@ -140,12 +133,7 @@ fn false_alarms(
     let counts: Vec<PerDesign<PerRule<usize>>> = jobs
         .par_iter()
         .map(|&(l, f)| {
-            let residuals = bench.fault_free(
-                l,
-                Realisation::Test,
-                Stream::FalseAlarmNoise,
-                &[l as u64, f as u64],
-            )?;
+            let residuals = bench.fault_free(SteadyId::false_alarm(l, f))?;
             ticker.tick();
             PerDesign::try_from_fn(|d| {
                 PerRule::try_from_fn(|rule| -> anyhow::Result<usize> {

@@ -1,22 +1,28 @@
 //! From the `fdd` values of a cell to the plain result types the reports render: the model file,
 //! the identification diagnostics and the E* scores.
 
+use fdd::ValidationReport;
+use fdd::cluster::Algorithm;
 use fdd::evaluate::Thresholds;
 use fdd::norms::CandidateId;
 use nalgebra::DMatrix;
-use turbine::{INPUT_NAMES, INPUT_UNITS, OUTPUT_NAMES, OUTPUT_UNITS};
 
 use super::model::Identified;
 use crate::design::PerDesign;
+use crate::measured::columns::ColumnMap;
 use crate::results::{
-    ChannelStatistics, DesignModel, EStarCandidate, EStarSummary, IdentificationSummary,
-    MODEL_SCHEMA_VERSION, Matrix, ModelFile, NormTriple, NormalisationEntry, OutputValidation,
-    PerRule, Polynomial, RegionFit, StageA, ThresholdSet,
+    CalibrationInfo, ChannelStatistics, ColumnNames, DataSource, DesignModel, DetectionSettings,
+    EStarCandidate, EStarSummary, IdentificationSummary, Layout, MODEL_SCHEMA_VERSION, Matrix,
+    ModelFile, NormTriple, NormalisationEntry, OutputValidation, PerRule, Polynomial, RegionFit,
+    RegionModel, StageA, ThresholdSet,
 };
-use crate::scenario::SAMPLE_SECS;
+use crate::scenario::{SAMPLE_SECS, Scenario};
 
 /// What `models.json` says it holds.
 pub const MODEL_DESCRIPTION: &str = "Identified model in normalised units (inputs and outputs minus mean, over std, of the identification record) and the residual generators; thresholds in % of the signal means. State space: x(t+1) = A x + B u + E_i d, y = C x + d; generator x̂(t+1) = A x̂ + B u + K (y - C x̂), r = W (y - C x̂).";
+
+/// The assumptions of the simulated calibration of `gtfdd run`.
+pub const MONTE_CARLO_ASSUMPTIONS: &str = "fault-free simulated records (calibration seeds at every test load) of the run's plant and noise, each inspected over the window of a test record";
 
 /// A matrix as a list of rows.
 #[must_use]
@@ -26,12 +32,76 @@ pub fn matrix(m: &DMatrix<f64>) -> Matrix {
         .collect()
 }
 
-/// The model file of a cell: the model, the designs and their thresholds.
+/// What a model file says beyond the model itself: where it comes from, the CSV columns of its
+/// channels, how residuals are evaluated, how the thresholds were set and the measured data used.
+#[derive(Debug, Clone)]
+pub struct ModelContext {
+    /// The scenario name, or `measured`.
+    pub source: String,
+    /// Sample time, s.
+    pub sample_secs: f64,
+    /// The CSV columns of the channels.
+    pub columns: ColumnNames,
+    /// How residuals are evaluated.
+    pub detection: DetectionSettings,
+    /// How the thresholds were calibrated.
+    pub calibration: CalibrationInfo,
+    /// The measured data files.
+    pub data: Vec<DataSource>,
+}
+
+impl ModelContext {
+    /// The context of a run's main cell: the `gtfdd simulate` columns, the scenario's rule and
+    /// persistence in the cell's layout, the simulated calibration.
+    #[must_use]
+    pub fn of_run(scn: &Scenario, layout: &Layout) -> Self {
+        let map = ColumnMap::simulate_record();
+        let window = layout.n_samples - layout.t0_idx;
+        let thr = &scn.thresholds;
+        Self {
+            source: scn.name.clone(),
+            sample_secs: SAMPLE_SECS,
+            columns: column_names(&map),
+            detection: DetectionSettings {
+                rule: thr.rule.name().to_owned(),
+                consecutive_samples: thr.consecutive_samples,
+                transient_samples: layout.t0_idx,
+                window_samples: window,
+            },
+            calibration: CalibrationInfo {
+                method: "monte_carlo".to_owned(),
+                assumptions: MONTE_CARLO_ASSUMPTIONS.to_owned(),
+                records: scn.calibration.seeds * scn.test.loads_pct.len(),
+                window_samples: window,
+                false_alarm_probability: thr.false_alarm_probability,
+                kappa: thr.kappa,
+                sigma_k: thr.sigma_k,
+                block_samples: None,
+                replicates: None,
+                seed: None,
+                held_out_samples: None,
+            },
+            data: Vec::new(),
+        }
+    }
+}
+
+/// The `columns` of a model file from a mapping.
+#[must_use]
+pub fn column_names(map: &ColumnMap) -> ColumnNames {
+    ColumnNames {
+        time: map.time.clone(),
+        inputs: map.inputs.iter().map(|c| c.column.clone()).collect(),
+        outputs: map.outputs.iter().map(|c| c.column.clone()).collect(),
+    }
+}
+
+/// The model file of an identified model: the model, the designs, their thresholds and `context`.
 #[must_use]
 pub fn model_file(
-    scenario: &str,
     ident: &Identified,
     thresholds: &PerDesign<PerRule<Thresholds>>,
+    context: ModelContext,
 ) -> ModelFile {
     let sys = &ident.sys;
     let model = ident.model();
@@ -39,19 +109,36 @@ pub fn model_file(
         mean: s.mean,
         std: s.std,
     };
-    let owned = |names: &[&str]| names.iter().map(|s| (*s).to_owned()).collect();
+    let names = |channels: &[fdd::Channel]| channels.iter().map(|c| c.name.clone()).collect();
+    let units = |channels: &[fdd::Channel]| channels.iter().map(|c| c.unit.clone()).collect();
+    let regions = &ident.regions;
     ModelFile {
         schema_version: MODEL_SCHEMA_VERSION,
         description: MODEL_DESCRIPTION.to_owned(),
-        scenario: scenario.to_owned(),
-        sample_secs: SAMPLE_SECS,
-        inputs: owned(&INPUT_NAMES),
-        input_units: owned(&INPUT_UNITS),
-        outputs: owned(&OUTPUT_NAMES),
-        output_units: owned(&OUTPUT_UNITS),
+        scenario: context.source,
+        sample_secs: context.sample_secs,
+        inputs: names(&ident.inputs),
+        input_units: units(&ident.inputs),
+        outputs: names(&ident.outputs),
+        output_units: units(&ident.outputs),
+        columns: context.columns,
         normalisation: ChannelStatistics {
             inputs: ident.norm.inputs().iter().map(entry).collect(),
             outputs: ident.norm.outputs().iter().map(entry).collect(),
+        },
+        regions: RegionModel {
+            method: match regions.algorithm() {
+                Algorithm::Fcm => "fcm",
+                Algorithm::Gk(_) => "gk",
+            }
+            .to_owned(),
+            fuzzifier: regions.fuzzifier(),
+            feature_mean: regions.standardisation().mean().to_vec(),
+            feature_std: regions.standardisation().std().to_vec(),
+            centres: matrix(regions.centres()),
+            norm_matrices: regions
+                .norm_matrices()
+                .map(|list| list.iter().map(matrix).collect()),
         },
         polynomial: Polynomial {
             q: model.q().iter().map(matrix).collect(),
@@ -84,19 +171,22 @@ pub fn model_file(
                 }),
             }
         }),
+        detection: context.detection,
+        calibration: context.calibration,
+        data: context.data,
     }
 }
 
-/// The identification diagnostics of a cell.
+/// The validation report of a model in the results form (`summary.json`'s
+/// `identification.validation`), the outputs named by `outputs`.
 #[must_use]
-pub fn identification(ident: &Identified) -> IdentificationSummary {
-    let validation = ident
-        .validation
+pub fn validation(report: &ValidationReport, outputs: &[fdd::Channel]) -> Vec<OutputValidation> {
+    report
         .outputs
         .iter()
-        .zip(OUTPUT_NAMES)
-        .map(|(v, name)| OutputValidation {
-            signal: name.to_owned(),
+        .zip(outputs)
+        .map(|(v, channel)| OutputValidation {
+            signal: channel.name.clone(),
             one_step_fit_pct: v.one_step_fit_pct,
             simulation_fit_pct: v.simulation_fit_pct,
             regions: v
@@ -116,7 +206,13 @@ pub fn identification(ident: &Identified) -> IdentificationSummary {
             whiteness_band: v.whiteness.band,
             whiteness_lags_outside: v.whiteness.n_outside,
         })
-        .collect();
+        .collect()
+}
+
+/// The identification diagnostics of a cell.
+#[must_use]
+pub fn identification(ident: &Identified) -> IdentificationSummary {
+    let validation = validation(&ident.validation, &ident.outputs);
     let stage_a = ident
         .fit
         .global

@@ -19,7 +19,9 @@ pub mod residuals;
 pub mod runs;
 pub mod table1;
 pub mod table2;
+pub mod work;
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::Context as _;
@@ -28,11 +30,13 @@ use turbine::SignalMeans;
 use self::bench::Bench;
 use self::model::Identified;
 pub use self::progress::{Progress, Silent, Ticker};
+use self::work::WorkCounter;
 use crate::plant::PlantSetup;
 use crate::results::{CellResult, IgvFacts, Layout, RunResults, StageTime};
 use crate::scenario::{SAMPLE_SECS, Scenario};
 
-/// What every cell shares: the scenario, the plant built from it and the reference means.
+/// What every cell shares: the scenario, the plant built from it, the reference means and the
+/// counter of the work done.
 pub struct Context<'s> {
     /// The scenario.
     pub scn: &'s Scenario,
@@ -40,14 +44,22 @@ pub struct Context<'s> {
     pub setup: PlantSetup,
     /// The means that "% of the signal mean" refers to.
     pub means: SignalMeans,
+    /// Plant and residual samples of this run so far.
+    pub work: Arc<WorkCounter>,
 }
 
 impl<'s> Context<'s> {
     /// Builds the plant and computes the reference means (noise-free identification record).
     pub fn new(scn: &'s Scenario) -> anyhow::Result<Self> {
         let setup = PlantSetup::new(scn)?;
-        let means = records::reference_means(scn, &setup)?;
-        Ok(Self { scn, setup, means })
+        let work = Arc::new(WorkCounter::new());
+        let means = records::reference_means(scn, &setup, &work)?;
+        Ok(Self {
+            scn,
+            setup,
+            means,
+            work,
+        })
     }
 }
 
@@ -155,6 +167,7 @@ pub fn assemble(
         main_cell,
         cells,
         timings,
+        simulated: ctx.work.samples().into(),
     })
 }
 
@@ -184,9 +197,7 @@ pub fn run_cell(
     let mut timings = Timings::default();
     let label = format!("noise x{}", cell.noise_scale);
     let (ident, _ident_record, val_record) = timings
-        .time("identification", || {
-            model::identify(scn, &ctx.setup, cell.noise_scale)
-        })
+        .time("identification", || model::identify(ctx, cell.noise_scale))
         .with_context(|| format!("{label}: identification"))?;
     progress.note(&format!("{label}: model identified and observers designed"));
     let sigmas = ctx.setup.noise(&scn.noise, cell.noise_scale)?;
@@ -231,7 +242,11 @@ pub fn run_cell(
         noise_scale: cell.noise_scale,
         main: cell.main,
         layout,
-        model: convert::model_file(&scn.name, &ident, &calibrated.thresholds),
+        model: convert::model_file(
+            &ident,
+            &calibrated.thresholds,
+            convert::ModelContext::of_run(scn, &layout),
+        ),
         identification: convert::identification(&ident),
         e_star: convert::e_star(&ident),
         direct: ident.direct.clone(),
@@ -263,28 +278,10 @@ impl Layout {
 /// and at least the transient rule of method.md §5 of every design: a design with a slow observer
 /// mode gets a longer warm-up, while the inspected spans (pre-onset and horizon) keep their lengths.
 pub fn layout(scn: &Scenario, ident: &Identified) -> anyhow::Result<Layout> {
-    let mut t0_idx = scn.test.transient_samples();
-    for (design, residualiser) in ident.designs.iter() {
-        let rho = residualiser.generator.spectral_radius();
-        if rho.is_nan() || rho >= 1.0 {
-            anyhow::bail!(
-                "the {} design is not stable (spectral radius {rho})",
-                design.name()
-            );
-        }
-        let design_t0 = if rho <= 1e-12 {
-            50.0
-        } else {
-            (5.0 / -rho.ln()).ceil().max(50.0)
-        };
-        if design_t0 > crate::scenario::limits::MAX_RECORD_SAMPLES as f64 {
-            anyhow::bail!(
-                "the {} design has an observer mode at {rho} that would need a transient of {design_t0:.3e} samples",
-                design.name()
-            );
-        }
-        t0_idx = t0_idx.max(design_t0 as usize);
-    }
+    let t0_idx = scn
+        .test
+        .transient_samples()
+        .max(model::observer_transient(&ident.designs)?);
     let pre_onset = (scn.test.pre_onset_secs / SAMPLE_SECS).round() as usize;
     let horizon_samples = (scn.test.horizon_secs / SAMPLE_SECS).round() as usize;
     let onset_idx = t0_idx + pre_onset;

@@ -1,8 +1,15 @@
 //! Protocol steps 1-3: the fault-free identification and validation records, clustering into
 //! operating regions, identification of common Q, P and regional D_i, validation, realisation,
 //! the E* selection and the observer designs (classical, decoupled, dead-beat; direct attempted).
+//!
+//! Steps 2-3 ([`identify_data`]) work on any `fdd::IoData` (`r >= 1` inputs, `m >= 1` outputs)
+//! under [`ModelSettings`]: the turbine records of a run ([`identify_records`]) and the CSV records
+//! of `gtfdd identify` take this one path, so a model identified from a user's CSV export of a
+//! record equals the one the run identifies from the record in memory.
 
-use anyhow::Context;
+use std::sync::Arc;
+
+use anyhow::Context as _;
 use fdd::cluster::{Algorithm, GkParams, adjusted_rand_index};
 use fdd::data::Channel;
 use fdd::ident::RankCause;
@@ -18,11 +25,14 @@ use fdd::{
 use nalgebra::DMatrix;
 use turbine::{INPUT_NAMES, INPUT_UNITS, OUTPUT_NAMES, OUTPUT_UNITS, Record};
 
+use super::Context;
 use super::residuals::{Residualiser, columns_to_matrices};
 use crate::design::{Design, PerDesign};
-use crate::plant::PlantSetup;
 use crate::results::{ClusteringSummary, DirectAttempt};
-use crate::scenario::{ClusterMethod, EStarNorm, Scenario, WeightKind};
+use crate::scenario::{
+    ClusterMethod, ClusteringConfig, EStarNorm, IdentificationConfig, ObserverConfig, Scenario,
+    WeightKind,
+};
 use crate::seeds::{Stream, derive};
 
 /// The identified model and the designs built on it.
@@ -32,6 +42,8 @@ pub struct Identified {
     pub norm: Normalisation,
     /// Clustering.
     pub clustering: ClusteringSummary,
+    /// The operating regions themselves (centres, to label new samples).
+    pub regions: fdd::Clustering,
     /// The regional fit (common Q, P; D_i, Λ_i).
     pub fit: RegionalFit,
     /// Validation on the validation record (labels from the clustering).
@@ -48,6 +60,10 @@ pub struct Identified {
     pub direct: Vec<DirectAttempt>,
     /// Region label of every validation sample.
     pub validation_labels: Vec<usize>,
+    /// The input channels (names and units).
+    pub inputs: Vec<Channel>,
+    /// The output channels (names and units).
+    pub outputs: Vec<Channel>,
 }
 
 impl Identified {
@@ -64,7 +80,53 @@ impl Identified {
     }
 }
 
-fn io_data(record: &Record) -> anyhow::Result<IoData> {
+/// The settings of steps 2-3: the scenario's `[clustering]`, `[identification]` and
+/// `[observers]`, and the seed of the clustering restarts. `gtfdd run` takes them from the
+/// scenario ([`ModelSettings::of`]), `gtfdd identify` from COLUMNS.toml (the same keys).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelSettings {
+    /// `[clustering]`.
+    pub clustering: ClusteringConfig,
+    /// `[identification]`.
+    pub identification: IdentificationConfig,
+    /// `[observers]`.
+    pub observers: ObserverConfig,
+    /// Seed of the clustering restarts (derived from the master seed).
+    pub clustering_seed: u64,
+}
+
+impl ModelSettings {
+    /// The settings of a scenario.
+    #[must_use]
+    pub fn of(scn: &Scenario) -> Self {
+        Self::new(
+            scn.seed,
+            scn.clustering,
+            scn.identification,
+            scn.observers.clone(),
+        )
+    }
+
+    /// The settings with the clustering seed derived from `master_seed` as a run derives it.
+    #[must_use]
+    pub fn new(
+        master_seed: u64,
+        clustering: ClusteringConfig,
+        identification: IdentificationConfig,
+        observers: ObserverConfig,
+    ) -> Self {
+        Self {
+            clustering,
+            identification,
+            observers,
+            clustering_seed: derive(master_seed, Stream::Clustering, &[]),
+        }
+    }
+}
+
+/// The turbine's measured inputs and outputs of a record as `fdd` data (SI units, the signal
+/// names and units of `turbine`).
+pub fn io_data(record: &Record) -> anyhow::Result<IoData> {
     let (u, y) = columns_to_matrices(&record.measured_inputs, &record.measured_outputs);
     let inputs: Vec<Channel> = INPUT_NAMES
         .iter()
@@ -86,7 +148,8 @@ fn io_data(record: &Record) -> anyhow::Result<IoData> {
 }
 
 /// `[u; y]` features, one column per channel.
-fn features(data: &IoData) -> DMatrix<f64> {
+#[must_use]
+pub fn features(data: &IoData) -> DMatrix<f64> {
     let n = data.n_samples();
     let r = data.n_inputs();
     DMatrix::from_fn(n, r + data.n_outputs(), |t, j| {
@@ -121,7 +184,7 @@ fn load_labels(record: &Record, loads_pct: &[f64]) -> Vec<usize> {
 
 /// The signals an identification error refers to by index, by name: ` (output 0 is p_ic, input 1
 /// is m_f)`, or nothing when the error names none.
-fn ident_scope(err: &IdentError) -> String {
+fn ident_scope(err: &IdentError, data: &IoData) -> String {
     let output_idx = match err {
         IdentError::TooFewSamples { output_idx, .. }
         | IdentError::RankDeficient { output_idx, .. }
@@ -132,9 +195,9 @@ fn ident_scope(err: &IdentError) -> String {
     };
     let mut names: Vec<String> = output_idx
         .and_then(|k| {
-            OUTPUT_NAMES
+            data.output_channels()
                 .get(k)
-                .map(|name| format!("output {k} is {name}"))
+                .map(|channel| format!("output {k} is {}", channel.name))
         })
         .into_iter()
         .collect();
@@ -142,9 +205,9 @@ fn ident_scope(err: &IdentError) -> String {
         cause: RankCause::ConstantInput { input_idx },
         ..
     } = err
-        && let Some(name) = INPUT_NAMES.get(*input_idx)
+        && let Some(channel) = data.input_channels().get(*input_idx)
     {
-        names.push(format!("input {input_idx} is {name}"));
+        names.push(format!("input {input_idx} is {}", channel.name));
     }
     if names.is_empty() {
         String::new()
@@ -153,20 +216,22 @@ fn ident_scope(err: &IdentError) -> String {
     }
 }
 
-/// The identification and validation records at noise `scale` (steps 1), then steps 2-3 on them.
-pub fn identify(
-    scn: &Scenario,
-    setup: &PlantSetup,
-    scale: f64,
-) -> anyhow::Result<(Identified, Record, Record)> {
-    let ident_record = super::records::identification(scn, setup, scale)?;
-    let val_record = super::records::validation(scn, setup, scale)?;
-    let identified = identify_records(scn, &ident_record, &val_record)?;
+/// The identification and validation records at noise `scale` (steps 1), then steps 2-3 on them;
+/// the plant and residual samples are counted in the context's work counter.
+pub fn identify(ctx: &Context<'_>, scale: f64) -> anyhow::Result<(Identified, Record, Record)> {
+    let (scn, setup) = (ctx.scn, &ctx.setup);
+    let ident_record = super::records::identification(scn, setup, scale, &ctx.work)?;
+    let val_record = super::records::validation(scn, setup, scale, &ctx.work)?;
+    let mut identified = identify_records(scn, &ident_record, &val_record)?;
+    identified.designs = identified
+        .designs
+        .map(|_, residualiser| residualiser.clone().counting_into(Arc::clone(&ctx.work)));
     Ok((identified, ident_record, val_record))
 }
 
-/// Steps 2-3 on given identification and validation records: clustering, identification of common
-/// Q, P and regional D_i, validation, realisation, E* and the designs.
+/// Steps 2-3 on given turbine identification and validation records (their measured inputs and
+/// outputs) under the scenario's settings: [`identify_data`] on the records' data, with the load
+/// dwells of the identification programme to score the clustering.
 pub fn identify_records(
     scn: &Scenario,
     ident_record: &Record,
@@ -174,11 +239,25 @@ pub fn identify_records(
 ) -> anyhow::Result<Identified> {
     let ident_raw = io_data(ident_record).context("identification data")?;
     let val_raw = io_data(val_record).context("validation data")?;
-    let norm = Normalisation::fit(&ident_raw).context("normalising the identification data")?;
-    let ident = norm.apply(&ident_raw)?;
-    let val = norm.apply(&val_raw)?;
-    let (clustering, summary) = regions(scn, &ident, &norm, ident_record)?;
-    let fit = regional_fit(scn, &ident, &clustering)?;
+    let truth = load_labels(ident_record, &scn.identification_record.loads_pct);
+    identify_data(&ModelSettings::of(scn), &ident_raw, &val_raw, Some(&truth))
+}
+
+/// Steps 2-3 on any input-output data (`r >= 1` inputs, `m >= 1` outputs, raw units): clustering,
+/// identification of common Q, P and regional D_i, validation on `val_raw`, realisation, E* and
+/// the designs. `load_truth` (one label per identification sample) scores the clustering
+/// against known operating points when there are any.
+pub fn identify_data(
+    settings: &ModelSettings,
+    ident_raw: &IoData,
+    val_raw: &IoData,
+    load_truth: Option<&[usize]>,
+) -> anyhow::Result<Identified> {
+    let norm = Normalisation::fit(ident_raw).context("normalising the identification data")?;
+    let ident = norm.apply(ident_raw)?;
+    let val = norm.apply(val_raw)?;
+    let (clustering, summary) = regions(settings, &ident, &norm, load_truth)?;
+    let fit = regional_fit(settings, &ident, &clustering)?;
     let validation_labels = clustering
         .predict_labels(&features(&val))
         .context("assigning the validation samples to regions")?;
@@ -190,17 +269,18 @@ pub fn identify_records(
     )
     .context("validating the model")?;
     let sys = realise(&fit.model).context("realising the model")?;
-    let selection = select_e_star(scn, &sys, &summary.region_fractions)?;
+    let selection = select_e_star(settings, &sys, &summary.region_fractions)?;
     let e_star = selection.e_star().context("no stable E candidate")?.clone();
-    let (designs, poles) = designs(scn, &sys, &e_star, &norm)?;
-    let direct = if scn.observers.direct {
-        direct_attempts(scn, &sys, &e_star)
+    let (designs, poles) = designs(settings, &sys, &e_star, &norm)?;
+    let direct = if settings.observers.direct {
+        direct_attempts(settings, &sys, &e_star)
     } else {
         Vec::new()
     };
     Ok(Identified {
         norm,
         clustering: summary,
+        regions: clustering,
         fit,
         validation,
         sys,
@@ -209,17 +289,50 @@ pub fn identify_records(
         classical_poles: poles,
         direct,
         validation_labels,
+        inputs: ident_raw.input_channels().to_vec(),
+        outputs: ident_raw.output_channels().to_vec(),
     })
+}
+
+/// The observer transient of method.md §5 over every design: `max(50, ⌈5 / -ln ρ⌉)` samples for the
+/// slowest observer (`ρ` its spectral radius, 50 for a dead-beat `ρ = 0`).
+///
+/// # Errors
+/// When a design is not stable (`ρ >= 1` or NaN) or its transient exceeds the longest record.
+pub fn observer_transient(designs: &PerDesign<Residualiser>) -> anyhow::Result<usize> {
+    let mut t0_idx = crate::scenario::limits::TRANSIENT_FLOOR_SAMPLES;
+    for (design, residualiser) in designs.iter() {
+        let rho = residualiser.generator.spectral_radius();
+        if rho.is_nan() || rho >= 1.0 {
+            anyhow::bail!(
+                "the {} design is not stable (spectral radius {rho})",
+                design.name()
+            );
+        }
+        let design_t0 = if rho <= 1e-12 {
+            0.0
+        } else {
+            (5.0 / -rho.ln()).ceil()
+        };
+        if design_t0 > crate::scenario::limits::MAX_RECORD_SAMPLES as f64 {
+            anyhow::bail!(
+                "the {} design has an observer mode at {rho} that would need a transient of {design_t0:.3e} samples",
+                design.name()
+            );
+        }
+        t0_idx = t0_idx.max(design_t0 as usize);
+    }
+    Ok(t0_idx)
 }
 
 /// Step 2a: operating regions (decision 10), regions sorted by increasing P_e.
 fn regions(
-    scn: &Scenario,
+    settings: &ModelSettings,
     ident: &IoData,
     norm: &Normalisation,
-    ident_record: &Record,
+    load_truth: Option<&[usize]>,
 ) -> anyhow::Result<(fdd::Clustering, ClusteringSummary)> {
-    let cfg = &scn.clustering;
+    let cfg = &settings.clustering;
     let algorithm = match cfg.method {
         ClusterMethod::Fcm => Algorithm::Fcm,
         ClusterMethod::Gk => Algorithm::Gk(GkParams::standard()),
@@ -231,16 +344,22 @@ fn regions(
         tolerance: cfg.tolerance,
         max_iterations: cfg.max_iterations,
         n_restarts: cfg.restarts,
-        seed: derive(scn.seed, Stream::Clustering, &[]),
+        seed: settings.clustering_seed,
         sort_feature_idx: ident.n_inputs() + ident.n_outputs() - 1,
     };
     let clustering =
         cluster(&features(ident), &cluster_config).context("clustering the identification data")?;
     let labels = clustering.labels();
-    let truth = load_labels(ident_record, &scn.identification_record.loads_pct);
-    let load_agreement =
-        labels.iter().zip(&truth).filter(|(a, b)| a == b).count() as f64 / labels.len() as f64;
-    let load_ari = adjusted_rand_index(labels, &truth).context("comparing regions and loads")?;
+    let (load_agreement, load_ari) = match load_truth {
+        None => (None, None),
+        Some(truth) => (
+            Some(
+                labels.iter().zip(truth).filter(|(a, b)| a == b).count() as f64
+                    / labels.len() as f64,
+            ),
+            Some(adjusted_rand_index(labels, truth).context("comparing regions and loads")?),
+        ),
+    };
     let mut fractions = vec![0.0; cfg.regions];
     for &label in labels {
         if let Some(fraction) = fractions.get_mut(label) {
@@ -267,10 +386,11 @@ fn regions(
         agreement_with_load_dwells: load_agreement,
         adjusted_rand_index_vs_loads: load_ari,
         centres_raw_units: centres,
-        centre_columns: INPUT_NAMES
+        centre_columns: ident
+            .input_channels()
             .iter()
-            .chain(OUTPUT_NAMES.iter())
-            .map(|s| (*s).to_owned())
+            .chain(ident.output_channels())
+            .map(|channel| channel.name.clone())
             .collect(),
     };
     Ok((clustering, summary))
@@ -278,38 +398,41 @@ fn regions(
 
 /// Step 2b: common Q, P and regional D_i (§1.4).
 fn regional_fit(
-    scn: &Scenario,
+    settings: &ModelSettings,
     ident: &IoData,
     clustering: &fdd::Clustering,
 ) -> anyhow::Result<RegionalFit> {
-    let order = scn.identification.order;
-    let weights = match scn.clustering.weights {
+    let order = settings.identification.order;
+    let weights = match settings.clustering.weights {
         WeightKind::Hard => {
             RegionWeights::hard(clustering.memberships(), &HardWeightRule::standard(order))
         }
         WeightKind::Fuzzy => {
-            RegionWeights::fuzzy(clustering.memberships(), scn.clustering.fuzzifier)
+            RegionWeights::fuzzy(clustering.memberships(), settings.clustering.fuzzifier)
         }
     }
     .context("region weights")?;
     let mut regional = RegionalConfig::standard(order);
-    regional.pem.max_iterations = scn.identification.max_iterations;
-    regional.pem.init_lags = scn.identification.arx_lags;
-    regional.joint_refinement = scn.identification.stage_c;
+    regional.pem.max_iterations = settings.identification.max_iterations;
+    regional.pem.init_lags = settings.identification.arx_lags;
+    regional.joint_refinement = settings.identification.stage_c;
     regional_armax(ident, &weights, &regional).map_err(|err| {
-        let context = format!("identifying the regional ARMAX model{}", ident_scope(&err));
+        let context = format!(
+            "identifying the regional ARMAX model{}",
+            ident_scope(&err, ident)
+        );
         anyhow::Error::from(err).context(context)
     })
 }
 
 /// Step 3a: the E* scores of every candidate under the scenario's norm (eq. 10).
 fn select_e_star(
-    scn: &Scenario,
+    settings: &ModelSettings,
     sys: &StateSpace,
     region_fractions: &[f64],
 ) -> anyhow::Result<Selection> {
     let faults = FaultDirections::all(sys, InputFaultKind::Actuator);
-    let criterion = match scn.observers.e_star_norm {
+    let criterion = match settings.observers.e_star_norm {
         EStarNorm::H2 => NormKind::H2,
         EStarNorm::Hinf => NormKind::HInf,
         EStarNorm::Dc => NormKind::Dc,
@@ -324,12 +447,12 @@ fn select_e_star(
 
 /// Step 3b: the three designs (decision 4) and the classical poles used.
 fn designs(
-    scn: &Scenario,
+    settings: &ModelSettings,
     sys: &StateSpace,
     e_star: &DMatrix<f64>,
     norm: &Normalisation,
 ) -> anyhow::Result<(PerDesign<Residualiser>, Vec<f64>)> {
-    let poles = scn
+    let poles = settings
         .observers
         .classical_poles
         .clone()
@@ -354,7 +477,11 @@ fn designs(
 }
 
 /// Step 3c: the direct design in both forms, with its existence test (§3.3-3.4).
-fn direct_attempts(scn: &Scenario, sys: &StateSpace, e_star: &DMatrix<f64>) -> Vec<DirectAttempt> {
+fn direct_attempts(
+    settings: &ModelSettings,
+    sys: &StateSpace,
+    e_star: &DMatrix<f64>,
+) -> Vec<DirectAttempt> {
     [
         ("chen_patton", DirectForm::ChenPatton),
         ("innovations", DirectForm::Innovations),
@@ -362,7 +489,7 @@ fn direct_attempts(scn: &Scenario, sys: &StateSpace, e_star: &DMatrix<f64>) -> V
     .into_iter()
     .map(|(name, form)| {
         let config = DirectConfig {
-            tol: scn.observers.direct_tolerance,
+            tol: settings.observers.direct_tolerance,
             ..DirectConfig::exact(form)
         };
         let mut attempt = DirectAttempt {

@@ -1,12 +1,20 @@
 //! The recipes of every record the protocol simulates: which programme, which excitation and noise
 //! streams, which faults. The pipeline and `gtfdd simulate` both build their records here, so an
-//! exported record is the one a table was computed from.
+//! exported record is the one a table was computed from: [`SteadyId`] names a calibration, test
+//! or false-alarm record (load, excitation realisation, noise stream and seed), and
+//! [`explicit_fault`] places a `[[faults]]` entry in the test layout. Every plant simulation of a
+//! run passes through this file and is counted in the run's [`WorkCounter`].
 
 use anyhow::Context;
-use turbine::{NoiseSigmas, Record, ResolvedFault, Trajectory, TurbineError, Unphysical};
+use turbine::{
+    NoiseSigmas, Record, ResolvedFault, SignalMeans, Trajectory, TurbineError, Unphysical,
+};
 
+use super::work::WorkCounter;
+use crate::faults::{self, Size};
 use crate::plant::PlantSetup;
-use crate::scenario::{LoadStaircase, SAMPLE_SECS, Scenario};
+use crate::results::Layout;
+use crate::scenario::{FaultRun, LoadStaircase, SAMPLE_SECS, Scenario};
 use crate::seeds::{Stream, derive};
 
 /// A plant simulation that may leave the plant's physical domain (surge, flame-out, ...): the
@@ -82,26 +90,104 @@ impl Realisation {
     }
 }
 
+/// A steady test-load record of the protocol: the load, the excitation realisation and the noise
+/// stream and seed index. Calibration, false-alarm and test records are all of this kind; the
+/// constructors are the protocol's rules, used by the pipeline and by `gtfdd simulate`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SteadyId {
+    /// Index into `records.test.loads_pct`.
+    pub load_idx: usize,
+    /// Excitation realisation of the trajectory.
+    pub realisation: Realisation,
+    /// Noise stream.
+    pub noise: Stream,
+    /// Seed index within the stream.
+    pub seed_idx: usize,
+}
+
+impl SteadyId {
+    /// Calibration seed `seed_idx` at load `load_idx`: trajectory `seed_idx mod R` of the
+    /// load's `R = records.calibration.excitation_realisations`, noise `CalNoise [l, c]`.
+    #[must_use]
+    pub fn calibration(scn: &Scenario, load_idx: usize, seed_idx: usize) -> Self {
+        let n_realisations = scn.calibration.excitation_realisations.max(1);
+        Self {
+            load_idx,
+            realisation: Realisation::Calibration(seed_idx % n_realisations),
+            noise: Stream::CalNoise,
+            seed_idx,
+        }
+    }
+
+    /// False-alarm seed `seed_idx` at load `load_idx`: the test trajectory, noise
+    /// `FalseAlarmNoise [l, f]`.
+    #[must_use]
+    pub fn false_alarm(load_idx: usize, seed_idx: usize) -> Self {
+        Self {
+            load_idx,
+            realisation: Realisation::Test,
+            noise: Stream::FalseAlarmNoise,
+            seed_idx,
+        }
+    }
+
+    /// Test seed `seed_idx` at load `load_idx` (fault runs and Table 2): the test trajectory,
+    /// noise `TestNoise [l, s]`.
+    #[must_use]
+    pub fn test(load_idx: usize, seed_idx: usize) -> Self {
+        Self {
+            load_idx,
+            realisation: Realisation::Test,
+            noise: Stream::TestNoise,
+            seed_idx,
+        }
+    }
+
+    /// The indices of the noise stream, `[load, seed]`.
+    #[must_use]
+    pub fn noise_indices(&self) -> [u64; 2] {
+        [self.load_idx as u64, self.seed_idx as u64]
+    }
+
+    /// The noise seed under the scenario's master seed.
+    #[must_use]
+    pub fn noise_seed(&self, master: u64) -> u64 {
+        derive(master, self.noise, &self.noise_indices())
+    }
+}
+
 /// The identification record at noise `scale` (step 1).
-pub fn identification(scn: &Scenario, setup: &PlantSetup, scale: f64) -> anyhow::Result<Record> {
+pub fn identification(
+    scn: &Scenario,
+    setup: &PlantSetup,
+    scale: f64,
+    work: &WorkCounter,
+) -> anyhow::Result<Record> {
     programme_record(
         scn,
         setup,
         scale,
         &scn.identification_record,
         (Stream::IdentExcitation, Stream::IdentNoise),
+        work,
     )
     .context("simulating the identification record")
 }
 
 /// The validation record at noise `scale` (Table 1).
-pub fn validation(scn: &Scenario, setup: &PlantSetup, scale: f64) -> anyhow::Result<Record> {
+pub fn validation(
+    scn: &Scenario,
+    setup: &PlantSetup,
+    scale: f64,
+    work: &WorkCounter,
+) -> anyhow::Result<Record> {
     programme_record(
         scn,
         setup,
         scale,
         &scn.validation_record,
         (Stream::ValExcitation, Stream::ValNoise),
+        work,
     )
     .context("simulating the validation record")
 }
@@ -112,9 +198,11 @@ fn programme_record(
     scale: f64,
     programme: &LoadStaircase,
     (excitation, noise): (Stream, Stream),
+    work: &WorkCounter,
 ) -> anyhow::Result<Record> {
     let sigmas = setup.noise(&scn.noise, scale)?;
     let programme = setup.programme(programme, derive(scn.seed, excitation, &[]))?;
+    work.add_plant(programme.n_samples());
     Ok(turbine::simulate(
         &setup.plant,
         &programme,
@@ -126,6 +214,27 @@ fn programme_record(
     )?)
 }
 
+/// The plant fault of an explicit `[[faults]]` run at `size` in the test layout: its onset at
+/// `T0 + onset_secs` (returned as a sample index) and its end, if any, at `T0 + end_secs`.
+pub fn explicit_fault(
+    run: &FaultRun,
+    size: Size,
+    layout: &Layout,
+    means: &SignalMeans,
+) -> anyhow::Result<(usize, ResolvedFault)> {
+    let onset_idx = explicit_onset_idx(run, layout);
+    let t0_secs = layout.t0_idx as f64 * SAMPLE_SECS;
+    let end_secs = run.end_secs.map(|end| t0_secs + end);
+    let fault = faults::resolve(run, size, onset_idx as f64 * SAMPLE_SECS, end_secs, means)?;
+    Ok((onset_idx, fault))
+}
+
+/// The onset sample of an explicit `[[faults]]` run in the test layout: `T0 + onset_secs`.
+#[must_use]
+pub fn explicit_onset_idx(run: &FaultRun, layout: &Layout) -> usize {
+    layout.t0_idx + (run.onset_secs / SAMPLE_SECS).round() as usize
+}
+
 /// The noise-free trajectory of a steady record of `n_samples` samples at test load `load_idx`,
 /// with actuator faults.
 pub fn steady_trajectory(
@@ -135,6 +244,7 @@ pub fn steady_trajectory(
     load_idx: usize,
     realisation: Realisation,
     actuator_faults: &[ResolvedFault],
+    work: &WorkCounter,
 ) -> anyhow::Result<PlantRun<Trajectory>> {
     let load = test_load(scn, load_idx)?;
     let (stream, indices) = realisation.stream(load_idx);
@@ -143,6 +253,7 @@ pub fn steady_trajectory(
         n_samples as f64 * SAMPLE_SECS,
         derive(scn.seed, stream, &indices),
     )?;
+    work.add_plant(programme.n_samples());
     let result = turbine::simulate_trajectory(
         &setup.plant,
         &programme,
@@ -166,6 +277,7 @@ pub fn steady_record(
     realisation: Realisation,
     faults: &[ResolvedFault],
     noise_seed: u64,
+    work: &WorkCounter,
 ) -> anyhow::Result<PlantRun<Record>> {
     let load = test_load(scn, load_idx)?;
     let (stream, indices) = realisation.stream(load_idx);
@@ -174,6 +286,7 @@ pub fn steady_record(
         n_samples as f64 * SAMPLE_SECS,
         derive(scn.seed, stream, &indices),
     )?;
+    work.add_plant(programme.n_samples());
     let result = turbine::simulate(
         &setup.plant,
         &programme,
@@ -197,17 +310,22 @@ fn test_load(scn: &Scenario, load_idx: usize) -> anyhow::Result<f64> {
 
 /// The means that "% of the signal mean" refers to: the fault-free, noise-free identification
 /// record (commanded inputs and true outputs).
-pub fn reference_means(scn: &Scenario, setup: &PlantSetup) -> anyhow::Result<turbine::SignalMeans> {
+pub fn reference_means(
+    scn: &Scenario,
+    setup: &PlantSetup,
+    work: &WorkCounter,
+) -> anyhow::Result<SignalMeans> {
     let programme = setup.programme(
         &scn.identification_record,
         derive(scn.seed, Stream::IdentExcitation, &[]),
     )?;
+    work.add_plant(programme.n_samples());
     let record = turbine::simulate(
         &setup.plant,
         &programme,
         &setup.disturbances,
         &[],
-        &turbine::NoiseSpec::none().resolve(&turbine::SignalMeans::base_load(&setup.plant))?,
+        &turbine::NoiseSpec::none().resolve(&SignalMeans::base_load(&setup.plant))?,
         0,
         &setup.settings,
     )
@@ -217,5 +335,5 @@ pub fn reference_means(scn: &Scenario, setup: &PlantSetup) -> anyhow::Result<tur
     for (value, column) in values.iter_mut().zip(columns) {
         *value = column.iter().sum::<f64>() / column.len().max(1) as f64;
     }
-    Ok(turbine::SignalMeans { values })
+    Ok(SignalMeans { values })
 }

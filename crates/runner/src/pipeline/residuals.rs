@@ -1,6 +1,8 @@
 //! Residuals of a design on plant data, in % of the signal mean (decision 6), by the
 //! explicit path (measured record -> normalisation -> generator) and by the superposition fast path
-//! that the open-loop protocol uses.
+//! that the open-loop protocol uses. [`Residualiser`] works for any `r >= 1` inputs and
+//! `m >= 1` outputs (the turbine's 2 x 6, or a user's measured plant); only the noise draws and the
+//! record adapters ([`NoiseMatrices`], [`Residualiser::run_record`]) are the turbine's.
 //!
 //! Every generator starts from the steady state of the mean of its first [`INIT_SAMPLES`] samples,
 //! `x̂(0) = (I - A_c)^{-1} (B ū + K ȳ)`, so that a record starting at an operating point far from the
@@ -8,15 +10,21 @@
 //! linear in the data: `r(clean + noise + fault) = r(clean) + r(noise) + r(fault)` exactly (up to
 //! rounding), the identity the fast path relies on and the tests check.
 
+use std::sync::Arc;
+
 use anyhow::Context;
+use fdd::data::ChannelStats;
 use fdd::{Normalisation, ResidualGenerator};
 use nalgebra::{DMatrix, DVector};
 use turbine::{N_INPUTS, N_OUTPUTS, NoiseSigmas, NoiseStream, Record, Trajectory};
 
+use super::work::WorkCounter;
+
 /// Samples averaged for the steady-state initial observer state.
 pub const INIT_SAMPLES: usize = 20;
 
-/// A generator with what turns its residuals into % of the signal means.
+/// A generator with what turns its residuals into % of the signal means, for any plant with
+/// `r >= 1` inputs and `m >= 1` outputs (one residual per output: `W` is `m x m`).
 #[derive(Debug, Clone)]
 pub struct Residualiser {
     /// The generator (normalised units).
@@ -24,37 +32,82 @@ pub struct Residualiser {
     /// `(I - A_c)^{-1} [B K]`: the steady state of a constant sample `[u; y]`.
     steady_gain: DMatrix<f64>,
     /// Per output: % of the mean per normalised unit.
-    pct_per_unit: [f64; N_OUTPUTS],
+    pct_per_unit: Vec<f64>,
     /// Normalisation of the identification data.
     norm: Normalisation,
+    /// Where the residual samples computed are counted (the pipeline's work counter), if anywhere.
+    counter: Option<Arc<WorkCounter>>,
 }
 
 impl Residualiser {
     /// Wraps `generator`; `norm` is the normalisation of the identification data.
+    ///
+    /// # Errors
+    /// When `norm` does not have the generator's `r` inputs and `m` outputs, the generator does
+    /// not have one residual per output (`W` of `m` rows), an output mean is zero (its % is
+    /// undefined) or `I - A_c` is singular.
     pub fn new(generator: ResidualGenerator, norm: &Normalisation) -> anyhow::Result<Self> {
+        let (r, m) = (generator.n_inputs(), generator.n_outputs());
+        if norm.inputs().len() != r || norm.outputs().len() != m {
+            anyhow::bail!(
+                "the normalisation has {} inputs and {} outputs, the residual generator {r} and {m}",
+                norm.inputs().len(),
+                norm.outputs().len()
+            );
+        }
+        if generator.n_residuals() != m {
+            anyhow::bail!(
+                "residuals in % of the signal means need one residual per output: W has {} rows, the model {m} outputs",
+                generator.n_residuals()
+            );
+        }
         let n_x = generator.n_states();
-        let a_c = generator.a_c();
-        let lhs = DMatrix::<f64>::identity(n_x, n_x) - a_c;
-        let mut rhs = DMatrix::zeros(n_x, N_INPUTS + N_OUTPUTS);
-        rhs.columns_mut(0, N_INPUTS).copy_from(generator.b());
-        rhs.columns_mut(N_INPUTS, N_OUTPUTS)
-            .copy_from(generator.k());
+        let lhs = DMatrix::<f64>::identity(n_x, n_x) - generator.a_c();
+        let mut rhs = DMatrix::zeros(n_x, r + m);
+        rhs.columns_mut(0, r).copy_from(generator.b());
+        rhs.columns_mut(r, m).copy_from(generator.k());
         let steady_gain = lhs
             .lu()
             .solve(&rhs)
             .context("I - A_c is singular: the residual generator has a pole at z = 1")?;
-        let mut pct_per_unit = [0.0; N_OUTPUTS];
-        for (k, pct) in pct_per_unit.iter_mut().enumerate() {
-            *pct = norm
-                .output_pct_per_unit(k)
-                .with_context(|| format!("output {k}"))?;
-        }
+        let pct_per_unit = (0..m)
+            .map(|k| {
+                norm.output_pct_per_unit(k)
+                    .with_context(|| format!("output {k}"))
+            })
+            .collect::<anyhow::Result<Vec<f64>>>()?;
         Ok(Self {
             generator,
             steady_gain,
             pct_per_unit,
             norm: norm.clone(),
+            counter: None,
         })
+    }
+
+    /// The same residualiser, counting the residual samples it computes into `counter`.
+    #[must_use]
+    pub fn counting_into(mut self, counter: Arc<WorkCounter>) -> Self {
+        self.counter = Some(counter);
+        self
+    }
+
+    /// Number of inputs `r`.
+    #[must_use]
+    pub fn n_inputs(&self) -> usize {
+        self.generator.n_inputs()
+    }
+
+    /// Number of outputs (and residuals) `m`.
+    #[must_use]
+    pub fn n_outputs(&self) -> usize {
+        self.generator.n_outputs()
+    }
+
+    /// The normalisation of the identification data.
+    #[must_use]
+    pub fn normalisation(&self) -> &Normalisation {
+        &self.norm
     }
 
     /// Residuals (`N x m`, % of mean) of normalised-unit data `u` (`N x r`), `y` (`N x m`), the
@@ -64,14 +117,16 @@ impl Residualiser {
         u: &DMatrix<f64>,
         y: &DMatrix<f64>,
     ) -> anyhow::Result<DMatrix<f64>> {
+        let (r, m) = (self.n_inputs(), self.n_outputs());
+        check_widths(u, y, r, m)?;
         let n_init = u.nrows().min(INIT_SAMPLES);
-        let mut first = DVector::zeros(N_INPUTS + N_OUTPUTS);
+        let mut first = DVector::zeros(r + m);
         for t in 0..n_init {
-            for l in 0..N_INPUTS {
+            for l in 0..r {
                 first[l] += u[(t, l)] / n_init as f64;
             }
-            for k in 0..N_OUTPUTS {
-                first[N_INPUTS + k] += y[(t, k)] / n_init as f64;
+            for k in 0..m {
+                first[r + k] += y[(t, k)] / n_init as f64;
             }
         }
         let x0 = &self.steady_gain * first;
@@ -83,15 +138,18 @@ impl Residualiser {
             .generator
             .run_from(&mut state, u, y)
             .context("running the residual generator")?;
-        for (k, mut col) in res.column_iter_mut().enumerate() {
-            col *= self.pct_per_unit[k];
+        for (mut col, pct) in res.column_iter_mut().zip(&self.pct_per_unit) {
+            col *= *pct;
+        }
+        if let Some(counter) = &self.counter {
+            counter.add_residual(res.nrows());
         }
         Ok(res)
     }
 
     /// Residuals of raw (SI) inputs and outputs, normalised with the identification statistics.
     pub fn run_raw(&self, u: &DMatrix<f64>, y: &DMatrix<f64>) -> anyhow::Result<DMatrix<f64>> {
-        let (u_n, y_n) = self.normalise(u, y, true);
+        let (u_n, y_n) = self.normalise(u, y, true)?;
         self.run_normalised(&u_n, &y_n)
     }
 
@@ -110,7 +168,7 @@ impl Residualiser {
     /// Residuals of measurement noise alone (seed `seed`, `n_samples` samples): the linear part of
     /// the generator applied to the noise in normalised units.
     pub fn run_noise(&self, noise: &NoiseMatrices) -> anyhow::Result<DMatrix<f64>> {
-        let (u_n, y_n) = self.normalise(&noise.u, &noise.y, false);
+        let (u_n, y_n) = self.normalise(&noise.u, &noise.y, false)?;
         self.run_normalised(&u_n, &y_n)
     }
 
@@ -123,12 +181,16 @@ impl Residualiser {
         onset_idx: usize,
         n_samples: usize,
     ) -> anyhow::Result<DMatrix<f64>> {
-        let u = DMatrix::zeros(n_samples, N_INPUTS);
-        let mut y = DMatrix::zeros(n_samples, N_OUTPUTS);
+        let (r, m) = (self.n_inputs(), self.n_outputs());
+        if output_idx >= m {
+            anyhow::bail!("output {output_idx} does not exist (the model has {m})");
+        }
+        let u = DMatrix::zeros(n_samples, r);
+        let mut y = DMatrix::zeros(n_samples, m);
         for t in onset_idx..n_samples {
             y[(t, output_idx)] = mean_abs / 100.0;
         }
-        let (u_n, y_n) = self.normalise(&u, &y, false);
+        let (u_n, y_n) = self.normalise(&u, &y, false)?;
         self.run_normalised(&u_n, &y_n)
     }
 
@@ -139,21 +201,32 @@ impl Residualiser {
         u: &DMatrix<f64>,
         y: &DMatrix<f64>,
         affine: bool,
-    ) -> (DMatrix<f64>, DMatrix<f64>) {
-        let mut u_n = u.clone();
-        for (l, mut col) in u_n.column_iter_mut().enumerate() {
-            let stats = &self.norm.inputs()[l];
-            let shift = if affine { stats.mean } else { 0.0 };
-            col.apply(|v| *v = (*v - shift) / stats.std);
-        }
-        let mut y_n = y.clone();
-        for (k, mut col) in y_n.column_iter_mut().enumerate() {
-            let stats = &self.norm.outputs()[k];
-            let shift = if affine { stats.mean } else { 0.0 };
-            col.apply(|v| *v = (*v - shift) / stats.std);
-        }
-        (u_n, y_n)
+    ) -> anyhow::Result<(DMatrix<f64>, DMatrix<f64>)> {
+        check_widths(u, y, self.n_inputs(), self.n_outputs())?;
+        let scale = |m: &DMatrix<f64>, stats: &[ChannelStats]| {
+            let mut out = m.clone();
+            for (mut col, s) in out.column_iter_mut().zip(stats) {
+                let shift = if affine { s.mean } else { 0.0 };
+                col.apply(|v| *v = (*v - shift) / s.std);
+            }
+            out
+        };
+        Ok((scale(u, self.norm.inputs()), scale(y, self.norm.outputs())))
     }
+}
+
+/// Checks that `u` is `N x r` and `y` is `N x m`.
+fn check_widths(u: &DMatrix<f64>, y: &DMatrix<f64>, r: usize, m: usize) -> anyhow::Result<()> {
+    if u.ncols() != r || y.ncols() != m || u.nrows() != y.nrows() {
+        anyhow::bail!(
+            "data of {} x {} inputs and {} x {} outputs for a model of {r} inputs and {m} outputs",
+            u.nrows(),
+            u.ncols(),
+            y.nrows(),
+            y.ncols()
+        );
+    }
+    Ok(())
 }
 
 /// Measurement noise of one seed in raw units: exactly what `turbine::measure` adds.
@@ -185,16 +258,23 @@ impl NoiseMatrices {
     }
 }
 
-/// Column vectors (one per channel) to `N x r` and `N x m` matrices.
+/// Column vectors (one per channel, all of the outputs' length) to `N x r` and `N x m` matrices.
 #[must_use]
 pub fn columns_to_matrices(
-    inputs: &[Vec<f64>; N_INPUTS],
-    outputs: &[Vec<f64>; N_OUTPUTS],
+    inputs: &[Vec<f64>],
+    outputs: &[Vec<f64>],
 ) -> (DMatrix<f64>, DMatrix<f64>) {
-    let n = outputs[0].len();
-    let u = DMatrix::from_fn(n, N_INPUTS, |t, l| inputs[l][t]);
-    let y = DMatrix::from_fn(n, N_OUTPUTS, |t, k| outputs[k][t]);
-    (u, y)
+    let n = outputs.first().map_or(0, Vec::len);
+    let matrix = |columns: &[Vec<f64>]| {
+        let mut m = DMatrix::zeros(n, columns.len());
+        for (mut col, values) in m.column_iter_mut().zip(columns) {
+            for (dst, src) in col.iter_mut().zip(values) {
+                *dst = *src;
+            }
+        }
+        m
+    };
+    (matrix(inputs), matrix(outputs))
 }
 
 /// Mean square per column over rows `from..`, %² (Table 1).

@@ -10,7 +10,7 @@ use rayon::prelude::*;
 use super::Progress;
 use super::bench::Bench;
 use super::calibrate::Calibrated;
-use super::records::PlantRun;
+use super::records::{self, PlantRun};
 use crate::design::PerDesign;
 use crate::faults::{self, Size};
 use crate::results::{FaultRunResult, LoggedRunData, RecordSeries, RunStats, Verdict};
@@ -56,7 +56,7 @@ pub fn fault_runs(
                 )
             })?;
         let layout = bench.layout();
-        let onset_idx = layout.t0_idx + (fault.onset_secs / SAMPLE_SECS).round() as usize;
+        let onset_idx = records::explicit_onset_idx(fault, &layout);
         let run = layout.run_window(onset_idx);
         let sizes = faults::sizes(fault);
         let n_sizes = sizes.len();
@@ -64,7 +64,7 @@ pub fn fault_runs(
             let outcomes = seeds(bench, scn, &detectors, fault, size, load_idx, &run)
                 .with_context(|| format!("fault `{}`", fault.name))?;
             let mean = bench.mean(fault.signal);
-            let resolved = resolve(bench, fault, size, onset_idx)?;
+            let resolved = resolve(bench, fault, size)?;
             out.results.push(FaultRunResult {
                 name: fault.name.clone(),
                 kind: fault.kind.name().to_owned(),
@@ -116,22 +116,13 @@ pub fn fault_runs(
     Ok(out)
 }
 
-/// The plant fault of `fault` at `size`, its onset at sample `onset_idx` (end times count from T0).
+/// The plant fault of `fault` at `size` in the bench's layout (see [`records::explicit_fault`]).
 fn resolve(
     bench: &Bench<'_>,
     fault: &FaultRun,
     size: Size,
-    onset_idx: usize,
 ) -> anyhow::Result<turbine::ResolvedFault> {
-    let t0_secs = bench.layout().t0_idx as f64 * SAMPLE_SECS;
-    let end_secs = fault.end_secs.map(|end| t0_secs + end);
-    faults::resolve(
-        fault,
-        size,
-        onset_idx as f64 * SAMPLE_SECS,
-        end_secs,
-        bench.means(),
-    )
+    Ok(records::explicit_fault(fault, size, &bench.layout(), bench.means())?.1)
 }
 
 /// Every test seed of one fault at one size.
@@ -144,7 +135,7 @@ fn seeds(
     load_idx: usize,
     run: &RunWindow,
 ) -> anyhow::Result<Vec<SeedOutcome>> {
-    let resolved = resolve(bench, fault, size, run.onset_idx)?;
+    let resolved = resolve(bench, fault, size)?;
     (0..scn.test.seeds)
         .into_par_iter()
         .map(|seed_idx| {

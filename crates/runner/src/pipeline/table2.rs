@@ -15,11 +15,10 @@ use rayon::prelude::*;
 use super::Progress;
 use super::bench::Bench;
 use super::calibrate::Calibrated;
-use super::records::{self, PlantRun, Realisation};
+use super::records::{self, PlantRun, Realisation, SteadyId};
 use crate::design::{Design, PerDesign};
 use crate::results::{CapCause, LoadMdf, MdfAnswer, MdfCell, SearchCap, SignedSearch, Table2};
 use crate::scenario::{SAMPLE_SECS, Scenario};
-use crate::seeds::{Stream, derive};
 use crate::signal::{self, Signal};
 
 /// Step 6: Table 2, when the scenario asks for it.
@@ -119,7 +118,7 @@ impl TestSeeds {
             .collect();
         let flat: Vec<PerDesign<DMatrix<f64>>> = jobs
             .par_iter()
-            .map(|&(l, s)| bench.noise_residuals(Stream::TestNoise, &[l as u64, s as u64]))
+            .map(|&(l, s)| bench.noise_residuals(&SteadyId::test(l, s)))
             .collect::<anyhow::Result<Vec<_>>>()?;
         let mut noise = vec![Vec::with_capacity(scn.test.seeds); n_loads];
         for (&(l, _), per_design) in jobs.iter().zip(flat) {
@@ -449,7 +448,7 @@ impl Searcher<'_> {
             }
         } else {
             let fault = self.bench.table2_fault(sig, size_pct)?;
-            let seed = derive(self.scn.seed, Stream::TestNoise, &[load_idx as u64, 0]);
+            let seed = SteadyId::test(load_idx, 0).noise_seed(self.scn.seed);
             match self
                 .bench
                 .closed_loop_record(load_idx, Realisation::Test, &[fault], seed)?

@@ -12,7 +12,7 @@ use super::regimes::regime_ratios;
 use crate::design::PerDesign;
 use crate::results::{
     CellResult, DirectAttempt, EStarSummary, FalseAlarms, FaultRunResult, IdentificationSummary,
-    MdfCell, PerRule, RunResults, StageTime,
+    MdfCell, PerRule, RunResults, SampleCounts, StageTime,
 };
 use crate::scenario::{SAMPLE_SECS, Scenario};
 use crate::signal::{self, Signal};
@@ -243,13 +243,26 @@ pub struct IdentificationJson {
     pub stage_c: bool,
 }
 
-/// Wall time and threads.
+/// Wall time, threads and the work done.
 #[derive(Debug, Serialize)]
 pub struct TimingJson {
     /// Per stage, s.
     pub wall_time_secs: Named<f64>,
     /// Rayon threads.
     pub threads: usize,
+    /// The samples the run simulated and computed, beside the estimate `gtfdd check` holds
+    /// against the limits (Table 2 is estimated by its bound). The simulated counts can differ
+    /// between thread counts: two threads may both simulate a memoised actuator trajectory.
+    pub samples: SamplesJson,
+}
+
+/// Estimated and counted samples of a run.
+#[derive(Debug, Serialize)]
+pub struct SamplesJson {
+    /// `scenario::limits::Work::of`.
+    pub estimated: SampleCounts,
+    /// Counted by the pipeline.
+    pub simulated: SampleCounts,
 }
 
 /// The whole `summary.json`.
@@ -443,6 +456,7 @@ pub fn summary(
     main: &CellResult,
     total_secs: f64,
 ) -> anyhow::Result<Vec<u8>> {
+    let work = crate::scenario::limits::Work::of(scn);
     let summary = Summary {
         gtfdd_version: env!("CARGO_PKG_VERSION"),
         rerun_sdk_version: crate::recording::RERUN_VERSION,
@@ -468,6 +482,13 @@ pub fn summary(
         timing: TimingJson {
             wall_time_secs: timings(results, total_secs),
             threads: rayon::current_num_threads(),
+            samples: SamplesJson {
+                estimated: SampleCounts {
+                    plant: u64::try_from(work.plant_samples()).unwrap_or(u64::MAX),
+                    residual: u64::try_from(work.residual_samples()).unwrap_or(u64::MAX),
+                },
+                simulated: results.simulated,
+            },
         },
     };
     super::format::json_bytes(&summary)

@@ -508,7 +508,7 @@ mod tests {
             }),
         };
         ModelFile {
-            schema_version: 1,
+            schema_version: 2,
             description: String::new(),
             scenario: String::new(),
             sample_secs: 0.1,
@@ -532,6 +532,39 @@ mod tests {
             e: Vec::new(),
             e_star: None,
             designs: PerDesign::from_fn(|_| design.clone()),
+            columns: crate::results::ColumnNames {
+                time: None,
+                inputs: vec!["u".to_owned()],
+                outputs: vec!["y".to_owned()],
+            },
+            regions: crate::results::RegionModel {
+                method: "fcm".to_owned(),
+                fuzzifier: 2.0,
+                feature_mean: vec![0.0, 0.0],
+                feature_std: vec![1.0, 1.0],
+                centres: vec![vec![0.0, 0.0]],
+                norm_matrices: None,
+            },
+            detection: crate::results::DetectionSettings {
+                rule: "monte_carlo".to_owned(),
+                consecutive_samples: 1,
+                transient_samples: 50,
+                window_samples: 100,
+            },
+            calibration: crate::results::CalibrationInfo {
+                method: "monte_carlo".to_owned(),
+                assumptions: String::new(),
+                records: 300,
+                window_samples: 100,
+                false_alarm_probability: 0.01,
+                kappa: 0.1,
+                sigma_k: 4.0,
+                block_samples: None,
+                replicates: None,
+                seed: None,
+                held_out_samples: None,
+            },
+            data: Vec::new(),
         }
     }
 

@@ -98,11 +98,7 @@ pub fn files(
 }
 
 /// The MDF cells behind the Table-2 ratio of `robust` on `sig` at one scale.
-fn mdf_pair<'a>(
-    cell: &'a CellResult,
-    robust: Design,
-    sig: Signal,
-) -> Option<(&'a MdfCell, &'a MdfCell)> {
+fn mdf_pair(cell: &CellResult, robust: Design, sig: Signal) -> Option<(&MdfCell, &MdfCell)> {
     let table = cell.table2.as_ref()?;
     Some((
         table.cell(Design::Classical, sig)?,

@@ -171,10 +171,11 @@ pub struct ClusteringSummary {
     pub converged: bool,
     /// Fraction of samples in each region (hard labels).
     pub region_fractions: Vec<f64>,
-    /// Fraction of samples whose region matches the load dwell they belong to.
-    pub agreement_with_load_dwells: f64,
-    /// Adjusted Rand index of the labels against the load dwells.
-    pub adjusted_rand_index_vs_loads: f64,
+    /// Fraction of samples whose region matches the load dwell they belong to (simulated records;
+    /// `None` for measured data, whose operating points are not known).
+    pub agreement_with_load_dwells: Option<f64>,
+    /// Adjusted Rand index of the labels against the load dwells (`None` for measured data).
+    pub adjusted_rand_index_vs_loads: Option<f64>,
     /// Centres in raw units, one row per region (regions sorted by increasing P_e), columns in
     /// `centre_columns` order.
     pub centres_raw_units: Vec<Vec<f64>>,
@@ -389,6 +390,7 @@ pub struct CellResult {
     /// The record layout.
     pub layout: Layout,
     /// The identified model and designs (`models.json`).
+    #[serde(deserialize_with = "super::model_file::deserialize")]
     pub model: ModelFile,
     /// Identification diagnostics.
     pub identification: IdentificationSummary,

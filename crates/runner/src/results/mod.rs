@@ -7,7 +7,7 @@
 //! definitions below.
 
 mod cell;
-mod model_file;
+pub mod model_file;
 mod table2;
 
 pub use cell::{
@@ -17,8 +17,9 @@ pub use cell::{
     Verdict,
 };
 pub use model_file::{
-    ChannelStatistics, DesignModel, MODEL_SCHEMA_VERSION, Matrix, ModelFile, NormalisationEntry,
-    Polynomial, ThresholdSet,
+    CALIBRATION_METHODS, CalibrationInfo, ChannelStatistics, ColumnNames, DataSource, DesignModel,
+    DetectionSettings, MAX_MODEL_BYTES, MODEL_SCHEMA_VERSION, Matrix, ModelFile, ModelKeyError,
+    NormalisationEntry, Polynomial, RegionModel, ThresholdSet,
 };
 pub use table2::{CapCause, LoadMdf, MdfAnswer, MdfCell, SearchCap, SignedSearch, Table2};
 
@@ -44,6 +45,28 @@ pub struct RunResults {
     pub regime_cells: Vec<usize>,
     /// Wall time of the stages outside the cells, s.
     pub timings: Vec<StageTime>,
+    /// Plant and residual samples the run simulated and computed (every cell).
+    pub simulated: SampleCounts,
+}
+
+/// Samples of a run: plant samples simulated and residual samples computed (one sample through
+/// one residual generator each), as counted by the pipeline or estimated by
+/// [`crate::scenario::limits::Work::of`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SampleCounts {
+    /// Plant samples (0.1 s each).
+    pub plant: u64,
+    /// Residual samples.
+    pub residual: u64,
+}
+
+impl From<crate::scenario::limits::Samples> for SampleCounts {
+    fn from(samples: crate::scenario::limits::Samples) -> Self {
+        Self {
+            plant: u64::try_from(samples.plant).unwrap_or(u64::MAX),
+            residual: u64::try_from(samples.residual).unwrap_or(u64::MAX),
+        }
+    }
 }
 
 impl RunResults {

@@ -15,7 +15,9 @@ mod load;
 mod types;
 mod validate;
 
+pub(crate) use diagnose::toml_error;
 pub use error::ScenarioError;
+pub(crate) use error::{Doc, grouped, quoted};
 pub use load::{load, parse};
 pub use types::{
     CalibrationConfig, ClusterMethod, ClusteringConfig, Control, DisturbanceConfig, EStarNorm,
@@ -24,3 +26,4 @@ pub use types::{
     SAMPLE_SECS, Scenario, SignalFaultKind, TestConfig, ThresholdChoice, ThresholdConfig,
     WeightKind,
 };
+pub(crate) use validate::{detection as validate_detection, model as validate_model};

@@ -318,6 +318,18 @@ impl ThresholdChoice {
             ThresholdChoice::Sigma => "sigma",
         }
     }
+
+    /// The rule of a name used in files.
+    #[must_use]
+    pub fn from_name(name: &str) -> Option<Self> {
+        [
+            ThresholdChoice::MonteCarlo,
+            ThresholdChoice::Paper,
+            ThresholdChoice::Sigma,
+        ]
+        .into_iter()
+        .find(|rule| rule.name() == name)
+    }
 }
 
 /// Threshold options.

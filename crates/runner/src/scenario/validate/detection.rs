@@ -9,8 +9,8 @@ use crate::locate::KeyPath;
 use crate::signal::Signal;
 use crate::spec::{MdfToml, RegimesToml, ThresholdsToml};
 
-/// `[thresholds]`.
-pub(super) fn thresholds(
+/// `[thresholds]` (also COLUMNS.toml's, for `gtfdd identify`).
+pub(crate) fn thresholds(
     doc: &Doc<'_>,
     key: &KeyPath,
     toml: Option<ThresholdsToml>,

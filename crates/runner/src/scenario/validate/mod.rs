@@ -4,9 +4,9 @@
 //! settings a run builds, and the work limits.
 
 mod cross;
-mod detection;
+pub(crate) mod detection;
 mod faults;
-mod model;
+pub(crate) mod model;
 mod plant;
 mod records;
 mod values;
@@ -52,9 +52,16 @@ pub(crate) fn scenario(doc: &Doc<'_>, toml: ScenarioToml) -> Res<Scenario> {
         doc,
         &root.key("identification"),
         toml.identification,
-        &identification_record,
+        Some(identification_record.n_samples()),
+        turbine::N_INPUTS,
     )?;
-    let observers = model::observers(doc, &root.key("observers"), toml.observers, &identification)?;
+    let observers = model::observers(
+        doc,
+        &root.key("observers"),
+        toml.observers,
+        &identification,
+        turbine::N_OUTPUTS,
+    )?;
     let thresholds = detection::thresholds(doc, &root.key("thresholds"), toml.thresholds)?;
     let mdf = toml
         .mdf

@@ -6,15 +6,14 @@
 use super::super::error::{Doc, Res};
 use super::super::limits;
 use super::super::types::{
-    ClusterMethod, ClusteringConfig, EStarNorm, IdentificationConfig, LoadStaircase,
-    ObserverConfig, WeightKind,
+    ClusterMethod, ClusteringConfig, EStarNorm, IdentificationConfig, ObserverConfig, WeightKind,
 };
 use crate::locate::KeyPath;
 use crate::spec::{ClusteringToml, IdentificationToml, ObserversToml};
 
 /// `[clustering]` (fdd's `ClusterConfig`: `M >= 1`, `m_f > 1`, a positive tolerance, at least one
 /// iteration and one restart).
-pub(super) fn clustering(
+pub(crate) fn clustering(
     doc: &Doc<'_>,
     key: &KeyPath,
     toml: Option<ClusteringToml>,
@@ -69,12 +68,14 @@ pub(super) fn clustering(
     })
 }
 
-/// `[identification]`; `record` is the identification record the ARX initialiser fits.
-pub(super) fn identification(
+/// `[identification]`; `n_samples` are the samples of the identification record the ARX
+/// initialiser fits (when known before the data are read), `n_inputs` the plant's inputs.
+pub(crate) fn identification(
     doc: &Doc<'_>,
     key: &KeyPath,
     toml: Option<IdentificationToml>,
-    record: &LoadStaircase,
+    n_samples: Option<usize>,
+    n_inputs: usize,
 ) -> Res<IdentificationConfig> {
     let toml = toml.unwrap_or_default();
     let order = doc.count(
@@ -100,9 +101,10 @@ pub(super) fn identification(
     }
     // Hannan-Rissanen stage 1 (method.md §1.3): per output, `L (1 + r)` coefficients from the
     // `N - L` samples after the first `L` lags; least squares needs more samples than coefficients.
-    let n_coefficients = arx_lags * (1 + turbine::N_INPUTS);
-    let n_samples = record.n_samples();
-    if n_samples.saturating_sub(arx_lags) <= n_coefficients {
+    let n_coefficients = arx_lags * (1 + n_inputs);
+    if let Some(n_samples) = n_samples
+        && n_samples.saturating_sub(arx_lags) <= n_coefficients
+    {
         return Err(doc.err(
             &lags_key,
             format!(
@@ -110,7 +112,7 @@ pub(super) fn identification(
                  records.identification after its {arx_lags} lags, which is too few: use fewer than {} lags or a \
                  longer record",
                 n_samples.saturating_sub(arx_lags),
-                n_samples.div_ceil(2 + turbine::N_INPUTS)
+                n_samples.div_ceil(2 + n_inputs)
             ),
         ));
     }
@@ -128,13 +130,14 @@ pub(super) fn identification(
     })
 }
 
-/// `[observers]`; `identification` fixes the number of classical poles (one per state of the
-/// realised model, `order x 6`, method.md §2).
-pub(super) fn observers(
+/// `[observers]`; `identification` and the `n_outputs` of the plant fix the number of classical
+/// poles (one per state of the realised model, `order x m`, method.md §2).
+pub(crate) fn observers(
     doc: &Doc<'_>,
     key: &KeyPath,
     toml: Option<ObserversToml>,
     identification: &IdentificationConfig,
+    n_outputs: usize,
 ) -> Res<ObserverConfig> {
     let toml = toml.unwrap_or_default();
     let classical_poles = match toml.classical_poles {
@@ -144,6 +147,7 @@ pub(super) fn observers(
             &key.key("classical_poles"),
             &poles,
             identification,
+            n_outputs,
         )?),
     };
     Ok(ObserverConfig {
@@ -174,15 +178,16 @@ fn classical_poles(
     key: &KeyPath,
     poles: &[f64],
     identification: &IdentificationConfig,
+    n_outputs: usize,
 ) -> Res<Vec<f64>> {
-    let required = identification.n_states();
+    let required = identification.order * n_outputs;
     if poles.len() != required {
         return Err(doc.err(
             key,
             format!(
                 "needs order x outputs = {} x {} = {required} poles (one per state of the model, {} per output), got {}",
                 identification.order,
-                turbine::N_OUTPUTS,
+                n_outputs,
                 identification.order,
                 poles.len()
             ),

@@ -13,7 +13,7 @@ pub(super) const LOAD_RANGE_PCT: (f64, f64) = (20.0, 100.0);
 
 impl Doc<'_> {
     /// `value` is 1-64 characters of `a-z`, `0-9`, `_` or `-`.
-    pub(super) fn identifier(&self, key: &KeyPath, value: &str) -> Res<()> {
+    pub(crate) fn identifier(&self, key: &KeyPath, value: &str) -> Res<()> {
         let ok = !value.is_empty()
             && value.len() <= 64
             && value
@@ -33,7 +33,7 @@ impl Doc<'_> {
     }
 
     /// `value` is finite.
-    pub(super) fn finite(&self, key: &KeyPath, value: f64) -> Res<f64> {
+    pub(crate) fn finite(&self, key: &KeyPath, value: f64) -> Res<f64> {
         if value.is_finite() {
             Ok(value)
         } else {
@@ -42,7 +42,7 @@ impl Doc<'_> {
     }
 
     /// `lo <= value <= hi` (use infinities for open ends).
-    pub(super) fn range(&self, key: &KeyPath, value: f64, lo: f64, hi: f64) -> Res<f64> {
+    pub(crate) fn range(&self, key: &KeyPath, value: f64, lo: f64, hi: f64) -> Res<f64> {
         let value = self.finite(key, value)?;
         if value < lo || value > hi {
             let bounds = match (lo.is_finite(), hi.is_finite()) {
@@ -57,7 +57,7 @@ impl Doc<'_> {
     }
 
     /// `lo < value <= hi` (use an infinity for an open upper end).
-    pub(super) fn above(&self, key: &KeyPath, value: f64, lo: f64, hi: f64) -> Res<f64> {
+    pub(crate) fn above(&self, key: &KeyPath, value: f64, lo: f64, hi: f64) -> Res<f64> {
         let value = self.finite(key, value)?;
         if value <= lo || value > hi {
             let upper = if hi.is_finite() {
@@ -74,7 +74,7 @@ impl Doc<'_> {
     }
 
     /// `lo < value < hi`.
-    pub(super) fn between_open(&self, key: &KeyPath, value: f64, lo: f64, hi: f64) -> Res<f64> {
+    pub(crate) fn between_open(&self, key: &KeyPath, value: f64, lo: f64, hi: f64) -> Res<f64> {
         let value = self.finite(key, value)?;
         if value <= lo || value >= hi {
             return Err(self.err(
@@ -86,7 +86,7 @@ impl Doc<'_> {
     }
 
     /// `lo <= value <= hi` for a count of `what`, `hi` being a work limit.
-    pub(super) fn count(
+    pub(crate) fn count(
         &self,
         key: &KeyPath,
         value: u64,
@@ -105,7 +105,7 @@ impl Doc<'_> {
     }
 
     /// The option named `value` among `options`, `default` when absent.
-    pub(super) fn choice<T: Copy>(
+    pub(crate) fn choice<T: Copy>(
         &self,
         key: &KeyPath,
         value: Option<&str>,
@@ -136,7 +136,7 @@ impl Doc<'_> {
     }
 
     /// The signal named `name`.
-    pub(super) fn signal(&self, key: &KeyPath, name: &str) -> Res<Signal> {
+    pub(crate) fn signal(&self, key: &KeyPath, name: &str) -> Res<Signal> {
         Signal::from_name(name).ok_or_else(|| {
             self.err(
                 key,
@@ -151,7 +151,7 @@ impl Doc<'_> {
 
     /// 1 to [`limits::MAX_LOADS`] load set-points in [`LOAD_RANGE_PCT`]; with `distinct`, none
     /// listed twice.
-    pub(super) fn loads(&self, key: &KeyPath, loads: &[f64], distinct: bool) -> Res<Vec<f64>> {
+    pub(crate) fn loads(&self, key: &KeyPath, loads: &[f64], distinct: bool) -> Res<Vec<f64>> {
         self.list_length(key, loads.len(), limits::MAX_LOADS, ("one load", "loads"))?;
         let (lo, hi) = LOAD_RANGE_PCT;
         let mut checked: Vec<f64> = Vec::with_capacity(loads.len());
@@ -167,7 +167,7 @@ impl Doc<'_> {
 
     /// A list of `len` entries has at least one and at most `max` (a work limit); `what` names
     /// one entry and several (`("one load", "loads")`).
-    pub(super) fn list_length(
+    pub(crate) fn list_length(
         &self,
         key: &KeyPath,
         len: usize,
@@ -181,7 +181,7 @@ impl Doc<'_> {
     }
 
     /// A list of `len` `what` has at most `max` (a work limit).
-    pub(super) fn list_limit(&self, key: &KeyPath, len: usize, max: usize, what: &str) -> Res<()> {
+    pub(crate) fn list_limit(&self, key: &KeyPath, len: usize, max: usize, what: &str) -> Res<()> {
         if len > max {
             return Err(self.err(key, format!("{len} {what} exceed the limit of {max}")));
         }
@@ -189,7 +189,7 @@ impl Doc<'_> {
     }
 
     /// A span of at least one sample: `SAMPLE_SECS <= value <= hi`, s.
-    pub(super) fn span_secs(&self, key: &KeyPath, value: f64, hi: f64) -> Res<f64> {
+    pub(crate) fn span_secs(&self, key: &KeyPath, value: f64, hi: f64) -> Res<f64> {
         let value = self.finite(key, value)?;
         if value < SAMPLE_SECS || value > hi {
             return Err(self.err(
@@ -202,7 +202,7 @@ impl Doc<'_> {
 
     /// A record of `samples` samples (`parts`: what they are made of, for the message) fits
     /// [`limits::MAX_RECORD_SAMPLES`]; `key` is the key whose value makes it long.
-    pub(super) fn record_length(&self, key: &KeyPath, samples: f64, parts: &str) -> Res<()> {
+    pub(crate) fn record_length(&self, key: &KeyPath, samples: f64, parts: &str) -> Res<()> {
         if samples > limits::MAX_RECORD_SAMPLES as f64 {
             return Err(self.err(
                 key,

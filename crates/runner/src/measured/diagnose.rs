@@ -1,0 +1,560 @@
+//! `gtfdd diagnose` as a library function: a model and a measured record in, residuals, alarms,
+//! figures, a Rerun recording and a one-line verdict out.
+//!
+//! Every design's residuals (% of the signal means, the generator starting from the steady state
+//! of the record's first samples, as in a run) are inspected from the model's transient
+//! `detection.transient_samples` to the end of the record with the model's detectors
+//! (`detection.rule`, `detection.consecutive_samples`). An alarm event is a maximal run of alarm
+//! samples; `alarms.csv` lists, per event, every component outside its band at the event's first
+//! sample. The thresholds hold the false-alarm probability `P_fa` over one window of
+//! `detection.window_samples`; a longer fault-free record alarms somewhere with probability up to
+//! about `P_fa` per window (`summary.json` gives the expected number).
+
+use std::fmt::Write as _;
+
+use anyhow::Context as _;
+use fdd::evaluate::{AlarmEvent, Window};
+use nalgebra::DMatrix;
+use serde::Serialize;
+
+use super::columns::ColumnMap;
+use super::csv::CsvRecord;
+use super::model::Model;
+use crate::design::{Design, PerDesign};
+use crate::figures::{ResidualFigure, ResidualPanel};
+use crate::recording::{Event, LoggedRun, Trace};
+use crate::report::{Artifact, Content};
+use crate::scenario::grouped;
+
+/// Most points of a recorded trace (longer records are decimated).
+const MAX_RECORDED_POINTS: usize = 200_000;
+
+/// Buckets of a figure panel (each drawn as its minimum and maximum).
+const FIGURE_BUCKETS: usize = 2_000;
+
+/// The outcome of one design on a record.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DesignVerdict {
+    /// First alarm sample, if any.
+    pub first_alarm_idx: Option<usize>,
+    /// The alarm events.
+    pub events: Vec<AlarmEvent>,
+    /// Alarm samples.
+    pub n_alarm_samples: usize,
+}
+
+/// One component out of its band at the start of an alarm event.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AlarmRow {
+    /// The design.
+    pub design: Design,
+    /// First sample of the event.
+    pub start_idx: usize,
+    /// One past its last sample.
+    pub end_idx: usize,
+    /// The component (output) index.
+    pub component_idx: usize,
+    /// Residual at the event's first sample, % of mean.
+    pub residual_pct: f64,
+}
+
+/// Residuals and alarms of every design on one record.
+#[derive(Debug, Clone)]
+pub struct Diagnosis {
+    /// The record.
+    pub record: CsvRecord,
+    /// First inspected sample.
+    pub t0: usize,
+    /// Residuals per design (`N x m`, % of mean).
+    pub residuals: PerDesign<DMatrix<f64>>,
+    /// Outcome per design.
+    pub verdicts: PerDesign<DesignVerdict>,
+    /// Every component out of band at the start of an event, by design then time.
+    pub alarms: Vec<AlarmRow>,
+}
+
+impl Diagnosis {
+    /// Whether some design alarmed.
+    #[must_use]
+    pub fn fault_detected(&self) -> bool {
+        self.verdicts
+            .iter()
+            .any(|(_, v)| v.first_alarm_idx.is_some())
+    }
+
+    /// Inspected samples.
+    #[must_use]
+    pub fn n_inspected(&self) -> usize {
+        self.record.n_samples() - self.t0
+    }
+}
+
+/// Checks that a COLUMNS.toml mapping describes the model's channels: the same counts, names and
+/// units in the same order, and the same sample time.
+///
+/// # Errors
+/// Naming the channel and what differs.
+pub fn check_mapping(model: &Model, map: &ColumnMap, columns_path: &str) -> anyhow::Result<()> {
+    let file = &model.file;
+    if map.n_inputs() != file.inputs.len() || map.n_outputs() != file.outputs.len() {
+        anyhow::bail!(
+            "{columns_path}: maps {} inputs and {} outputs, the model has {} and {}",
+            map.n_inputs(),
+            map.n_outputs(),
+            file.inputs.len(),
+            file.outputs.len()
+        );
+    }
+    let pairs = [
+        ("input", &map.inputs, &file.inputs, &file.input_units),
+        ("output", &map.outputs, &file.outputs, &file.output_units),
+    ];
+    for (kind, channels, names, units) in pairs {
+        for (idx, ((channel, name), unit)) in channels.iter().zip(names).zip(units).enumerate() {
+            if channel.name != *name {
+                anyhow::bail!(
+                    "{columns_path}: {kind} {idx} is `{}`, the model's {kind} {idx} is `{name}`",
+                    channel.name
+                );
+            }
+            if channel.unit != *unit {
+                anyhow::bail!(
+                    "{columns_path}: mismatched units: {kind} `{name}` is in `{}`, the model's in `{unit}`",
+                    channel.unit
+                );
+            }
+        }
+    }
+    if (map.sample_secs - file.sample_secs).abs() > 1e-9 * file.sample_secs {
+        anyhow::bail!(
+            "{columns_path}: sample_secs = {} s, the model's sample time is {} s",
+            map.sample_secs,
+            file.sample_secs
+        );
+    }
+    Ok(())
+}
+
+/// Residuals and alarms of every design of `model` on `record`.
+///
+/// # Errors
+/// When the record is not longer than the model's transient, or on a numerical failure.
+pub fn diagnose(model: &Model, record: CsvRecord) -> anyhow::Result<Diagnosis> {
+    let n = record.n_samples();
+    let t0 = model.file.detection.transient_samples;
+    if n <= t0 {
+        anyhow::bail!(
+            "{}: the record has {n} samples, not more than the model's observer transient of {t0} samples \
+             (detection.transient_samples): there is nothing to inspect",
+            record.path
+        );
+    }
+    let residuals = PerDesign::try_from_fn(|design| {
+        model.designs[design]
+            .run_raw(&record.inputs, &record.outputs)
+            .with_context(|| format!("residuals of the {} design", design.name()))
+    })?;
+    let window = Window::new(t0, n - t0);
+    let mut alarms = Vec::new();
+    let verdicts = PerDesign::try_from_fn(|design| -> anyhow::Result<DesignVerdict> {
+        let detector = &model.detectors[design];
+        let res = &residuals[design];
+        let series = detector.alarms(res, window)?;
+        let events = series.events();
+        let thresholds = detector.thresholds();
+        for event in &events {
+            for k in 0..thresholds.n_components() {
+                let value = res[(event.start_idx, k)];
+                if thresholds.exceeds(k, value) {
+                    alarms.push(AlarmRow {
+                        design,
+                        start_idx: event.start_idx,
+                        end_idx: event.end_idx,
+                        component_idx: k,
+                        residual_pct: value,
+                    });
+                }
+            }
+        }
+        Ok(DesignVerdict {
+            first_alarm_idx: events.first().map(|e| e.start_idx),
+            n_alarm_samples: series.n_alarm_samples(),
+            events,
+        })
+    })?;
+    Ok(Diagnosis {
+        record,
+        t0,
+        residuals,
+        verdicts,
+        alarms,
+    })
+}
+
+/// Which optional outputs `gtfdd diagnose` writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DiagnoseOutputs {
+    /// PNG figures of the residuals with their bands.
+    pub figures: bool,
+    /// A Rerun recording (needs the `rrd` feature).
+    pub recording: bool,
+}
+
+/// `summary.json` of a diagnosis.
+#[derive(Debug, Serialize)]
+struct SummaryJson<'a> {
+    gtfdd_version: &'static str,
+    model: &'a str,
+    data: &'a str,
+    samples: usize,
+    interpolated_samples: usize,
+    first_inspected_sample: usize,
+    inspected_samples: usize,
+    rule: &'a str,
+    calibration_method: &'a str,
+    false_alarm_probability_per_window: f64,
+    window_samples: usize,
+    expected_false_alarm_windows: f64,
+    fault_detected: bool,
+    designs: PerDesign<DesignJson>,
+    isolation: &'static str,
+    recording: String,
+    units: &'static str,
+}
+
+#[derive(Debug, Serialize)]
+struct DesignJson {
+    first_alarm_secs: Option<f64>,
+    first_alarm_row: Option<u64>,
+    first_alarm_components: Vec<String>,
+    events: usize,
+    alarm_samples: usize,
+}
+
+/// The files of a diagnosis: `residuals.csv`, `alarms.csv`, `summary.json`, the figures and the
+/// recording.
+///
+/// # Errors
+/// On a formatting failure.
+pub fn artifacts(
+    model: &Model,
+    model_path: &str,
+    diagnosis: &Diagnosis,
+    outputs: DiagnoseOutputs,
+) -> anyhow::Result<Vec<Artifact>> {
+    let mut out = vec![
+        bytes("residuals.csv", residuals_csv(model, diagnosis)?),
+        bytes("alarms.csv", alarms_csv(model, diagnosis)?),
+    ];
+    if outputs.figures {
+        for design in Design::ALL {
+            out.push(Artifact {
+                path: format!("figures/residuals_{}.png", design.name()),
+                content: Content::ResidualFigure(figure(model, diagnosis, design)),
+            });
+        }
+    }
+    let recording = if !outputs.recording {
+        "not requested".to_owned()
+    } else if crate::recording::ENABLED {
+        out.push(Artifact {
+            path: "diagnose.rrd".to_owned(),
+            content: Content::Recording(Box::new(recording(model, diagnosis))),
+        });
+        "diagnose.rrd".to_owned()
+    } else {
+        "not written: this gtfdd was built without the `rrd` feature".to_owned()
+    };
+    let record = &diagnosis.record;
+    let detection = &model.file.detection;
+    let p_fa = model.file.calibration.false_alarm_probability;
+    let summary = SummaryJson {
+        gtfdd_version: env!("CARGO_PKG_VERSION"),
+        model: model_path,
+        data: &record.path,
+        samples: record.n_samples(),
+        interpolated_samples: record.interpolated_samples,
+        first_inspected_sample: diagnosis.t0,
+        inspected_samples: diagnosis.n_inspected(),
+        rule: &detection.rule,
+        calibration_method: &model.file.calibration.method,
+        false_alarm_probability_per_window: p_fa,
+        window_samples: detection.window_samples,
+        expected_false_alarm_windows: p_fa * diagnosis.n_inspected() as f64
+            / detection.window_samples as f64,
+        fault_detected: diagnosis.fault_detected(),
+        designs: diagnosis.verdicts.map(|design, v| DesignJson {
+            first_alarm_secs: v.first_alarm_idx.map(|t| record.time_secs[t]),
+            first_alarm_row: v.first_alarm_idx.map(|t| record.rows[t]),
+            first_alarm_components: first_components(model, diagnosis, design),
+            events: v.events.len(),
+            alarm_samples: v.n_alarm_samples,
+        }),
+        isolation: "not available: alarms name the components out of band, not the faulty signal",
+        recording,
+        units: "residuals in % of the signal means; times in s; rows are lines of the data file (header = 1)",
+    };
+    out.push(bytes(
+        "summary.json",
+        crate::report::format::json_bytes(&summary)?,
+    ));
+    Ok(out)
+}
+
+fn bytes(path: &str, bytes: Vec<u8>) -> Artifact {
+    Artifact {
+        path: path.to_owned(),
+        content: Content::Bytes(bytes),
+    }
+}
+
+/// The components out of band at a design's first alarm.
+fn first_components(model: &Model, diagnosis: &Diagnosis, design: Design) -> Vec<String> {
+    let first = diagnosis.verdicts[design].first_alarm_idx;
+    diagnosis
+        .alarms
+        .iter()
+        .filter(|a| a.design == design && Some(a.start_idx) == first)
+        .filter_map(|a| model.file.outputs.get(a.component_idx).cloned())
+        .collect()
+}
+
+/// `time_secs`, then `<design>_<output>` for every design and output (% of mean).
+fn residuals_csv(model: &Model, diagnosis: &Diagnosis) -> anyhow::Result<Vec<u8>> {
+    let m = model.n_outputs();
+    let n = diagnosis.record.n_samples();
+    let mut writer = csv::Writer::from_writer(Vec::with_capacity(n * (1 + 3 * m) * 16));
+    let mut header = vec!["time_secs".to_owned()];
+    for design in Design::ALL {
+        for name in &model.file.outputs {
+            header.push(format!("{}_{name}", design.name()));
+        }
+    }
+    writer.write_record(&header)?;
+    let mut row = vec![0.0; 1 + 3 * m];
+    for t in 0..n {
+        row[0] = diagnosis.record.time_secs[t];
+        for (d, design) in Design::ALL.into_iter().enumerate() {
+            let res = &diagnosis.residuals[design];
+            for k in 0..m {
+                row[1 + d * m + k] = res[(t, k)];
+            }
+        }
+        writer.serialize(&row[..])?;
+    }
+    writer
+        .into_inner()
+        .map_err(|err| anyhow::anyhow!("formatting residuals.csv: {err}"))
+}
+
+/// One row per component out of band at the start of an alarm event.
+fn alarms_csv(model: &Model, diagnosis: &Diagnosis) -> anyhow::Result<Vec<u8>> {
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    writer.write_record([
+        "time_secs",
+        "row",
+        "design",
+        "detector",
+        "component",
+        "residual_pct",
+        "mean_pct",
+        "tau_pct",
+        "end_time_secs",
+        "alarm_samples",
+        "isolated_fault",
+    ])?;
+    let record = &diagnosis.record;
+    for alarm in &diagnosis.alarms {
+        let thresholds = model.detectors[alarm.design].thresholds();
+        let k = alarm.component_idx;
+        let last = alarm.end_idx.saturating_sub(1).min(record.n_samples() - 1);
+        writer.write_record([
+            record.time_secs[alarm.start_idx].to_string(),
+            record.rows[alarm.start_idx].to_string(),
+            alarm.design.name().to_owned(),
+            model.rule.name().to_owned(),
+            model.file.outputs.get(k).cloned().unwrap_or_default(),
+            alarm.residual_pct.to_string(),
+            thresholds.mean()[k].to_string(),
+            thresholds.tau()[k].to_string(),
+            record.time_secs[last].to_string(),
+            (alarm.end_idx - alarm.start_idx).to_string(),
+            String::new(),
+        ])?;
+    }
+    writer
+        .into_inner()
+        .map_err(|err| anyhow::anyhow!("formatting alarms.csv: {err}"))
+}
+
+/// Min/max envelope of `values` in at most [`FIGURE_BUCKETS`] buckets, with the bucket times.
+fn envelope(time: &[f64], values: impl Fn(usize) -> f64, n: usize) -> (Vec<f64>, Vec<f64>) {
+    let per_bucket = n.div_ceil(FIGURE_BUCKETS).max(1);
+    if per_bucket == 1 {
+        return (time.to_vec(), (0..n).map(values).collect());
+    }
+    let mut times = Vec::with_capacity(2 * FIGURE_BUCKETS);
+    let mut out = Vec::with_capacity(2 * FIGURE_BUCKETS);
+    for start in (0..n).step_by(per_bucket) {
+        let end = (start + per_bucket).min(n);
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for t in start..end {
+            let v = values(t);
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+        times.extend([time[start], time[end - 1]]);
+        out.extend([lo, hi]);
+    }
+    (times, out)
+}
+
+/// The residuals of `design` with their bands, from the first inspected sample.
+fn figure(model: &Model, diagnosis: &Diagnosis, design: Design) -> ResidualFigure {
+    let record = &diagnosis.record;
+    let t0 = diagnosis.t0;
+    let res = &diagnosis.residuals[design];
+    let thresholds = model.detectors[design].thresholds();
+    let time = &record.time_secs[t0..];
+    let n = time.len();
+    let mut time_secs = Vec::new();
+    let panels = model
+        .file
+        .outputs
+        .iter()
+        .enumerate()
+        .map(|(k, name)| {
+            let (t, values) = envelope(time, |i| res[(t0 + i, k)], n);
+            time_secs = t;
+            ResidualPanel {
+                label: format!("r_{name}"),
+                values,
+                mean: thresholds.mean()[k],
+                threshold: thresholds.tau()[k],
+            }
+        })
+        .collect();
+    let verdict = &diagnosis.verdicts[design];
+    ResidualFigure {
+        title: format!(
+            "{}: {} design, {} rule ({})",
+            record.path,
+            design.name(),
+            model.rule.name(),
+            match verdict.first_alarm_idx {
+                Some(t) => format!("first alarm at {} s", record.time_secs[t]),
+                None => "no alarm".to_owned(),
+            }
+        ),
+        onset_secs: time.first().copied().unwrap_or(0.0),
+        detection_secs: verdict.first_alarm_idx.map(|t| record.time_secs[t]),
+        time_secs,
+        panels,
+    }
+}
+
+/// The recording: the measured channels, every residual with its band, an event per alarm.
+fn recording(model: &Model, diagnosis: &Diagnosis) -> LoggedRun {
+    const COLORS: [[u8; 3]; 3] = [[31, 119, 180], [44, 160, 44], [214, 39, 40]];
+    let record = &diagnosis.record;
+    let file = &model.file;
+    let column = |m: &DMatrix<f64>, k: usize| m.column(k).iter().copied().collect::<Vec<f64>>();
+    let mut traces = Vec::new();
+    for (group, names, values) in [
+        ("inputs", &file.inputs, &record.inputs),
+        ("outputs", &file.outputs, &record.outputs),
+    ] {
+        for (k, name) in names.iter().enumerate() {
+            traces.push(Trace {
+                entity: format!("data/{group}/{name}"),
+                name: name.clone(),
+                color: [90, 90, 90],
+                values: column(values, k),
+            });
+        }
+    }
+    for (d, design) in Design::ALL.into_iter().enumerate() {
+        let thresholds = model.detectors[design].thresholds();
+        for (k, name) in file.outputs.iter().enumerate() {
+            let base = format!("residuals/{}/{name}", design.name());
+            traces.push(Trace {
+                entity: base.clone(),
+                name: format!("{} r_{name}", design.name()),
+                color: COLORS[d],
+                values: column(&diagnosis.residuals[design], k),
+            });
+            let (mu, tau) = (thresholds.mean()[k], thresholds.tau()[k]);
+            for (suffix, level) in [("upper", mu + tau), ("lower", mu - tau)] {
+                traces.push(Trace {
+                    entity: format!("{base}/{suffix}"),
+                    name: format!("{} band {suffix}", design.name()),
+                    color: [120, 120, 120],
+                    values: vec![level; record.n_samples()],
+                });
+            }
+        }
+    }
+    let mut events = vec![Event {
+        t_secs: record.time_secs[diagnosis.t0],
+        text: format!(
+            "inspection starts (observer transient of {} samples)",
+            diagnosis.t0
+        ),
+        warn: false,
+    }];
+    for alarm in &diagnosis.alarms {
+        events.push(Event {
+            t_secs: record.time_secs[alarm.start_idx],
+            text: format!(
+                "{} alarm on {} ({} % of mean)",
+                alarm.design.name(),
+                file.outputs
+                    .get(alarm.component_idx)
+                    .map_or("?", String::as_str),
+                alarm.residual_pct
+            ),
+            warn: true,
+        });
+    }
+    LoggedRun {
+        recording_id: format!("gtfdd-diagnose-{}", record.path),
+        time_secs: record.time_secs.clone(),
+        traces,
+        events,
+        decimation: record.n_samples().div_ceil(MAX_RECORDED_POINTS).max(1),
+    }
+}
+
+/// The one-line verdict on stdout.
+#[must_use]
+pub fn verdict_line(model: &Model, diagnosis: &Diagnosis) -> String {
+    let record = &diagnosis.record;
+    let alarmed: Vec<(Design, usize)> = diagnosis
+        .verdicts
+        .iter()
+        .filter_map(|(design, v)| v.first_alarm_idx.map(|t| (design, t)))
+        .collect();
+    let Some(&(first_design, first_idx)) = alarmed.iter().min_by_key(|(_, t)| *t) else {
+        return format!(
+            "{}: no fault detected: no alarm in {} inspected samples (from {} s) in any of the 3 designs",
+            record.path,
+            grouped(diagnosis.n_inspected() as u128),
+            record.time_secs[diagnosis.t0]
+        );
+    };
+    let mut text = format!(
+        "{}: fault detected: first alarm at {} s (row {}) by {} on {}; alarms in {} of 3 designs (",
+        record.path,
+        record.time_secs[first_idx],
+        record.rows[first_idx],
+        first_design.name(),
+        first_components(model, diagnosis, first_design).join(", "),
+        alarmed.len()
+    );
+    let parts: Vec<String> = alarmed
+        .iter()
+        .map(|(design, t)| format!("{} {} s", design.name(), record.time_secs[*t]))
+        .collect();
+    let _ = write!(text, "{})", parts.join(", "));
+    text
+}
