@@ -17,6 +17,7 @@ pub mod measured;
 pub mod output;
 pub mod pipeline;
 pub mod plant;
+pub mod provenance;
 pub mod recording;
 pub mod report;
 pub mod results;

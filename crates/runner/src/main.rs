@@ -29,6 +29,22 @@ enum Command {
         /// Hide the progress bars.
         #[arg(long)]
         quiet: bool,
+        /// Run only shard K of N (e.g. `--shard 2/8`) and write its part file into `--out`;
+        /// `gtfdd merge` joins the parts.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<runner::app::shard::Shard>,
+    },
+    /// Merge the part files of a sharded run into exactly the outputs of an unsharded run.
+    Merge {
+        /// Part files, or directories holding them (`*.gtfdd-part`).
+        #[arg(required = true)]
+        parts: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long, default_value = "results")]
+        out: PathBuf,
+        /// Hide the progress notes.
+        #[arg(long)]
+        quiet: bool,
     },
     /// Validate a scenario file without running it.
     Check {
@@ -65,9 +81,13 @@ enum Command {
         /// With --fault: which of its sizes (0-based; default 0).
         #[arg(long)]
         size_idx: Option<usize>,
-        /// The run's cell: 1 (default) or one of the [regimes] noise scales.
+        /// The run's cell, noise axis: 1 (default) or one of the [regimes] noise scales.
         #[arg(long)]
         noise_scale: Option<f64>,
+        /// The run's cell, process axis: [plant.process_noise].scale (default) or one of the
+        /// [regimes] process scales.
+        #[arg(long)]
+        process_scale: Option<f64>,
     },
     /// List the plant parameters that `[plant.params]` can override.
     Params,
@@ -169,7 +189,8 @@ fn main() -> ExitCode {
                 .map(|line| line.trim().trim_start_matches("error: "))
                 .collect();
             let cause = if err.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
-                "a command is required: run, check, simulate, params, identify, diagnose or validate".to_owned()
+                "a command is required: run, merge, check, simulate, params, identify, diagnose or validate"
+                    .to_owned()
             } else {
                 cause.join(" ")
             };
@@ -192,7 +213,15 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
             scenario,
             out,
             quiet,
+            shard: None,
         } => runner::app::run(&scenario, &out, !quiet),
+        Command::Run {
+            scenario,
+            out,
+            quiet,
+            shard: Some(shard),
+        } => runner::app::shard::run_shard(&scenario, shard, &out, !quiet).map(|_| ()),
+        Command::Merge { parts, out, quiet } => runner::app::shard::merge(&parts, &out, !quiet),
         Command::Check { scenario } => {
             let summary = runner::app::check(&scenario)?;
             println!("{summary}");
@@ -207,6 +236,7 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
             fault,
             size_idx,
             noise_scale,
+            process_scale,
         } => {
             use runner::app::RecordKind;
             let kind = match record {
@@ -223,6 +253,7 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
                 fault,
                 size_idx,
                 noise_scale,
+                process_scale,
             };
             runner::app::simulate_csv(&scenario, &csv, &request)
         }

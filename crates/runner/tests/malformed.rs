@@ -70,7 +70,7 @@ impl Fixture {
         let (u, y) = synthetic(600, 6, None, None);
         write_synthetic(&data, &u, &y);
         let model = dir.path().join("model.json");
-        runner::app::identify(&[train.clone()], &[], Some(&columns), &model).unwrap();
+        runner::app::identify(std::slice::from_ref(&train), &[], Some(&columns), &model).unwrap();
         let model_json = serde_json::from_slice(&fs::read(&model).unwrap()).unwrap();
         let csv_lines = fs::read_to_string(&data)
             .unwrap()

@@ -18,7 +18,9 @@ mod common;
 use std::fs;
 use std::path::Path;
 
-use common::synthetic::{A, B, C, SAMPLE_SECS, SYNTHETIC_COLUMNS, synthetic, write_synthetic};
+use common::synthetic::{
+    A, Actuator, B, C, SAMPLE_SECS, SYNTHETIC_COLUMNS, Sensor, synthetic, write_synthetic,
+};
 use common::{TINY, assert_success, edit, run_gtfdd, run_scenario, write_scenario};
 use nalgebra::DMatrix;
 use runner::app::simulate::{Exported, RecordKind, RecordRequest, Simulator, record_csv};
@@ -365,7 +367,7 @@ fn a_synthetic_one_input_two_output_system_is_identified_and_its_faults_detected
         ["Tank level [m]", "Outlet temp [K]"]
     );
     assert_eq!(model.file.calibration.method, "block_bootstrap");
-    let cases: [(&str, Option<(usize, f64)>, Option<(usize, usize, f64)>); 3] = [
+    let cases: [(&str, Actuator, Sensor); 3] = [
         ("sensor", None, Some((1, 300, 3.0))),
         ("actuator", Some((300, 1.0)), None),
         ("free", None, None),

@@ -7,17 +7,21 @@
 //!
 //! # Code map
 //! - Parameters and calibration: [`params`] ([`PlantSpec`], keyed by name with units),
-//!   [`calibration`] (the §3.2 derived constants).
+//!   [`calibration`] ([`PlantCalibration`], the §3.2 derived constants).
 //! - Components (§2), one per file: [`inlet`], [`compressor`], [`combustor`], [`expander`] (the
 //!   turbine), [`heat_soak`], [`exhaust`], [`shaft`] (generator, losses, islanded speed),
 //!   [`actuators`], [`sensors`]; gas properties in [`thermo`].
 //! - Assembly: [`plant`] ([`Plant`], [`PlantState`], [`Exogenous`], the right-hand side).
 //! - Steady state: [`steady_state`] (Newton trim, [`Plant::trim_load`] with the isotherm logic),
 //!   [`schedule`] (the open-loop `a*(L)`, `M_f*(L)` of table 3.3).
-//! - Time stepping: [`integrate`] ([`Stepper::step`], RK4 at 0.1 s samples).
+//! - Time stepping: [`integrate`] ([`Stepper::step`], [`IntegratorSettings`] at 0.1 s samples)
+//!   with the schemes in `rk4.rs` (RK4, the §5 reference) and `exponential.rs` (exponential RK4,
+//!   the fast setting), the diagonal Jacobian it uses in `linearise.rs`.
 //! - Experiments: [`programme`] (load programme, PRBS/multilevel excitation, supervisory PI
-//!   control), [`disturbances`], [`faults`], [`noise`], [`record`] and [`mod@simulate`] (stage 1
-//!   [`simulate_trajectory`], stage 2 [`measure`], one call [`simulate()`]).
+//!   control), [`disturbances`] (deterministic profiles) and [`process_noise`] (the stochastic
+//!   unknown inputs of §4.1), [`faults`], [`noise`], [`signal`] (the measured signals and their
+//!   means), [`record`] and [`mod@simulate`] (stage 1 [`simulate_trajectory`], stage 2
+//!   [`measure`], one call [`simulate()`]).
 //!
 //! # Example
 //! ```
@@ -70,24 +74,29 @@ pub mod disturbances;
 pub mod error;
 pub mod exhaust;
 pub mod expander;
+mod exponential;
 pub mod faults;
 pub mod heat_soak;
 pub mod inlet;
 pub mod integrate;
+mod linearise;
 pub mod noise;
 pub mod params;
 pub mod plant;
+pub mod process_noise;
 pub mod programme;
 pub mod record;
+mod rk4;
 pub mod schedule;
 pub mod sensors;
 pub mod shaft;
+pub mod signal;
 pub mod simulate;
 pub mod steady_state;
 pub mod thermo;
 
 pub use actuators::{ActuatorTargets, Actuators};
-pub use calibration::Calibration;
+pub use calibration::PlantCalibration;
 pub use disturbances::{Disturbances, Profile};
 pub use error::{TurbineError, Unphysical};
 pub use faults::{
@@ -97,15 +106,20 @@ pub use integrate::{IntegratorSettings, Method, SAMPLE_TIME_SECS, Sample, SimSta
 pub use noise::{NoiseLevel, NoiseSigmas, NoiseSpec, NoiseStream};
 pub use params::{Constraint, ParamInfo, PlantSpec};
 pub use plant::{Algebraic, Exogenous, N_STATES, Plant, PlantState};
+pub use process_noise::{
+    N_UNKNOWN_INPUTS, NOMINAL_GRID_FREQUENCY_HZ, OuProcess, ProcessNoise, ProcessNoiseStream,
+    UNKNOWN_INPUT_NAMES, UNKNOWN_INPUT_UNITS, UnknownInput, unknown_inputs,
+};
 pub use programme::{
     Amplitude, Excitation, ExcitationKind, LoadPoint, LoadProgramme, Operation, PiGains, Programme,
     Supervisor,
 };
-pub use record::{
-    INPUT_NAMES, INPUT_UNITS, N_INPUTS, N_OUTPUTS, N_SIGNALS, OUTPUT_NAMES, OUTPUT_UNITS, Record,
-    Signal, SignalMeans, Trajectory,
-};
+pub use record::{Record, Trajectory};
 pub use schedule::{LoadSchedule, ScheduledInputs};
 pub use shaft::Connection;
+pub use signal::{
+    INPUT_NAMES, INPUT_UNITS, N_INPUTS, N_OUTPUTS, N_SIGNALS, OUTPUT_NAMES, OUTPUT_UNITS, Signal,
+    SignalMeans,
+};
 pub use simulate::{fault_flags, measure, measure_signals, simulate, simulate_trajectory};
 pub use steady_state::{SteadyState, TrimGuess, TrimProblem};

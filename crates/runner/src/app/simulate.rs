@@ -18,7 +18,7 @@ use turbine::{FaultTarget, Record, ResolvedFault, Signal};
 use crate::faults;
 use crate::measured::columns::SIMULATE_TIME_COLUMN;
 use crate::output::write_atomic;
-use crate::pipeline::records::{self, PlantRun, SteadyId};
+use crate::pipeline::records::{self, PlantRun, ProcessDraw, Scales, SteadyId};
 use crate::pipeline::{self, Context, model};
 use crate::results::Layout;
 use crate::scenario::Scenario;
@@ -65,8 +65,11 @@ pub struct RecordRequest {
     pub fault: Option<String>,
     /// `--size-idx`: which size of the fault (sweeps).
     pub size_idx: Option<usize>,
-    /// `--noise-scale`: the cell of the run (1, or a `[regimes]` scale).
+    /// `--noise-scale`: the cell of the run (1, or a `[regimes]` noise scale).
     pub noise_scale: Option<f64>,
+    /// `--process-scale`: the cell of the run (`[plant.process_noise].scale`, or a `[regimes]`
+    /// process scale).
+    pub process_scale: Option<f64>,
 }
 
 /// A simulated record and the faults it carries (named).
@@ -86,10 +89,10 @@ fn refuse(option: &str, kind: RecordKind, why: &str) -> anyhow::Error {
 }
 
 /// The records of one scenario's run: the plant and the reference means once, and the test
-/// layout of each noise scale once it is needed (it needs the model identified at that scale).
+/// layout of each cell once it is needed (it needs the model identified at the cell's scales).
 pub struct Simulator<'s> {
     ctx: Context<'s>,
-    layouts: RefCell<Vec<(u64, Layout)>>,
+    layouts: RefCell<Vec<((u64, u64), Layout)>>,
 }
 
 impl<'s> Simulator<'s> {
@@ -104,30 +107,31 @@ impl<'s> Simulator<'s> {
         })
     }
 
-    /// The run's context (plant, means, work counter).
+    /// The run's context (plant and means).
     #[must_use]
     pub fn context(&self) -> &Context<'s> {
         &self.ctx
     }
 
-    /// The test layout of the cell at noise `scale`, identifying its model on first use.
+    /// The test layout of the cell at `scales`, identifying its model on first use.
     ///
     /// # Errors
     /// When identification fails.
-    pub fn layout(&self, scale: f64) -> anyhow::Result<Layout> {
+    pub fn layout(&self, scales: Scales) -> anyhow::Result<Layout> {
+        let key = (scales.noise.to_bits(), scales.process.to_bits());
         let known = self
             .layouts
             .borrow()
             .iter()
-            .find(|(bits, _)| *bits == scale.to_bits())
+            .find(|(bits, _)| *bits == key)
             .map(|(_, layout)| *layout);
         if let Some(layout) = known {
             return Ok(layout);
         }
-        let (ident, _, _) = model::identify(&self.ctx, scale)
+        let (ident, _, _) = model::identify(self.ctx.scn, &self.ctx.setup, scales)
             .context("identifying the model for the test layout")?;
         let layout = pipeline::layout(self.ctx.scn, &ident)?;
-        self.layouts.borrow_mut().push((scale.to_bits(), layout));
+        self.layouts.borrow_mut().push((key, layout));
         Ok(layout)
     }
 
@@ -141,23 +145,31 @@ impl<'s> Simulator<'s> {
     pub fn record(&self, request: &RecordRequest) -> anyhow::Result<Exported> {
         let scn = self.ctx.scn;
         let kind = request.kind.unwrap_or(RecordKind::Identification);
-        let scale = request.noise_scale.unwrap_or(1.0);
-        let main = (scale - 1.0).abs() < 1e-12;
-        if !main
-            && !scn
-                .regimes
-                .iter()
-                .flatten()
-                .any(|s| s.to_bits() == scale.to_bits())
-        {
-            anyhow::bail!(
-                "--noise-scale {scale}: the run uses noise scale 1{}",
-                match &scn.regimes {
-                    Some(scales) => format!(" and the [regimes] scales {scales:?}"),
-                    None => " only (the scenario has no [regimes])".to_owned(),
-                }
-            );
-        }
+        let noise_scale = request.noise_scale.unwrap_or(1.0);
+        let process_scale = request
+            .process_scale
+            .unwrap_or(scn.plant.process_noise.scale);
+        let plan = pipeline::plan(scn);
+        let cell = plan
+            .iter()
+            .find(|c| c.is(noise_scale, process_scale))
+            .with_context(|| {
+                let cells: Vec<String> = plan
+                    .iter()
+                    .map(|c| format!("(noise {}, process {})", c.noise_scale, c.process_scale))
+                    .collect();
+                format!(
+                    "--noise-scale {noise_scale} --process-scale {process_scale}: the run has no such cell; its cells are {}",
+                    cells.join(", ")
+                )
+            })?;
+        let (scales, main) = (
+            Scales {
+                noise: cell.noise_scale,
+                process: cell.process_scale,
+            },
+            cell.main,
+        );
         if request.fault.is_none() && request.size_idx.is_some() {
             anyhow::bail!("--size-idx selects a size of --fault, which is not given");
         }
@@ -175,9 +187,9 @@ impl<'s> Simulator<'s> {
                     }
                 }
                 let record = if kind == RecordKind::Identification {
-                    records::identification(scn, &ctx.setup, scale, &ctx.work)?
+                    records::identification(scn, &ctx.setup, scales)?
                 } else {
-                    records::validation(scn, &ctx.setup, scale, &ctx.work)?
+                    records::validation(scn, &ctx.setup, scales)?
                 };
                 Ok(Exported {
                     record,
@@ -185,7 +197,7 @@ impl<'s> Simulator<'s> {
                 })
             }
             RecordKind::Calibration | RecordKind::FalseAlarm | RecordKind::Test => {
-                self.steady(scale, main, kind, request)
+                self.steady(scales, main, kind, request)
             }
         }
     }
@@ -193,7 +205,7 @@ impl<'s> Simulator<'s> {
     /// A calibration, false-alarm or test record.
     fn steady(
         &self,
-        scale: f64,
+        scales: Scales,
         main: bool,
         kind: RecordKind,
         request: &RecordRequest,
@@ -212,7 +224,9 @@ impl<'s> Simulator<'s> {
             (Some(name), _) => {
                 if !main {
                     anyhow::bail!(
-                        "--fault with --noise-scale {scale}: the run's explicit fault runs are at noise scale 1 only"
+                        "--fault with --noise-scale {} --process-scale {}: the run's explicit fault runs are in the main cell only",
+                        scales.noise,
+                        scales.process
                     );
                 }
                 Some(
@@ -276,7 +290,7 @@ impl<'s> Simulator<'s> {
                 n_seeds.saturating_sub(1)
             );
         }
-        let layout = self.layout(scale)?;
+        let layout = self.layout(scales)?;
         let mut named = Vec::new();
         if let Some(f) = fault {
             let sizes = faults::sizes(f);
@@ -292,7 +306,7 @@ impl<'s> Simulator<'s> {
             let (_, resolved) = records::explicit_fault(f, size, &layout, &ctx.means)?;
             named.push((f.name.clone(), resolved));
         }
-        let sigmas = ctx.setup.noise(&scn.noise, scale)?;
+        let sigmas = ctx.setup.noise(&scn.noise, scales.noise)?;
         let plant_faults: Vec<ResolvedFault> = named.iter().map(|(_, f)| *f).collect();
         match records::steady_record(
             scn,
@@ -300,10 +314,16 @@ impl<'s> Simulator<'s> {
             &sigmas,
             layout.n_samples,
             id.load_idx,
-            id.realisation,
+            (
+                id.realisation,
+                ProcessDraw {
+                    scale: scales.process,
+                    stream: id.noise.process_of(),
+                    indices: &id.noise_indices(),
+                },
+            ),
             &plant_faults,
             id.noise_seed(scn.seed),
-            &ctx.work,
         )? {
             PlantRun::Simulated(record) => Ok(Exported {
                 record,

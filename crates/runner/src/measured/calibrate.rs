@@ -27,7 +27,8 @@
 
 use anyhow::Context as _;
 use fdd::evaluate::{
-    Calibration, RecordSummary, ThresholdRule as FddRule, Thresholds, Window, minimum_records,
+    RecordSummary, ThresholdCalibration as Calibration, ThresholdRule as FddRule, Thresholds,
+    Window, minimum_records,
 };
 use nalgebra::DMatrix;
 use rand::{RngExt as _, SeedableRng as _};

@@ -3,17 +3,18 @@
 
 use anyhow::Context as _;
 use fdd::evaluate::{
-    Calibration, Detector, RecordSummary, ThresholdRule as FddRule, Thresholds, Window,
+    Detector, RecordSummary, ThresholdCalibration, ThresholdRule as FddRule, Thresholds, Window,
     minimum_records,
 };
 use rayon::prelude::*;
 
 use super::Progress;
 use super::bench::Bench;
-use super::records::SteadyId;
+use super::records::Realisation;
 use crate::design::PerDesign;
 use crate::results::{FalseAlarms, PerRule};
 use crate::scenario::{Scenario, ThresholdChoice};
+use crate::seeds::Stream;
 
 /// Thresholds and false alarms of every design under every rule.
 #[derive(Debug, Clone)]
@@ -64,6 +65,7 @@ fn thresholds(
 ) -> anyhow::Result<PerDesign<PerRule<Thresholds>>> {
     let window = window(bench);
     let n_loads = scn.test.loads_pct.len();
+    let n_realisations = scn.calibration.excitation_realisations;
     let jobs: Vec<(usize, usize)> = (0..n_loads)
         .flat_map(|l| (0..scn.calibration.seeds).map(move |c| (l, c)))
         .collect();
@@ -71,7 +73,12 @@ fn thresholds(
     let summaries: Vec<PerDesign<RecordSummary>> = jobs
         .par_iter()
         .map(|&(l, c)| {
-            let residuals = bench.fault_free(SteadyId::calibration(scn, l, c))?;
+            let residuals = bench.fault_free(
+                l,
+                Realisation::Calibration(c % n_realisations),
+                Stream::CalNoise,
+                &[l as u64, c as u64],
+            )?;
             ticker.tick();
             PerDesign::try_from_fn(|d| {
                 RecordSummary::new(&residuals[d], window).context("calibration summary")
@@ -86,8 +93,8 @@ fn thresholds(
         min_records: minimum_records(thr.false_alarm_probability, turbine::N_OUTPUTS)?,
     };
     PerDesign::try_from_fn(|d| {
-        let mut all = Calibration::new();
-        let mut single = Calibration::new();
+        let mut all = ThresholdCalibration::new();
+        let mut single = ThresholdCalibration::new();
         for (&(_, c), per_design) in jobs.iter().zip(&summaries) {
             all.add_summary(per_design[d].clone())?;
             if c == 0 {
@@ -133,7 +140,12 @@ fn false_alarms(
     let counts: Vec<PerDesign<PerRule<usize>>> = jobs
         .par_iter()
         .map(|&(l, f)| {
-            let residuals = bench.fault_free(SteadyId::false_alarm(l, f))?;
+            let residuals = bench.fault_free(
+                l,
+                Realisation::Test,
+                Stream::FalseAlarmNoise,
+                &[l as u64, f as u64],
+            )?;
             ticker.tick();
             PerDesign::try_from_fn(|d| {
                 PerRule::try_from_fn(|rule| -> anyhow::Result<usize> {

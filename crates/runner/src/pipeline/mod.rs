@@ -19,9 +19,7 @@ pub mod residuals;
 pub mod runs;
 pub mod table1;
 pub mod table2;
-pub mod work;
 
-use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::Context as _;
@@ -30,13 +28,12 @@ use turbine::SignalMeans;
 use self::bench::Bench;
 use self::model::Identified;
 pub use self::progress::{Progress, Silent, Ticker};
-use self::work::WorkCounter;
 use crate::plant::PlantSetup;
 use crate::results::{CellResult, IgvFacts, Layout, RunResults, StageTime};
+pub use crate::scenario::plan::{Cell, plan, regime_cells, regime_grid};
 use crate::scenario::{SAMPLE_SECS, Scenario};
 
-/// What every cell shares: the scenario, the plant built from it, the reference means and the
-/// counter of the work done.
+/// What every cell shares: the scenario, the plant built from it and the reference means.
 pub struct Context<'s> {
     /// The scenario.
     pub scn: &'s Scenario,
@@ -44,73 +41,15 @@ pub struct Context<'s> {
     pub setup: PlantSetup,
     /// The means that "% of the signal mean" refers to.
     pub means: SignalMeans,
-    /// Plant and residual samples of this run so far.
-    pub work: Arc<WorkCounter>,
 }
 
 impl<'s> Context<'s> {
     /// Builds the plant and computes the reference means (noise-free identification record).
     pub fn new(scn: &'s Scenario) -> anyhow::Result<Self> {
         let setup = PlantSetup::new(scn)?;
-        let work = Arc::new(WorkCounter::new());
-        let means = records::reference_means(scn, &setup, &work)?;
-        Ok(Self {
-            scn,
-            setup,
-            means,
-            work,
-        })
+        let means = records::reference_means(scn, &setup)?;
+        Ok(Self { scn, setup, means })
     }
-}
-
-/// One cell of a run.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Cell {
-    /// Noise scale relative to `[noise]`.
-    pub noise_scale: f64,
-    /// The main protocol: also the explicit fault runs, figures and recordings.
-    pub main: bool,
-}
-
-/// The cells of a run, in a fixed order: the main protocol (noise scale 1) first, then every
-/// other regime-study scale in the scenario's order.
-#[must_use]
-pub fn plan(scn: &Scenario) -> Vec<Cell> {
-    let mut cells = vec![Cell {
-        noise_scale: 1.0,
-        main: true,
-    }];
-    for &scale in scn.regimes.iter().flatten() {
-        if !is_main_scale(scale) {
-            cells.push(Cell {
-                noise_scale: scale,
-                main: false,
-            });
-        }
-    }
-    cells
-}
-
-fn is_main_scale(scale: f64) -> bool {
-    (scale - 1.0).abs() < 1e-12
-}
-
-/// The index in `cells` of each regime-study scale, in the scenario's order.
-#[must_use]
-pub fn regime_cells(scn: &Scenario, cells: &[CellResult]) -> Vec<usize> {
-    scn.regimes
-        .iter()
-        .flatten()
-        .filter_map(|&scale| {
-            cells.iter().position(|c| {
-                if is_main_scale(scale) {
-                    c.main
-                } else {
-                    !c.main && c.noise_scale.to_bits() == scale.to_bits()
-                }
-            })
-        })
-        .collect()
 }
 
 /// Runs the whole scenario.
@@ -119,20 +58,11 @@ pub fn run(scn: &Scenario, progress: &dyn Progress) -> anyhow::Result<RunResults
     let ctx = Context::new(scn)?;
     let shared_secs = started.elapsed().as_secs_f64();
     let plan = plan(scn);
-    let mut cells = Vec::with_capacity(plan.len());
-    let ticker = progress.stage(
-        "regime study (noise scales)",
-        plan.len().saturating_sub(1) as u64,
-    );
-    for cell in &plan {
-        let quiet = Silent;
-        let cell_progress: &dyn Progress = if cell.main { progress } else { &quiet };
-        cells.push(run_cell(&ctx, cell, cell_progress)?);
-        if !cell.main {
-            ticker.tick();
-        }
-    }
-    drop(ticker);
+    let all: Vec<usize> = (0..plan.len()).collect();
+    let cells = run_cells(&ctx, &plan, &all, progress)?
+        .into_iter()
+        .map(|(_, cell)| cell)
+        .collect();
     assemble(
         &ctx,
         cells,
@@ -141,6 +71,34 @@ pub fn run(scn: &Scenario, progress: &dyn Progress) -> anyhow::Result<RunResults
             secs: shared_secs,
         }],
     )
+}
+
+/// Runs the cells of `plan` at the indices `selected` (in that order); progress bars are shown
+/// for the main cell, a counter for the others.
+pub fn run_cells(
+    ctx: &Context<'_>,
+    plan: &[Cell],
+    selected: &[usize],
+    progress: &dyn Progress,
+) -> anyhow::Result<Vec<(usize, CellResult)>> {
+    let n_other = selected
+        .iter()
+        .filter(|&&idx| plan.get(idx).is_some_and(|c| !c.main))
+        .count();
+    let ticker = progress.stage("regime study (noise scales)", n_other as u64);
+    let mut out = Vec::with_capacity(selected.len());
+    for &idx in selected {
+        let cell = plan
+            .get(idx)
+            .with_context(|| format!("the plan has no cell {idx}"))?;
+        let quiet = Silent;
+        let cell_progress: &dyn Progress = if cell.main { progress } else { &quiet };
+        out.push((idx, run_cell(ctx, cell, cell_progress)?));
+        if !cell.main {
+            ticker.tick();
+        }
+    }
+    Ok(out)
 }
 
 /// The results of a run from its cells (in plan order).
@@ -163,11 +121,11 @@ pub fn assemble(
             .iter()
             .map(|s| s.name().to_owned())
             .collect(),
-        regime_cells: regime_cells(scn, &cells),
+        regime_cells: regime_cells(scn, &plan(scn)),
+        regime_grid: regime_grid(scn, &plan(scn)),
         main_cell,
         cells,
         timings,
-        simulated: ctx.work.samples().into(),
     })
 }
 
@@ -195,16 +153,28 @@ pub fn run_cell(
 ) -> anyhow::Result<CellResult> {
     let scn = ctx.scn;
     let mut timings = Timings::default();
-    let label = format!("noise x{}", cell.noise_scale);
+    let label = format!(
+        "noise x{}, process x{}",
+        cell.noise_scale, cell.process_scale
+    );
     let (ident, _ident_record, val_record) = timings
-        .time("identification", || model::identify(ctx, cell.noise_scale))
+        .time("identification", || {
+            model::identify(
+                scn,
+                &ctx.setup,
+                records::Scales {
+                    noise: cell.noise_scale,
+                    process: cell.process_scale,
+                },
+            )
+        })
         .with_context(|| format!("{label}: identification"))?;
     progress.note(&format!("{label}: model identified and observers designed"));
     let sigmas = ctx.setup.noise(&scn.noise, cell.noise_scale)?;
     let layout = layout(scn, &ident).with_context(|| format!("{label}: test record layout"))?;
     let bench = timings
         .time("test and calibration trajectories", || {
-            Bench::new(ctx, &ident, sigmas, layout)
+            Bench::new(ctx, &ident, sigmas, layout, cell.process_scale)
         })
         .with_context(|| format!("{label}: trajectories"))?;
     let calibrated = timings
@@ -240,6 +210,7 @@ pub fn run_cell(
     drop(bench);
     Ok(CellResult {
         noise_scale: cell.noise_scale,
+        process_scale: cell.process_scale,
         main: cell.main,
         layout,
         model: convert::model_file(

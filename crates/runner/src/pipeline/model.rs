@@ -7,8 +7,6 @@
 //! of `gtfdd identify` take this one path, so a model identified from a user's CSV export of a
 //! record equals the one the run identifies from the record in memory.
 
-use std::sync::Arc;
-
 use anyhow::Context as _;
 use fdd::cluster::{Algorithm, GkParams, adjusted_rand_index};
 use fdd::data::Channel;
@@ -25,9 +23,9 @@ use fdd::{
 use nalgebra::DMatrix;
 use turbine::{INPUT_NAMES, INPUT_UNITS, OUTPUT_NAMES, OUTPUT_UNITS, Record};
 
-use super::Context;
 use super::residuals::{Residualiser, columns_to_matrices};
 use crate::design::{Design, PerDesign};
+use crate::plant::PlantSetup;
 use crate::results::{ClusteringSummary, DirectAttempt};
 use crate::scenario::{
     ClusterMethod, ClusteringConfig, EStarNorm, IdentificationConfig, ObserverConfig, Scenario,
@@ -216,16 +214,16 @@ fn ident_scope(err: &IdentError, data: &IoData) -> String {
     }
 }
 
-/// The identification and validation records at noise `scale` (steps 1), then steps 2-3 on them;
-/// the plant and residual samples are counted in the context's work counter.
-pub fn identify(ctx: &Context<'_>, scale: f64) -> anyhow::Result<(Identified, Record, Record)> {
-    let (scn, setup) = (ctx.scn, &ctx.setup);
-    let ident_record = super::records::identification(scn, setup, scale, &ctx.work)?;
-    let val_record = super::records::validation(scn, setup, scale, &ctx.work)?;
-    let mut identified = identify_records(scn, &ident_record, &val_record)?;
-    identified.designs = identified
-        .designs
-        .map(|_, residualiser| residualiser.clone().counting_into(Arc::clone(&ctx.work)));
+/// The identification and validation records at the cell's scales (step 1), then steps 2-3 on
+/// them.
+pub fn identify(
+    scn: &Scenario,
+    setup: &PlantSetup,
+    scales: super::records::Scales,
+) -> anyhow::Result<(Identified, Record, Record)> {
+    let ident_record = super::records::identification(scn, setup, scales)?;
+    let val_record = super::records::validation(scn, setup, scales)?;
+    let identified = identify_records(scn, &ident_record, &val_record)?;
     Ok((identified, ident_record, val_record))
 }
 
@@ -294,33 +292,30 @@ pub fn identify_data(
     })
 }
 
-/// The observer transient of method.md §5 over every design: `max(50, ⌈5 / -ln ρ⌉)` samples for the
-/// slowest observer (`ρ` its spectral radius, 50 for a dead-beat `ρ = 0`).
+/// The observer transient of method.md §5 over every design: the largest
+/// [`fdd::ResidualGenerator::transient_samples`] (`max(50, ⌈5 / -ln ρ⌉)` for the slowest observer).
 ///
 /// # Errors
 /// When a design is not stable (`ρ >= 1` or NaN) or its transient exceeds the longest record.
 pub fn observer_transient(designs: &PerDesign<Residualiser>) -> anyhow::Result<usize> {
-    let mut t0_idx = crate::scenario::limits::TRANSIENT_FLOOR_SAMPLES;
+    let mut t0_idx = 0;
     for (design, residualiser) in designs.iter() {
-        let rho = residualiser.generator.spectral_radius();
-        if rho.is_nan() || rho >= 1.0 {
+        let generator = &residualiser.generator;
+        let design_t0 = generator.transient_samples().map_err(|_| {
+            anyhow::anyhow!(
+                "the {} design is not stable (spectral radius {})",
+                design.name(),
+                generator.spectral_radius()
+            )
+        })?;
+        if design_t0 > crate::scenario::limits::MAX_RECORD_SAMPLES {
             anyhow::bail!(
-                "the {} design is not stable (spectral radius {rho})",
-                design.name()
+                "the {} design has an observer mode at {} that would need a transient of {design_t0} samples",
+                design.name(),
+                generator.spectral_radius()
             );
         }
-        let design_t0 = if rho <= 1e-12 {
-            0.0
-        } else {
-            (5.0 / -rho.ln()).ceil()
-        };
-        if design_t0 > crate::scenario::limits::MAX_RECORD_SAMPLES as f64 {
-            anyhow::bail!(
-                "the {} design has an observer mode at {rho} that would need a transient of {design_t0:.3e} samples",
-                design.name()
-            );
-        }
-        t0_idx = t0_idx.max(design_t0 as usize);
+        t0_idx = t0_idx.max(design_t0);
     }
     Ok(t0_idx)
 }

@@ -2,15 +2,13 @@
 //! streams, which faults. The pipeline and `gtfdd simulate` both build their records here, so an
 //! exported record is the one a table was computed from: [`SteadyId`] names a calibration, test
 //! or false-alarm record (load, excitation realisation, noise stream and seed), and
-//! [`explicit_fault`] places a `[[faults]]` entry in the test layout. Every plant simulation of a
-//! run passes through this file and is counted in the run's [`WorkCounter`].
+//! [`explicit_fault`] places a `[[faults]]` entry in the test layout.
 
 use anyhow::Context;
 use turbine::{
     NoiseSigmas, Record, ResolvedFault, SignalMeans, Trajectory, TurbineError, Unphysical,
 };
 
-use super::work::WorkCounter;
 use crate::faults::{self, Size};
 use crate::plant::PlantSetup;
 use crate::results::Layout;
@@ -156,38 +154,64 @@ impl SteadyId {
     }
 }
 
-/// The identification record at noise `scale` (step 1).
+/// The scales of a cell: measurement noise and process disturbances.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scales {
+    /// Measurement-noise scale relative to `[noise]`.
+    pub noise: f64,
+    /// Process-disturbance scale (0: off).
+    pub process: f64,
+}
+
+/// The process disturbances of one record: the cell's scale, drawn from `stream` at `indices`
+/// (the indices of the record's noise seed, so that a seed's plant and its noise go together).
+#[derive(Debug, Clone, Copy)]
+pub struct ProcessDraw<'a> {
+    /// Process-disturbance scale.
+    pub scale: f64,
+    /// The stream.
+    pub stream: Stream,
+    /// Its indices.
+    pub indices: &'a [u64],
+}
+
+impl ProcessDraw<'_> {
+    /// No process disturbances.
+    pub const OFF: ProcessDraw<'static> = ProcessDraw {
+        scale: 0.0,
+        stream: Stream::TestProcess,
+        indices: &[],
+    };
+
+    fn disturbances(&self, scn: &Scenario, setup: &PlantSetup) -> turbine::Disturbances {
+        setup.disturbances_with(self.scale, derive(scn.seed, self.stream, self.indices))
+    }
+}
+
+/// The identification record at the cell's scales (step 1).
 pub fn identification(
     scn: &Scenario,
     setup: &PlantSetup,
-    scale: f64,
-    work: &WorkCounter,
+    scales: Scales,
 ) -> anyhow::Result<Record> {
     programme_record(
         scn,
         setup,
-        scale,
+        scales,
         &scn.identification_record,
         (Stream::IdentExcitation, Stream::IdentNoise),
-        work,
     )
     .context("simulating the identification record")
 }
 
-/// The validation record at noise `scale` (Table 1).
-pub fn validation(
-    scn: &Scenario,
-    setup: &PlantSetup,
-    scale: f64,
-    work: &WorkCounter,
-) -> anyhow::Result<Record> {
+/// The validation record at the cell's scales (Table 1).
+pub fn validation(scn: &Scenario, setup: &PlantSetup, scales: Scales) -> anyhow::Result<Record> {
     programme_record(
         scn,
         setup,
-        scale,
+        scales,
         &scn.validation_record,
         (Stream::ValExcitation, Stream::ValNoise),
-        work,
     )
     .context("simulating the validation record")
 }
@@ -195,18 +219,21 @@ pub fn validation(
 fn programme_record(
     scn: &Scenario,
     setup: &PlantSetup,
-    scale: f64,
+    scales: Scales,
     programme: &LoadStaircase,
     (excitation, noise): (Stream, Stream),
-    work: &WorkCounter,
 ) -> anyhow::Result<Record> {
-    let sigmas = setup.noise(&scn.noise, scale)?;
+    let sigmas = setup.noise(&scn.noise, scales.noise)?;
     let programme = setup.programme(programme, derive(scn.seed, excitation, &[]))?;
-    work.add_plant(programme.n_samples());
+    let process = ProcessDraw {
+        scale: scales.process,
+        stream: noise.process_of(),
+        indices: &[],
+    };
     Ok(turbine::simulate(
         &setup.plant,
         &programme,
-        &setup.disturbances,
+        &process.disturbances(scn, setup),
         &[],
         &sigmas,
         derive(scn.seed, noise, &[]),
@@ -242,9 +269,8 @@ pub fn steady_trajectory(
     setup: &PlantSetup,
     n_samples: usize,
     load_idx: usize,
-    realisation: Realisation,
+    (realisation, process): (Realisation, ProcessDraw<'_>),
     actuator_faults: &[ResolvedFault],
-    work: &WorkCounter,
 ) -> anyhow::Result<PlantRun<Trajectory>> {
     let load = test_load(scn, load_idx)?;
     let (stream, indices) = realisation.stream(load_idx);
@@ -253,11 +279,10 @@ pub fn steady_trajectory(
         n_samples as f64 * SAMPLE_SECS,
         derive(scn.seed, stream, &indices),
     )?;
-    work.add_plant(programme.n_samples());
     let result = turbine::simulate_trajectory(
         &setup.plant,
         &programme,
-        &setup.disturbances,
+        &process.disturbances(scn, setup),
         actuator_faults,
         &setup.settings,
     );
@@ -274,10 +299,9 @@ pub fn steady_record(
     sigmas: &NoiseSigmas,
     n_samples: usize,
     load_idx: usize,
-    realisation: Realisation,
+    (realisation, process): (Realisation, ProcessDraw<'_>),
     faults: &[ResolvedFault],
     noise_seed: u64,
-    work: &WorkCounter,
 ) -> anyhow::Result<PlantRun<Record>> {
     let load = test_load(scn, load_idx)?;
     let (stream, indices) = realisation.stream(load_idx);
@@ -286,11 +310,10 @@ pub fn steady_record(
         n_samples as f64 * SAMPLE_SECS,
         derive(scn.seed, stream, &indices),
     )?;
-    work.add_plant(programme.n_samples());
     let result = turbine::simulate(
         &setup.plant,
         &programme,
-        &setup.disturbances,
+        &process.disturbances(scn, setup),
         faults,
         sigmas,
         noise_seed,
@@ -310,16 +333,11 @@ fn test_load(scn: &Scenario, load_idx: usize) -> anyhow::Result<f64> {
 
 /// The means that "% of the signal mean" refers to: the fault-free, noise-free identification
 /// record (commanded inputs and true outputs).
-pub fn reference_means(
-    scn: &Scenario,
-    setup: &PlantSetup,
-    work: &WorkCounter,
-) -> anyhow::Result<SignalMeans> {
+pub fn reference_means(scn: &Scenario, setup: &PlantSetup) -> anyhow::Result<SignalMeans> {
     let programme = setup.programme(
         &scn.identification_record,
         derive(scn.seed, Stream::IdentExcitation, &[]),
     )?;
-    work.add_plant(programme.n_samples());
     let record = turbine::simulate(
         &setup.plant,
         &programme,

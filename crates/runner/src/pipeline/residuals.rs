@@ -10,15 +10,11 @@
 //! linear in the data: `r(clean + noise + fault) = r(clean) + r(noise) + r(fault)` exactly (up to
 //! rounding), the identity the fast path relies on and the tests check.
 
-use std::sync::Arc;
-
 use anyhow::Context;
 use fdd::data::ChannelStats;
 use fdd::{Normalisation, ResidualGenerator};
 use nalgebra::{DMatrix, DVector};
 use turbine::{N_INPUTS, N_OUTPUTS, NoiseSigmas, NoiseStream, Record, Trajectory};
-
-use super::work::WorkCounter;
 
 /// Samples averaged for the steady-state initial observer state.
 pub const INIT_SAMPLES: usize = 20;
@@ -35,8 +31,6 @@ pub struct Residualiser {
     pct_per_unit: Vec<f64>,
     /// Normalisation of the identification data.
     norm: Normalisation,
-    /// Where the residual samples computed are counted (the pipeline's work counter), if anywhere.
-    counter: Option<Arc<WorkCounter>>,
 }
 
 impl Residualiser {
@@ -81,15 +75,7 @@ impl Residualiser {
             steady_gain,
             pct_per_unit,
             norm: norm.clone(),
-            counter: None,
         })
-    }
-
-    /// The same residualiser, counting the residual samples it computes into `counter`.
-    #[must_use]
-    pub fn counting_into(mut self, counter: Arc<WorkCounter>) -> Self {
-        self.counter = Some(counter);
-        self
     }
 
     /// Number of inputs `r`.
@@ -140,9 +126,6 @@ impl Residualiser {
             .context("running the residual generator")?;
         for (mut col, pct) in res.column_iter_mut().zip(&self.pct_per_unit) {
             col *= *pct;
-        }
-        if let Some(counter) = &self.counter {
-            counter.add_residual(res.nrows());
         }
         Ok(res)
     }

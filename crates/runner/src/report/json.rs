@@ -8,11 +8,13 @@ use serde::ser::SerializeMap as _;
 
 use super::paper;
 use super::ratio::Ratio;
+use super::regime_map::{RegimeMapJson, regime_map};
 use super::regimes::regime_ratios;
 use crate::design::PerDesign;
+use crate::provenance::Provenance;
 use crate::results::{
     CellResult, DirectAttempt, EStarSummary, FalseAlarms, FaultRunResult, IdentificationSummary,
-    MdfCell, PerRule, RunResults, SampleCounts, StageTime,
+    MdfCell, PerRule, RunResults, StageTime,
 };
 use crate::scenario::{SAMPLE_SECS, Scenario};
 use crate::signal::{self, Signal};
@@ -74,6 +76,8 @@ pub struct TableJson<T> {
 pub struct RegimeJson<'a> {
     /// Noise scale relative to `[noise]`.
     pub noise_scale: f64,
+    /// Process-disturbance scale (`[plant.process_noise]`'s sigmas times this; 0 is off).
+    pub process_scale: f64,
     /// Table 1 at this scale.
     pub table1: TableJson<f64>,
     /// Table 2 at this scale (`null` where not detected up to the cap).
@@ -90,6 +94,16 @@ pub struct RegimeJson<'a> {
     pub table2_ratio_classical_over_dead_beat: Vec<Option<f64>>,
     /// Measured false-alarm fraction per design under the scenario's rule.
     pub false_alarm_fraction: Vec<f64>,
+}
+
+/// `summary.json` `regime_map`: the summaries per ratio and every cell, `cells[process][noise]`.
+#[derive(Debug, Serialize)]
+pub struct RegimeMapOut<'a> {
+    /// Scales and the summary of each ratio.
+    #[serde(flatten)]
+    pub summary: RegimeMapJson,
+    /// Every cell as the one-axis study gives it.
+    pub cells: Vec<Vec<Option<RegimeJson<'a>>>>,
 }
 
 /// A record programme in the protocol.
@@ -243,26 +257,13 @@ pub struct IdentificationJson {
     pub stage_c: bool,
 }
 
-/// Wall time, threads and the work done.
+/// Wall time and threads.
 #[derive(Debug, Serialize)]
 pub struct TimingJson {
     /// Per stage, s.
     pub wall_time_secs: Named<f64>,
     /// Rayon threads.
     pub threads: usize,
-    /// The samples the run simulated and computed, beside the estimate `gtfdd check` holds
-    /// against the limits (Table 2 is estimated by its bound). The simulated counts can differ
-    /// between thread counts: two threads may both simulate a memoised actuator trajectory.
-    pub samples: SamplesJson,
-}
-
-/// Estimated and counted samples of a run.
-#[derive(Debug, Serialize)]
-pub struct SamplesJson {
-    /// `scenario::limits::Work::of`.
-    pub estimated: SampleCounts,
-    /// Counted by the pipeline.
-    pub simulated: SampleCounts,
 }
 
 /// The whole `summary.json`.
@@ -274,6 +275,8 @@ pub struct Summary<'a> {
     pub rerun_sdk_version: &'static str,
     /// Whether recordings were written.
     pub rrd_enabled: bool,
+    /// The build and machine that computed the run (the drift guard shows it, never compares it).
+    pub provenance: Provenance,
     /// The scenario file as given.
     pub scenario_file: String,
     /// Units.
@@ -284,8 +287,11 @@ pub struct Summary<'a> {
     pub table2: Option<TableJson<Option<f64>>>,
     /// Table 2 per load with the caps, `table2_detail[design][signal]`.
     pub table2_detail: Option<PerDesign<Named<&'a MdfCell>>>,
-    /// The regime study.
+    /// The regime study along the noise axis (at the main protocol's process scale).
     pub regimes: Vec<RegimeJson<'a>>,
+    /// The map over noise x process scales (method.md decision 11), when `[regimes]` has more
+    /// than one process scale.
+    pub regime_map: Option<RegimeMapOut<'a>>,
     /// The protocol.
     pub protocol: ProtocolJson,
     /// Identification diagnostics.
@@ -335,6 +341,7 @@ fn regime_json<'a>(scn: &Scenario, cell: &'a CellResult) -> RegimeJson<'a> {
     let ratios_t = regime_ratios(scn, cell);
     RegimeJson {
         noise_scale: cell.noise_scale,
+        process_scale: cell.process_scale,
         table1: table1_json(cell),
         table2: table2_json(cell),
         table2_detail: table2_detail(cell),
@@ -441,7 +448,15 @@ fn timings(results: &RunResults, total_secs: f64) -> Named<f64> {
             );
         } else {
             let total: f64 = cell.timings.iter().map(|t: &StageTime| t.secs).sum();
-            out.push((format!("regime noise x{}", cell.noise_scale), total));
+            let name = if cell.process_scale == 0.0 {
+                format!("regime noise x{}", cell.noise_scale)
+            } else {
+                format!(
+                    "regime noise x{} process x{}",
+                    cell.noise_scale, cell.process_scale
+                )
+            };
+            out.push((name, total));
         }
     }
     out.push(("total before writing outputs".to_owned(), total_secs));
@@ -456,11 +471,11 @@ pub fn summary(
     main: &CellResult,
     total_secs: f64,
 ) -> anyhow::Result<Vec<u8>> {
-    let work = crate::scenario::limits::Work::of(scn);
     let summary = Summary {
         gtfdd_version: env!("CARGO_PKG_VERSION"),
         rerun_sdk_version: crate::recording::RERUN_VERSION,
         rrd_enabled: crate::recording::ENABLED && scn.outputs.rrd,
+        provenance: Provenance::current(),
         scenario_file: scenario_path.display().to_string(),
         units: Units {
             table1: "%^2 of the signal mean",
@@ -474,6 +489,18 @@ pub fn summary(
             .regimes()
             .map(|cell| regime_json(scn, cell))
             .collect(),
+        regime_map: regime_map(scn, results).map(|map| RegimeMapOut {
+            summary: map.json(),
+            cells: results
+                .regime_grid
+                .iter()
+                .map(|row| {
+                    row.iter()
+                        .map(|&idx| results.cells.get(idx).map(|cell| regime_json(scn, cell)))
+                        .collect()
+                })
+                .collect(),
+        }),
         protocol: protocol_json(scn, results, main),
         identification: &main.identification,
         e_star: &main.e_star,
@@ -482,13 +509,6 @@ pub fn summary(
         timing: TimingJson {
             wall_time_secs: timings(results, total_secs),
             threads: rayon::current_num_threads(),
-            samples: SamplesJson {
-                estimated: SampleCounts {
-                    plant: u64::try_from(work.plant_samples()).unwrap_or(u64::MAX),
-                    residual: u64::try_from(work.residual_samples()).unwrap_or(u64::MAX),
-                },
-                simulated: results.simulated,
-            },
         },
     };
     super::format::json_bytes(&summary)

@@ -9,6 +9,7 @@ pub mod notes;
 pub mod paper;
 pub mod protocol;
 pub mod ratio;
+mod regime_map;
 pub mod regimes;
 pub mod runs;
 pub mod table1;
@@ -21,7 +22,10 @@ use anyhow::Context as _;
 
 use self::format::fmt_num;
 use crate::design::Design;
-use crate::figures::{RatioPlot, ResidualFigure};
+use crate::figures::{
+    ConfusionFigure, DelayFigure, HeatMapFigure, PdCurveFigure, RatioPlot, ResidualFigure,
+    RocFigure,
+};
 use crate::recording::LoggedRun;
 use crate::results::RunResults;
 use crate::scenario::Scenario;
@@ -41,6 +45,16 @@ pub enum Content {
         /// Subplots.
         plots: Vec<RatioPlot>,
     },
+    /// Heat maps over two scales (the regime map), drawn as PNG.
+    HeatMapFigure(HeatMapFigure),
+    /// A confusion matrix (isolation), drawn as PNG.
+    ConfusionFigure(ConfusionFigure),
+    /// ROC curves, drawn as PNG.
+    RocFigure(RocFigure),
+    /// P_d against fault size, drawn as PNG.
+    PdCurveFigure(PdCurveFigure),
+    /// Detection-delay distributions, drawn as PNG.
+    DelayFigure(DelayFigure),
     /// A Rerun recording.
     Recording(Box<LoggedRun>),
 }
@@ -83,9 +97,27 @@ pub fn render(
     }
     let regime_cells: Vec<_> = results.regimes().collect();
     if !regime_cells.is_empty() {
-        let (md, csv, plots) = regimes::files(scn, main, &regime_cells)?;
+        let map = regime_map::regime_map(scn, results);
+        let grid: Vec<_> = if map.is_some() {
+            results
+                .regime_grid
+                .iter()
+                .flatten()
+                .filter_map(|&idx| results.cells.get(idx))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let map_md = map.as_ref().map(regime_map::RegimeMap::markdown);
+        let (md, csv, plots) = regimes::files(scn, main, &regime_cells, &grid, map_md.as_deref())?;
         out.push(Artifact::bytes("regimes.md", md.into_bytes()));
         out.push(Artifact::bytes("regimes.csv", csv));
+        if let (Some(map), true) = (&map, scn.outputs.figures) {
+            out.push(Artifact {
+                path: "figures/regime_map.png".to_owned(),
+                content: Content::HeatMapFigure(map.figure()),
+            });
+        }
         if scn.outputs.figures {
             out.push(Artifact {
                 path: "figures/regimes.png".to_owned(),

@@ -8,6 +8,7 @@
 
 mod cell;
 pub mod model_file;
+mod part;
 mod table2;
 
 pub use cell::{
@@ -21,6 +22,7 @@ pub use model_file::{
     DetectionSettings, MAX_MODEL_BYTES, MODEL_SCHEMA_VERSION, Matrix, ModelFile, ModelKeyError,
     NormalisationEntry, Polynomial, RegionModel, ThresholdSet,
 };
+pub use part::{PART_EXTENSION, PART_FORMAT, PartFile};
 pub use table2::{CapCause, LoadMdf, MdfAnswer, MdfCell, SearchCap, SignedSearch, Table2};
 
 use serde::{Deserialize, Serialize};
@@ -41,32 +43,13 @@ pub struct RunResults {
     pub cells: Vec<CellResult>,
     /// Index in `cells` of the main protocol (noise scale 1).
     pub main_cell: usize,
-    /// Indices in `cells` of the regime study, in the scenario's order of noise scales.
+    /// Indices in `cells` of the regime study along the noise axis (at the main protocol's
+    /// process scale), in the scenario's order of noise scales.
     pub regime_cells: Vec<usize>,
+    /// The regime map: `[process scale][noise scale]` cell indices, in the scenario's orders.
+    pub regime_grid: Vec<Vec<usize>>,
     /// Wall time of the stages outside the cells, s.
     pub timings: Vec<StageTime>,
-    /// Plant and residual samples the run simulated and computed (every cell).
-    pub simulated: SampleCounts,
-}
-
-/// Samples of a run: plant samples simulated and residual samples computed (one sample through
-/// one residual generator each), as counted by the pipeline or estimated by
-/// [`crate::scenario::limits::Work::of`].
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub struct SampleCounts {
-    /// Plant samples (0.1 s each).
-    pub plant: u64,
-    /// Residual samples.
-    pub residual: u64,
-}
-
-impl From<crate::scenario::limits::Samples> for SampleCounts {
-    fn from(samples: crate::scenario::limits::Samples) -> Self {
-        Self {
-            plant: u64::try_from(samples.plant).unwrap_or(u64::MAX),
-            residual: u64::try_from(samples.residual).unwrap_or(u64::MAX),
-        }
-    }
 }
 
 impl RunResults {

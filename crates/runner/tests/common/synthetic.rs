@@ -16,13 +16,19 @@ pub(crate) const U0: f64 = 10.0;
 pub(crate) const Y0: [f64; 2] = [50.0, 20.0];
 pub(crate) const SAMPLE_SECS: f64 = 0.5;
 
+/// An actuator bias: `(onset sample, value added to the input)`.
+pub(crate) type Actuator = Option<(usize, f64)>;
+
+/// A sensor bias: `(output, onset sample, value added to its measurement)`.
+pub(crate) type Sensor = Option<(usize, usize, f64)>;
+
 /// `n` samples of the synthetic plant: the measured input and outputs. `actuator` adds its value
 /// to the input the plant sees from its onset sample, `sensor` to the measurement of an output.
 pub(crate) fn synthetic(
     n: usize,
     seed: u64,
-    actuator: Option<(usize, f64)>,
-    sensor: Option<(usize, usize, f64)>,
+    actuator: Actuator,
+    sensor: Sensor,
 ) -> (Vec<f64>, [Vec<f64>; 2]) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut normal = move || {
