@@ -558,3 +558,72 @@ fn close_json(a: &Value, b: &Value, at: &str) {
         _ => assert_eq!(a, b, "{at}"),
     }
 }
+
+/// `gtfdd simulate` refuses every option that selects no record of the run, with the option, the
+/// record and what the run has, and writes no CSV.
+#[test]
+fn simulate_refuses_options_that_select_no_record_of_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let scn_path = write_scenario(dir.path(), "tiny.toml", TINY);
+    let csv_path = dir.path().join("record.csv");
+    for (args, fragment) in [
+        (
+            vec!["--record", "identification", "--seed-idx", "1"],
+            "--seed-idx does not apply to the identification record",
+        ),
+        (
+            vec!["--record", "validation", "--fault", "alpha_actuator"],
+            "--fault does not apply to the validation record",
+        ),
+        (
+            vec!["--record", "calibration", "--fault", "alpha_actuator"],
+            "--fault does not apply to the calibration record: the run's calibration and false-alarm records are fault-free",
+        ),
+        (
+            vec!["--record", "test", "--seed-idx", "20"],
+            "--seed-idx 20: the run's test records have seed indices 0 to 19 (records.test.seeds = 20)",
+        ),
+        (
+            vec!["--record", "calibration", "--seed-idx", "60"],
+            "indices 0 to 59 (records.calibration.seeds = 60)",
+        ),
+        (
+            vec!["--record", "test", "--load-pct", "50"],
+            "--load-pct 50: the run's test loads are [75.0] %",
+        ),
+        (
+            vec!["--record", "test", "--fault", "nope"],
+            "the scenario has no fault named `nope` (known: alpha_actuator)",
+        ),
+        (
+            vec![
+                "--record",
+                "test",
+                "--fault",
+                "alpha_actuator",
+                "--size-idx",
+                "1",
+            ],
+            "--size-idx 1: fault `alpha_actuator` has 1 size(s), indices 0 to 0",
+        ),
+        (
+            vec!["--record", "test", "--size-idx", "0"],
+            "--size-idx selects a size of --fault, which is not given",
+        ),
+        (
+            vec!["--noise-scale", "0.7"],
+            "--noise-scale 0.7 --process-scale 0: the run has no such cell; its cells are (noise 1, process 0)",
+        ),
+    ] {
+        let mut all = vec![
+            "simulate",
+            path_str(&scn_path),
+            "--csv",
+            path_str(&csv_path),
+        ];
+        all.extend(&args);
+        let stderr = common::assert_one_line_failure(&run_gtfdd(&all, &[]));
+        assert!(stderr.contains(fragment), "{args:?}: {stderr}");
+        assert!(!csv_path.exists(), "{args:?} wrote a CSV");
+    }
+}
