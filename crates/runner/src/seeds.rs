@@ -35,6 +35,8 @@ pub enum Stream {
     TestProcess,
     /// Process disturbances of a false-alarm seed.
     FalseAlarmProcess,
+    /// Block draws of the moving-block bootstrap (threshold calibration from measured data).
+    Bootstrap,
 }
 
 impl Stream {
@@ -55,6 +57,7 @@ impl Stream {
             Stream::CalProcess => 13,
             Stream::TestProcess => 14,
             Stream::FalseAlarmProcess => 15,
+            Stream::Bootstrap => 16,
         }
     }
 
@@ -72,7 +75,8 @@ impl Stream {
             Stream::TestNoise
             | Stream::TestExcitation
             | Stream::TestProcess
-            | Stream::Clustering => Stream::TestProcess,
+            | Stream::Clustering
+            | Stream::Bootstrap => Stream::TestProcess,
         }
     }
 }

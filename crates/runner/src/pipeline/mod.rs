@@ -243,7 +243,11 @@ pub fn run_cell(
         process_scale: cell.process_scale,
         main: cell.main,
         layout,
-        model: convert::model_file(&scn.name, &ident, &calibrated.thresholds),
+        model: convert::model_file(
+            &ident,
+            &calibrated.thresholds,
+            convert::ModelContext::of_run(scn, &layout),
+        ),
         identification: convert::identification(&ident),
         e_star: convert::e_star(&ident),
         direct: ident.direct.clone(),
@@ -277,25 +281,10 @@ impl Layout {
 /// and at least the transient rule of method.md §5 of every design: a design with a slow observer
 /// mode gets a longer warm-up, while the inspected spans (pre-onset and horizon) keep their lengths.
 pub fn layout(scn: &Scenario, ident: &Identified) -> anyhow::Result<Layout> {
-    let mut t0_idx = scn.test.transient_samples();
-    for (design, residualiser) in ident.designs.iter() {
-        let generator = &residualiser.generator;
-        let design_t0 = generator.transient_samples().map_err(|_| {
-            anyhow::anyhow!(
-                "the {} design is not stable (spectral radius {})",
-                design.name(),
-                generator.spectral_radius()
-            )
-        })?;
-        if design_t0 > crate::scenario::limits::MAX_RECORD_SAMPLES {
-            anyhow::bail!(
-                "the {} design has an observer mode at {} that would need a transient of {design_t0} samples",
-                design.name(),
-                generator.spectral_radius()
-            );
-        }
-        t0_idx = t0_idx.max(design_t0);
-    }
+    let t0_idx = scn
+        .test
+        .transient_samples()
+        .max(model::observer_transient(&ident.designs)?);
     let pre_onset = (scn.test.pre_onset_secs / SAMPLE_SECS).round() as usize;
     let horizon_samples = (scn.test.horizon_secs / SAMPLE_SECS).round() as usize;
     let onset_idx = t0_idx + pre_onset;

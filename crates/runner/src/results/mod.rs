@@ -8,7 +8,7 @@
 
 mod cell;
 mod isolation;
-mod model_file;
+pub mod model_file;
 mod part;
 mod table2;
 
@@ -25,8 +25,9 @@ pub use isolation::{
     SignatureSource,
 };
 pub use model_file::{
-    ChannelStatistics, DesignModel, MODEL_SCHEMA_VERSION, Matrix, ModelFile, NormalisationEntry,
-    Polynomial, ThresholdSet,
+    CALIBRATION_METHODS, CalibrationInfo, ChannelStatistics, ColumnNames, DataSource, DesignModel,
+    DetectionSettings, MAX_MODEL_BYTES, MODEL_SCHEMA_VERSION, Matrix, ModelFile, ModelKeyError,
+    NormalisationEntry, Polynomial, RegionModel, ThresholdSet,
 };
 pub use part::{PART_EXTENSION, PART_FORMAT, PartFile};
 pub use table2::{CapCause, LoadMdf, MdfAnswer, MdfCell, SearchCap, SignedSearch, Table2};

@@ -15,9 +15,11 @@ mod load;
 mod types;
 mod validate;
 
+pub(crate) use diagnose::toml_error;
 pub mod plan;
 
 pub use error::ScenarioError;
+pub(crate) use error::{Doc, grouped, quoted};
 pub use load::{load, parse};
 pub use types::{
     CalibrationConfig, ClusterMethod, ClusteringConfig, Control, DisturbanceConfig, EStarNorm,
@@ -26,3 +28,4 @@ pub use types::{
     PlantConfig, PlantMode, ProcessNoiseConfig, ProgrammeConfig, Regimes, SAMPLE_SECS, Scenario,
     SignalFaultKind, SignatureSettings, TestConfig, ThresholdChoice, ThresholdConfig, WeightKind,
 };
+pub(crate) use validate::{detection as validate_detection, model as validate_model};
