@@ -390,8 +390,11 @@ pub fn fault_values(record: &Record, fault: &ResolvedFault) -> Vec<f64> {
 }
 
 /// The CSV of a record: `time_secs`, `load_pct`, the commanded inputs `<name>_cmd`, the measured
-/// inputs `<name>_meas`, the true outputs `<name>_true`, the measured outputs `<name>_meas`, and
-/// per fault `fault_<name>`, the value it adds to its signal at each sample.
+/// inputs `<name>_meas`, the true outputs `<name>_true`, the measured outputs `<name>_meas`, the
+/// true stochastic unknown inputs of turbine-model.md §4.1 `unknown_<name>` (`t_amb` K, `p_amb`
+/// Pa, `lhv` J/kg, `f_grid` Hz, `eta_b`; constant at their nominal values when
+/// `[plant.process_noise]` is off), and per fault `fault_<name>`, the value it adds to its signal
+/// at each sample.
 ///
 /// # Errors
 /// On a formatting failure.
@@ -411,6 +414,9 @@ pub fn record_csv(exported: &Exported) -> anyhow::Result<Vec<u8>> {
     for name in turbine::OUTPUT_NAMES {
         header.push(format!("{name}_meas"));
     }
+    for name in turbine::UNKNOWN_INPUT_NAMES {
+        header.push(format!("unknown_{name}"));
+    }
     for (name, _) in &exported.faults {
         header.push(format!("fault_{name}"));
     }
@@ -429,6 +435,7 @@ pub fn record_csv(exported: &Exported) -> anyhow::Result<Vec<u8>> {
         row.extend(record.measured_inputs.iter().map(|col| col[k].to_string()));
         row.extend(record.true_outputs.iter().map(|col| col[k].to_string()));
         row.extend(record.measured_outputs.iter().map(|col| col[k].to_string()));
+        row.extend(record.unknown_inputs.iter().map(|col| col[k].to_string()));
         row.extend(values.iter().map(|col| col[k].to_string()));
         writer.write_record(&row)?;
     }

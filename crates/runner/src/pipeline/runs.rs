@@ -206,6 +206,15 @@ pub(super) fn record_series(record: &turbine::Record) -> RecordSeries {
         actuator_positions: record.actuator_positions.to_vec(),
         true_outputs: record.true_outputs.to_vec(),
         measured_outputs: record.measured_outputs.to_vec(),
+        unknown_inputs: if record
+            .unknown_inputs
+            .iter()
+            .any(|col| col.windows(2).any(|w| w[0] != w[1]))
+        {
+            record.unknown_inputs.to_vec()
+        } else {
+            Vec::new()
+        },
         fault_active: (0..record.time_secs.len())
             .map(|k| {
                 record

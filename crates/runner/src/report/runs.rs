@@ -588,8 +588,32 @@ fn design_column(design: Design, extra: Vec<Block>) -> Block {
     Block::container(Arrangement::Rows, design.name(), views)
 }
 
-/// The layout of a logged run.
-fn run_layout(selection: (f64, f64)) -> Layout {
+/// Entity root of the true unknown inputs.
+const UNKNOWN: &str = "plant/unknown";
+
+/// The true stochastic unknown inputs of the record (turbine-model.md §4.1), when it has them.
+fn unknown_series(out: &mut Vec<Series>, record: &RecordSeries, span: Span) {
+    for (k, values) in record.unknown_inputs.iter().enumerate() {
+        let (Some(name), Some(unit)) = (
+            turbine::UNKNOWN_INPUT_NAMES.get(k),
+            turbine::UNKNOWN_INPUT_UNITS.get(k),
+        ) else {
+            continue;
+        };
+        let (time_secs, values) = span.sample(values);
+        out.push(Series {
+            entity: format!("{UNKNOWN}/{name}"),
+            name: format!("{name} true unknown input [{unit}]"),
+            color: COMMANDED_COLOR,
+            style: Style::Line { width: 1.0 },
+            time_secs,
+            values,
+        });
+    }
+}
+
+/// The layout of a logged run; with `unknown`, a row of the true unknown inputs.
+fn run_layout(selection: (f64, f64), unknown: bool) -> Layout {
     let residuals = Block::container(
         Arrangement::Columns,
         "residuals and thresholds",
@@ -618,30 +642,46 @@ fn run_layout(selection: (f64, f64)) -> Layout {
         .into_iter()
         .filter(|s| signal::is_input(*s))
         .collect();
+    let mut rows = vec![
+        residuals,
+        plant_row(
+            "inputs",
+            &inputs,
+            "commanded, actuated, measured",
+            "inputs",
+            true,
+        ),
+        plant_row(
+            "outputs",
+            &signal::OUTPUTS,
+            "true, measured",
+            "outputs",
+            false,
+        ),
+    ];
+    let mut shares = vec![6.0, 1.2, 1.2];
+    if unknown {
+        rows.push(Block::container(
+            Arrangement::Columns,
+            "true unknown inputs (turbine-model.md §4.1)",
+            turbine::UNKNOWN_INPUT_NAMES
+                .iter()
+                .zip(turbine::UNKNOWN_INPUT_UNITS)
+                .map(|(name, unit)| {
+                    Block::view(
+                        ViewKind::TimeSeries { legend: false },
+                        &format!("{name} [{unit}]: true"),
+                        &format!("{UNKNOWN}/{name}"),
+                    )
+                })
+                .collect(),
+        ));
+        shares.push(1.0);
+    }
+    rows.push(events_row());
+    shares.push(2.0);
     Layout {
-        root: Block::container(
-            Arrangement::Rows,
-            "gtfdd run",
-            vec![
-                residuals,
-                plant_row(
-                    "inputs",
-                    &inputs,
-                    "commanded, actuated, measured",
-                    "inputs",
-                    true,
-                ),
-                plant_row(
-                    "outputs",
-                    &signal::OUTPUTS,
-                    "true, measured",
-                    "outputs",
-                    false,
-                ),
-                events_row(),
-            ],
-        )
-        .with_shares(&[6.0, 1.2, 1.2, 2.0]),
+        root: Block::container(Arrangement::Rows, "gtfdd run", rows).with_shares(&shares),
         selection_secs: Some(selection),
     }
 }
@@ -656,6 +696,7 @@ pub fn recording(
     let rule = rule_text(scn);
     let mut series = Vec::new();
     plant_series(&mut series, "plant", &run.record, span, None);
+    unknown_series(&mut series, &run.record, span);
     let mut lanes = vec![fault_lane(&run.record, span)];
     let onset_secs = span.secs(run.onset_idx);
     let mut events = vec![
@@ -762,7 +803,10 @@ pub fn recording(
             entity: SUMMARY_ENTITY.to_owned(),
             markdown: summary,
         }],
-        layout: run_layout((onset_secs, span.secs(span.horizon_end_idx(run.onset_idx)))),
+        layout: run_layout(
+            (onset_secs, span.secs(span.horizon_end_idx(run.onset_idx))),
+            !run.record.unknown_inputs.is_empty(),
+        ),
     })
 }
 

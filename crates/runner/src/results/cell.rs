@@ -351,6 +351,9 @@ pub struct RecordSeries {
     pub true_outputs: Vec<Vec<f64>>,
     /// Measured outputs.
     pub measured_outputs: Vec<Vec<f64>>,
+    /// True stochastic unknown inputs of turbine-model.md §4.1 (`turbine::UNKNOWN_INPUT_NAMES`
+    /// order, SI), empty when `[plant.process_noise]` is off for the record.
+    pub unknown_inputs: Vec<Vec<f64>>,
     /// Whether any injected fault is active, per sample.
     pub fault_active: Vec<bool>,
 }
