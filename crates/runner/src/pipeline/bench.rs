@@ -338,6 +338,19 @@ impl<'a> Bench<'a> {
         self.process_scale
     }
 
+    /// The noise-free fault-free open-loop test trajectory at `load_idx`, on the plant
+    /// realisation of test seed `seed_idx` when the cell has process disturbances (the shared one
+    /// otherwise).
+    pub fn test_trajectory(
+        &self,
+        load_idx: usize,
+        seed_idx: usize,
+    ) -> anyhow::Result<PlantRun<Trajectory>> {
+        let indices = [load_idx as u64, seed_idx as u64];
+        let process = self.process(Stream::TestNoise, &indices);
+        self.trajectory(load_idx, Realisation::Test, process, &[])
+    }
+
     /// Whether the cell has process disturbances (every seed its own plant realisation).
     #[must_use]
     pub fn has_process_noise(&self) -> bool {

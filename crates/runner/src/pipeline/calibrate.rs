@@ -108,12 +108,6 @@ fn thresholds(
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
     drop(ticker);
-    let thr = &scn.thresholds;
-    let monte_carlo = FddRule::MonteCarlo {
-        p_fa: thr.false_alarm_probability,
-        kappa: thr.kappa,
-        min_records: minimum_records(thr.false_alarm_probability, turbine::N_OUTPUTS)?,
-    };
     let thresholds = PerDesign::try_from_fn(|d| {
         let mut all = ThresholdCalibration::new();
         let mut single = ThresholdCalibration::new();
@@ -124,18 +118,41 @@ fn thresholds(
             }
         }
         PerRule::try_from_fn(|rule| {
-            let (fdd_rule, source) = match rule {
-                ThresholdChoice::MonteCarlo => (monte_carlo, &all),
-                ThresholdChoice::Paper => (FddRule::SingleRecordMax { kappa: thr.kappa }, &single),
-                ThresholdChoice::Sigma => (FddRule::KSigma { k: thr.sigma_k }, &all),
-            };
-            source
-                .thresholds(&fdd_rule)
+            rule_thresholds(scn, rule, &all, &single, turbine::N_OUTPUTS)
                 .with_context(|| format!("{} thresholds of the {} design", rule.name(), d.name()))
         })
     })?;
     let per_design = PerDesign::from_fn(|d| summaries.iter().map(|s| s[d].clone()).collect());
     Ok((thresholds, per_design))
+}
+
+/// The thresholds of `rule` over `n_components` residuals: the Monte Carlo quantile and `k σ` from
+/// `all` the calibration records, the paper's single-record maximum from `single` (the first
+/// calibration seed of every load).
+///
+/// # Errors
+/// Too few records for the rule, or non-finite summaries.
+pub fn rule_thresholds(
+    scn: &Scenario,
+    rule: ThresholdChoice,
+    all: &ThresholdCalibration,
+    single: &ThresholdCalibration,
+    n_components: usize,
+) -> anyhow::Result<Thresholds> {
+    let thr = &scn.thresholds;
+    let (fdd_rule, source) = match rule {
+        ThresholdChoice::MonteCarlo => (
+            FddRule::MonteCarlo {
+                p_fa: thr.false_alarm_probability,
+                kappa: thr.kappa,
+                min_records: minimum_records(thr.false_alarm_probability, n_components)?,
+            },
+            all,
+        ),
+        ThresholdChoice::Paper => (FddRule::SingleRecordMax { kappa: thr.kappa }, single),
+        ThresholdChoice::Sigma => (FddRule::KSigma { k: thr.sigma_k }, all),
+    };
+    Ok(source.thresholds(&fdd_rule)?)
 }
 
 /// The measured false alarms on separate fault-free seeds of the test trajectories.

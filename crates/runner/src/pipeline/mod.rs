@@ -13,6 +13,7 @@ pub mod bench;
 pub mod calibrate;
 pub mod convert;
 pub mod detection;
+pub mod isolation;
 pub mod model;
 pub mod progress;
 pub mod records;
@@ -20,6 +21,7 @@ pub mod residuals;
 pub mod runs;
 pub mod table1;
 pub mod table2;
+pub mod table2_runs;
 
 use std::time::Instant;
 
@@ -215,6 +217,29 @@ pub fn run_cell(
     } else {
         runs::FaultRuns::default()
     };
+    let table2_recordings = if cell.main && scn.outputs.rrd_table2 {
+        timings
+            .time("table 2 recordings", || {
+                table2_runs::table2_recordings(&bench, scn, &calibrated, table2.as_ref())
+            })
+            .with_context(|| format!("{label}: Table-2 recordings"))?
+    } else {
+        Vec::new()
+    };
+    let isolation = if cell.main {
+        isolation::isolation(
+            ctx,
+            &bench,
+            &calibrated,
+            table2.as_ref(),
+            &fault_runs.logged,
+            progress,
+            &mut timings,
+        )
+        .with_context(|| format!("{label}: isolation"))?
+    } else {
+        None
+    };
     let igv = IgvFacts {
         positions_deg: bench.igv_positions_deg(),
         stop_deg: ctx.setup.plant.spec().igv_max_deg,
@@ -227,7 +252,11 @@ pub fn run_cell(
         process_scale: cell.process_scale,
         main: cell.main,
         layout,
-        model: convert::model_file(&scn.name, &ident, &calibrated.thresholds),
+        model: convert::model_file(
+            &ident,
+            &calibrated.thresholds,
+            convert::ModelContext::of_run(scn, &layout),
+        ),
         identification: convert::identification(&ident),
         e_star: convert::e_star(&ident),
         direct: ident.direct.clone(),
@@ -239,6 +268,8 @@ pub fn run_cell(
         faults: fault_runs.results,
         logged: fault_runs.logged,
         detection,
+        table2_recordings,
+        isolation,
         timings: timings.0,
     })
 }
@@ -260,25 +291,10 @@ impl Layout {
 /// and at least the transient rule of method.md §5 of every design: a design with a slow observer
 /// mode gets a longer warm-up, while the inspected spans (pre-onset and horizon) keep their lengths.
 pub fn layout(scn: &Scenario, ident: &Identified) -> anyhow::Result<Layout> {
-    let mut t0_idx = scn.test.transient_samples();
-    for (design, residualiser) in ident.designs.iter() {
-        let generator = &residualiser.generator;
-        let design_t0 = generator.transient_samples().map_err(|_| {
-            anyhow::anyhow!(
-                "the {} design is not stable (spectral radius {})",
-                design.name(),
-                generator.spectral_radius()
-            )
-        })?;
-        if design_t0 > crate::scenario::limits::MAX_RECORD_SAMPLES {
-            anyhow::bail!(
-                "the {} design has an observer mode at {} that would need a transient of {design_t0} samples",
-                design.name(),
-                generator.spectral_radius()
-            );
-        }
-        t0_idx = t0_idx.max(design_t0);
-    }
+    let t0_idx = scn
+        .test
+        .transient_samples()
+        .max(model::observer_transient(&ident.designs)?);
     let pre_onset = (scn.test.pre_onset_secs / SAMPLE_SECS).round() as usize;
     let horizon_samples = (scn.test.horizon_secs / SAMPLE_SECS).round() as usize;
     let onset_idx = t0_idx + pre_onset;

@@ -305,6 +305,9 @@ pub struct Summary<'a> {
     /// The `[detection]` study (issue 15), when run.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub detection: Option<serde_json::Value>,
+    /// The isolation study (`null` without `[isolation]`): `confusion[design][scheme][true][decided]`,
+    /// `ccr`, `kappa`, delays and size errors, per size in `by_size`.
+    pub isolation: Option<super::isolation::IsolationJson<'a>>,
     /// Wall time per stage (not reproducible; everything else is).
     pub timing: TimingJson,
 }
@@ -510,6 +513,7 @@ pub fn summary(
         direct_design: &main.direct,
         faults: &main.faults,
         detection: super::detection::json(scn, main),
+        isolation: main.isolation.as_ref().map(super::isolation::json),
         timing: TimingJson {
             wall_time_secs: timings(results, total_secs),
             threads: rayon::current_num_threads(),

@@ -5,6 +5,7 @@
 pub mod detection;
 pub mod faults;
 pub mod format;
+pub mod isolation;
 pub mod json;
 pub mod notes;
 pub mod paper;
@@ -138,7 +139,10 @@ pub fn render(
         if run.write_recording {
             out.push(Artifact {
                 path: format!("runs/{}.rrd", run.id),
-                content: Content::Recording(Box::new(runs::recording(scn, main, run))),
+                content: Content::Recording(Box::new(
+                    runs::recording(scn, main, run)
+                        .with_context(|| format!("the recording of `{}`", run.id))?,
+                )),
             });
         }
         if run.figures {
@@ -151,6 +155,32 @@ pub fn render(
                     content: Content::ResidualFigure(runs::figure(scn, main, run, design)),
                 });
             }
+        }
+    }
+    for rec in &main.table2_recordings {
+        out.push(Artifact {
+            path: format!("runs/{}.rrd", rec.id),
+            content: Content::Recording(Box::new(
+                runs::table2_recording(scn, main, rec)
+                    .with_context(|| format!("the Table-2 recording of {}", rec.signal))?,
+            )),
+        });
+    }
+    if let Some(iso) = &main.isolation {
+        out.push(Artifact::bytes(
+            "isolation.md",
+            isolation::markdown(scn, main, iso).into_bytes(),
+        ));
+        out.push(Artifact::bytes("isolation.csv", isolation::csv(iso)?));
+        if scn.outputs.figures {
+            out.extend(
+                isolation::figures(iso)
+                    .into_iter()
+                    .map(|(path, figure)| Artifact {
+                        path,
+                        content: Content::ConfusionFigure(figure),
+                    }),
+            );
         }
     }
     out.push(Artifact::bytes(

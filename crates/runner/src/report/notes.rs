@@ -114,6 +114,23 @@ fn join(items: &[String]) -> String {
 #[must_use]
 pub fn table1(scn: &Scenario, cell: &CellResult, ours: &[(Design, Vec<Ratio>)]) -> Vec<String> {
     let mut notes = Vec::new();
+    let bound = cell.e_star.max_spectral_radius;
+    let excluded: Vec<String> = cell
+        .e_star
+        .candidates
+        .iter()
+        .filter(|c| c.spectral_radius >= bound && c.j_max.is_some())
+        .map(|c| format!("{} (ρ = {})", c.candidate, c.spectral_radius))
+        .collect();
+    if !excluded.is_empty() {
+        notes.push(format!(
+            "- E*: {} not eligible: ρ(A - E C) >= {bound}, so K = E would need a warm-up of more than {} samples \
+             (5 time constants of its slowest mode; a zero of D_i next to the unit circle); E* = {} is the best of the others.",
+            join(&excluded),
+            (5.0 / -bound.ln()).round(),
+            cell.e_star.chosen.as_deref().unwrap_or("none"),
+        ));
+    }
     for (design, ratios) in ours {
         let against: Vec<(usize, Ratio)> = ratios
             .iter()
@@ -508,7 +525,7 @@ mod tests {
             }),
         };
         ModelFile {
-            schema_version: 1,
+            schema_version: 2,
             description: String::new(),
             scenario: String::new(),
             sample_secs: 0.1,
@@ -532,6 +549,39 @@ mod tests {
             e: Vec::new(),
             e_star: None,
             designs: PerDesign::from_fn(|_| design.clone()),
+            columns: crate::results::ColumnNames {
+                time: None,
+                inputs: vec!["u".to_owned()],
+                outputs: vec!["y".to_owned()],
+            },
+            regions: crate::results::RegionModel {
+                method: "fcm".to_owned(),
+                fuzzifier: 2.0,
+                feature_mean: vec![0.0, 0.0],
+                feature_std: vec![1.0, 1.0],
+                centres: vec![vec![0.0, 0.0]],
+                norm_matrices: None,
+            },
+            detection: crate::results::DetectionSettings {
+                rule: "monte_carlo".to_owned(),
+                consecutive_samples: 1,
+                transient_samples: 50,
+                window_samples: 100,
+            },
+            calibration: crate::results::CalibrationInfo {
+                method: "monte_carlo".to_owned(),
+                assumptions: String::new(),
+                records: 300,
+                window_samples: 100,
+                false_alarm_probability: 0.01,
+                kappa: 0.1,
+                sigma_k: 4.0,
+                block_samples: None,
+                replicates: None,
+                seed: None,
+                held_out_samples: None,
+            },
+            data: Vec::new(),
         }
     }
 

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{ModelFile, Table2};
+use super::{IsolationResult, ModelFile, Table2};
 use crate::design::PerDesign;
 use crate::scenario::ThresholdChoice;
 
@@ -171,10 +171,11 @@ pub struct ClusteringSummary {
     pub converged: bool,
     /// Fraction of samples in each region (hard labels).
     pub region_fractions: Vec<f64>,
-    /// Fraction of samples whose region matches the load dwell they belong to.
-    pub agreement_with_load_dwells: f64,
-    /// Adjusted Rand index of the labels against the load dwells.
-    pub adjusted_rand_index_vs_loads: f64,
+    /// Fraction of samples whose region matches the load dwell they belong to (simulated records;
+    /// `None` for measured data, whose operating points are not known).
+    pub agreement_with_load_dwells: Option<f64>,
+    /// Adjusted Rand index of the labels against the load dwells (`None` for measured data).
+    pub adjusted_rand_index_vs_loads: Option<f64>,
     /// Centres in raw units, one row per region (regions sorted by increasing P_e), columns in
     /// `centre_columns` order.
     pub centres_raw_units: Vec<Vec<f64>>,
@@ -228,6 +229,9 @@ pub struct EStarSummary {
     pub criterion: String,
     /// The chosen candidate.
     pub chosen: Option<String>,
+    /// Candidates with `ρ(A - E C)` at or above this are scored but not chosen (their warm-up
+    /// would outlast the records; fdd's `SelectConfig::max_spectral_radius`).
+    pub max_spectral_radius: f64,
     /// Every candidate.
     pub candidates: Vec<EStarCandidate>,
 }
@@ -347,6 +351,11 @@ pub struct RecordSeries {
     pub true_outputs: Vec<Vec<f64>>,
     /// Measured outputs.
     pub measured_outputs: Vec<Vec<f64>>,
+    /// True stochastic unknown inputs of turbine-model.md §4.1 (`turbine::UNKNOWN_INPUT_NAMES`
+    /// order, SI), empty when `[plant.process_noise]` is off for the record.
+    pub unknown_inputs: Vec<Vec<f64>>,
+    /// Whether any injected fault is active, per sample.
+    pub fault_active: Vec<bool>,
 }
 
 /// The first seed of a logged fault run: its record, every design's residuals and verdicts, for
@@ -379,6 +388,30 @@ pub struct LoggedRunData {
     pub verdicts: PerDesign<Verdict>,
 }
 
+/// The Table-2 recording of one signal (`[outputs] rrd_table2`): per design, the faulty record
+/// at that design's minimal detectable size.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Table2Recording {
+    /// Recording id and file stem (scenario and signal).
+    pub id: String,
+    /// Faulty signal name.
+    pub signal: String,
+    /// Fault kind name (`actuator_bias` or `sensor_bias`).
+    pub kind: String,
+    /// Per design, its record (`None` when the search has no load to show).
+    pub per_design: PerDesign<Option<Table2DesignRun>>,
+}
+
+/// One design's record of a [`Table2Recording`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Table2DesignRun {
+    /// Whether `run.size_pct` is the minimal detectable fault (`false`: the search's effective cap,
+    /// nothing being detected up to it).
+    pub at_mdf: bool,
+    /// The record (first test seed) at that size and load, with every design's residuals.
+    pub run: LoggedRunData,
+}
+
 /// Everything of one cell.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CellResult {
@@ -391,6 +424,7 @@ pub struct CellResult {
     /// The record layout.
     pub layout: Layout,
     /// The identified model and designs (`models.json`).
+    #[serde(deserialize_with = "super::model_file::deserialize")]
     pub model: ModelFile,
     /// Identification diagnostics.
     pub identification: IdentificationSummary,
@@ -415,6 +449,10 @@ pub struct CellResult {
     /// The `[detection]` study (main cell only), when requested.
     #[serde(default)]
     pub detection: Option<super::DetectionResults>,
+    /// Table-2 recordings, one per `[mdf]` signal (main cell, `[outputs] rrd_table2` only).
+    pub table2_recordings: Vec<Table2Recording>,
+    /// The isolation study (main cell, with `[isolation]`).
+    pub isolation: Option<IsolationResult>,
     /// Stage wall times, s.
     pub timings: Vec<StageTime>,
 }

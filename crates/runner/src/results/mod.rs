@@ -8,7 +8,8 @@
 
 mod cell;
 mod detection;
-mod model_file;
+mod isolation;
+pub mod model_file;
 mod part;
 mod table2;
 
@@ -16,15 +17,22 @@ pub use cell::{
     CellResult, ClusteringSummary, DirectAttempt, EStarCandidate, EStarSummary, FalseAlarms,
     FaultRunResult, IdentificationSummary, IgvFacts, Layout, LoggedRunData, NormTriple,
     OutputValidation, PerRule, RecordSeries, RegionFit, RunStats, StageA, StageTime, Table1,
-    Verdict,
+    Table2DesignRun, Table2Recording, Verdict,
 };
 pub use detection::{
     DelayStats, DetectionResults, DetectorSweep, DetectorThreshold, FarEntry, LoadFar, ShapeMdf,
     SignalSweep, SummaryRow, SweepPoint,
 };
+pub use isolation::{
+    ClassScore, ClassSizes, DesignIsolation, FiringThresholds, HypothesisIsolability,
+    IsolabilityReason, IsolationProtocol, IsolationResult, LoadSignatures, LoggedIsolation,
+    NotEvaluable, Quantiles, Rate, RunIsolation, SchemeResult, Scores, SignatureEntry,
+    SignatureSource,
+};
 pub use model_file::{
-    ChannelStatistics, DesignModel, MODEL_SCHEMA_VERSION, Matrix, ModelFile, NormalisationEntry,
-    Polynomial, ThresholdSet,
+    CALIBRATION_METHODS, CalibrationInfo, ChannelStatistics, ColumnNames, DataSource, DesignModel,
+    DetectionSettings, MAX_MODEL_BYTES, MODEL_SCHEMA_VERSION, Matrix, ModelFile, ModelKeyError,
+    NormalisationEntry, Polynomial, RegionModel, ThresholdSet,
 };
 pub use part::{PART_EXTENSION, PART_FORMAT, PartFile};
 pub use table2::{CapCause, LoadMdf, MdfAnswer, MdfCell, SearchCap, SignedSearch, Table2};

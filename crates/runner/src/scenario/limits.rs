@@ -41,7 +41,7 @@
 //! cannot know, so a run may use longer windows than estimated here.
 
 use super::detection::DetectionStudy;
-use super::types::{Control, FaultRun, MdfSearch, Scenario, TestConfig};
+use super::types::{Control, FaultRun, IsolationConfig, MdfSearch, Scenario, TestConfig};
 use crate::signal;
 
 /// Largest scenario file, bytes.
@@ -103,6 +103,8 @@ pub enum Stage {
     Table2,
     /// The explicit `[[faults]]` runs (main noise scale only).
     FaultRuns,
+    /// The fault isolation study (main noise scale only).
+    Isolation,
     /// The `[detection]` study (main noise scale only; bound, see `detection_work`).
     Detection,
 }
@@ -119,6 +121,7 @@ impl Stage {
             Stage::FalseAlarms => "the false-alarm runs",
             Stage::Table2 => "the Table 2 search",
             Stage::FaultRuns => "the explicit fault runs",
+            Stage::Isolation => "the isolation study",
             Stage::Detection => "the detection study",
         }
     }
@@ -128,7 +131,7 @@ impl Stage {
     pub fn per_noise_scale(self) -> bool {
         !matches!(
             self,
-            Stage::SignalMeans | Stage::FaultRuns | Stage::Detection
+            Stage::SignalMeans | Stage::FaultRuns | Stage::Isolation | Stage::Detection
         )
     }
 }
@@ -196,6 +199,13 @@ impl Work {
         )];
         stages.extend(per_cell);
         stages.push((Stage::FaultRuns, counts.fault_runs(&scenario.faults)));
+        stages.push((
+            Stage::Isolation,
+            scenario
+                .isolation
+                .as_ref()
+                .map_or_else(Samples::default, |iso| counts.isolation(iso, closed)),
+        ));
         if let (Some(study), Some(mdf)) = (&scenario.detection, &scenario.mdf) {
             let per_seed = closed || scenario.plant.process_noise.scale > 0.0;
             stages.push((Stage::Detection, counts.detection(study, mdf, per_seed)));
@@ -350,6 +360,35 @@ impl Counts {
         }
     }
 
+    fn isolation(&self, iso: &IsolationConfig, closed: bool) -> Samples {
+        let (d, l, w, s) = (N_DESIGNS, self.loads, self.window, self.test_seeds);
+        let classes = turbine::N_SIGNALS as u128;
+        let actuators = turbine::N_INPUTS as u128;
+        let m = iso.size_multiples.len() as u128;
+        let k = iso.schemes.len() as u128;
+        let c = iso.calibration_seeds as u128;
+        let runs = product(&[1 + k, d, l, s, classes * m + 1, w]);
+        if closed {
+            Samples {
+                plant: product(&[c, l, w])
+                    .saturating_add(product(&[l, s, w]))
+                    .saturating_add(product(&[d, classes, m, l, s, w]))
+                    .saturating_add(product(&[classes + 1, l, w])),
+                residual: product(&[1 + k, d, c, l, w])
+                    .saturating_add(runs)
+                    .saturating_add(product(&[d, classes + 1, l, w])),
+            }
+        } else {
+            Samples {
+                plant: product(&[actuators, l, d * m + 1, w]),
+                residual: product(&[2 + k, d, c, l, w])
+                    .saturating_add(product(&[d, l, s, w]))
+                    .saturating_add(product(&[d, actuators, l, m + 1, w]))
+                    .saturating_add(runs),
+            }
+        }
+    }
+
     /// The `[detection]` study on the main protocol, a bound: with `Q` detectors, `H` shapes,
     /// `M` size multiples, `T` the samples of a false-alarm-rate run: the calibration pass
     /// (as [`Counts::calibration`]); the searches, per shape, signal (actuators in both signs),
@@ -485,12 +524,14 @@ mod tests {
         assert_eq!(stage(&work, Stage::Trajectories), samples(3_000, 3_000));
         assert_eq!(stage(&work, Stage::Calibration), samples(0, 360_000));
         assert_eq!(stage(&work, Stage::FalseAlarms), samples(0, 60_000));
-        // Plant 1 x 1 x (2 x 7 + 3 x 8) x 500 x 2; residual (3 x 20 x 500 + 3 x 1 x 500 +
-        // 3 x 1 x 15 x 500) x 2.
-        assert_eq!(stage(&work, Stage::Table2), samples(38_000, 108_000));
+        // alpha is searched in both signs (2 actuator searches), each with a cap trajectory per
+        // scan size and bisection step and each design's bisections:
+        // plant 2 x 1 x (2 x 7 + 8 + 3 x 8) x 500 x 2 = 92,000; residual (3 x 1 x 20 x 500 +
+        // 3 x 1 x 1 x 500 + 3 x 2 x 1 x 15 x 500) x 2 = 153,000.
+        assert_eq!(stage(&work, Stage::Table2), samples(92_000, 153_000));
         assert_eq!(stage(&work, Stage::FaultRuns), samples(10_000, 30_000));
-        assert_eq!(work.plant_samples(), 61_500);
-        assert_eq!(work.residual_samples(), 573_600);
+        assert_eq!(work.plant_samples(), 115_500);
+        assert_eq!(work.residual_samples(), 618_600);
     }
 
     #[test]
@@ -499,11 +540,45 @@ mod tests {
         assert_eq!(stage(&work, Stage::Trajectories), samples(0, 0));
         assert_eq!(stage(&work, Stage::Calibration), samples(60_000, 180_000));
         assert_eq!(stage(&work, Stage::FalseAlarms), samples(20_000, 60_000));
-        // Plant (3 x 1 x 1 x 7 x 500 + 3 x 2 x 1 x 15 x 20 x 500) x 2; residual the searches.
-        assert_eq!(stage(&work, Stage::Table2), samples(1_821_000, 1_800_000));
+        // Every seed of every size is a plant run: searches 3 designs x (1 sensor + 2 signs of
+        // alpha) x 1 load x 15 sizes x 20 seeds x 500 = 1,350,000 per cell, plus alpha's cap
+        // trajectories 2 x 1 x 15 x 500 = 15,000; x 2 cells. Residual: the searches.
+        assert_eq!(stage(&work, Stage::Table2), samples(2_730_000, 2_700_000));
         assert_eq!(stage(&work, Stage::FaultRuns), samples(10_000, 30_000));
-        assert_eq!(work.plant_samples(), 1_921_500);
-        assert_eq!(work.residual_samples(), 2_082_600);
+        assert_eq!(work.plant_samples(), 2_830_500);
+        assert_eq!(work.residual_samples(), 2_982_600);
+    }
+
+    #[test]
+    fn open_loop_isolation_work_follows_the_formula() {
+        let text = "[isolation]\nschemes = [\"glr\"]\nsize_multiples = [1.0, 2.0]\ncalibration_seeds = 20\n";
+        let plain = small("open_loop");
+        assert_eq!(stage(&Work::of(&plain), Stage::Isolation), samples(0, 0));
+        let mut scenario = plain;
+        let with = crate::scenario::parse(
+            "small.toml",
+            &format!(
+                "schema_version = 1\nname = \"small\"\nseed = 1\n\
+                 [records.identification]\nloads_pct = [100.0, 50.0]\ndwell_secs = 100.0\nramp_secs = 10.0\n\
+                 [records.calibration]\nseeds = 60\nexcitation_realisations = 2\n\
+                 [records.test]\nloads_pct = [75.0]\ntransient_secs = 10.0\npre_onset_secs = 20.0\nhorizon_secs = 20.0\n\
+                 seeds = 20\nfalse_alarm_seeds = 20\n\
+                 [thresholds]\nfalse_alarm_probability = 0.05\n[mdf]\n{text}"
+            ),
+        );
+        scenario.isolation = match with {
+            Ok(s) => s.isolation,
+            Err(err) => panic!("{err}"),
+        };
+        // k = 1 scheme, m = 2 multiples, C = 20, D = 3 designs, L = 1 load, W = 500, S = 20,
+        // 8 classes, 2 actuators. Plant: 2 x 1 x (3 x 2 + 1) x 500; residual: calibration
+        // (2 + 1) x 3 x 20 x 1 x 500, fault-free bases 3 x 1 x 20 x 500, actuator responses
+        // 3 x 2 x 1 x 3 x 500, runs (1 + 1) x 3 x 1 x 20 x (8 x 2 + 1) x 500.
+        let work = Work::of(&scenario);
+        assert_eq!(
+            stage(&work, Stage::Isolation),
+            samples(7_000, 90_000 + 30_000 + 9_000 + 1_020_000)
+        );
     }
 
     #[test]

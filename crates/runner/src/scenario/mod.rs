@@ -16,15 +16,18 @@ mod load;
 mod types;
 mod validate;
 
+pub(crate) use diagnose::toml_error;
 pub mod plan;
 
 pub use detection::{DetectionStudy, DetectorChoice, FaultShape};
 pub use error::ScenarioError;
+pub(crate) use error::{Doc, grouped, quoted};
 pub use load::{load, parse};
 pub use types::{
     CalibrationConfig, ClusterMethod, ClusteringConfig, Control, DisturbanceConfig, EStarNorm,
-    ExcitationShape, FaultRun, FaultSizes, IdentificationConfig, LoadStaircase, MdfSearch,
-    NoiseConfig, ObserverConfig, OutputConfig, PlantConfig, PlantMode, ProcessNoiseConfig,
-    ProgrammeConfig, Regimes, SAMPLE_SECS, Scenario, SignalFaultKind, TestConfig, ThresholdChoice,
-    ThresholdConfig, WeightKind,
+    ExcitationShape, FaultRun, FaultSizes, GlrSettings, IdentificationConfig, IsolationConfig,
+    IsolationScheme, LoadStaircase, MdfSearch, NoiseConfig, ObserverConfig, OutputConfig,
+    PlantConfig, PlantMode, ProcessNoiseConfig, ProgrammeConfig, Regimes, SAMPLE_SECS, Scenario,
+    SignalFaultKind, SignatureSettings, TestConfig, ThresholdChoice, ThresholdConfig, WeightKind,
 };
+pub(crate) use validate::{detection as validate_detection, model as validate_model};

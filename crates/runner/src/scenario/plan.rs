@@ -17,7 +17,9 @@ pub struct Cell {
 }
 
 impl Cell {
-    fn is(&self, noise_scale: f64, process_scale: f64) -> bool {
+    /// Whether this is the cell of `noise_scale` and `process_scale` (equal to 1e-12, relative).
+    #[must_use]
+    pub fn is(&self, noise_scale: f64, process_scale: f64) -> bool {
         same(self.noise_scale, noise_scale) && same(self.process_scale, process_scale)
     }
 }

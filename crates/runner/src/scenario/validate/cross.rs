@@ -79,8 +79,24 @@ fn calibration_seeds(doc: &Doc<'_>, scn: &Scenario) -> Res<()> {
     Ok(())
 }
 
-/// Logged fault runs ask for recordings only a build with the `rrd` feature writes.
+/// Logged fault runs and the Table-2 recordings ask for recordings only a build with the `rrd`
+/// feature writes; the Table-2 recordings show the minimal detectable faults of `[mdf]`.
 fn recordings(doc: &Doc<'_>, scn: &Scenario) -> Res<()> {
+    if scn.outputs.rrd_table2 {
+        let key = KeyPath::root().key("outputs").key("rrd_table2");
+        if scn.mdf.is_none() {
+            return Err(doc.err(
+                &key,
+                "the Table-2 recordings need a [mdf] section (the minimal detectable faults they show)",
+            ));
+        }
+        if !crate::recording::ENABLED {
+            return Err(doc.err(
+                &key,
+                "this gtfdd was built without the `rrd` feature: set outputs.rrd_table2 = false or rebuild with default features",
+            ));
+        }
+    }
     if scn.outputs.rrd && !crate::recording::ENABLED && scn.faults.iter().any(|f| f.log) {
         return Err(doc.err(
             &KeyPath::root().key("outputs").key("rrd"),
@@ -266,6 +282,25 @@ fn largest_factor(stage: Stage, scn: &Scenario, work: &Work) -> KeyPath {
         Stage::FaultRuns => {
             let sizes: usize = scn.faults.iter().map(|f| f.size.len()).sum();
             vec![(root.key("faults"), sizes as f64, 2.0), seeds, window]
+        }
+        Stage::Isolation => {
+            let iso = scn.isolation.as_ref();
+            let isolation = root.key("isolation");
+            vec![
+                (
+                    isolation.key("size_multiples"),
+                    iso.map_or(3.0, |i| i.size_multiples.len() as f64),
+                    3.0,
+                ),
+                seeds,
+                (
+                    isolation.key("calibration_seeds"),
+                    iso.map_or(300.0, |i| i.calibration_seeds as f64),
+                    300.0,
+                ),
+                loads,
+                window,
+            ]
         }
     };
     let mut best: Option<(KeyPath, f64)> = None;

@@ -234,6 +234,7 @@ pub(super) fn outputs(
     }
     Ok(OutputConfig {
         rrd: toml.rrd.unwrap_or(true),
+        rrd_table2: toml.rrd_table2.unwrap_or(false),
         decimation: doc.count(
             &key.key("decimation"),
             toml.decimation.unwrap_or(1),

@@ -4,9 +4,10 @@
 //! settings a run builds, and the work limits.
 
 mod cross;
-mod detection;
+pub(crate) mod detection;
 mod faults;
-mod model;
+mod isolation;
+pub(crate) mod model;
 mod plant;
 mod records;
 mod values;
@@ -52,9 +53,16 @@ pub(crate) fn scenario(doc: &Doc<'_>, toml: ScenarioToml) -> Res<Scenario> {
         doc,
         &root.key("identification"),
         toml.identification,
-        &identification_record,
+        Some(identification_record.n_samples()),
+        turbine::N_INPUTS,
     )?;
-    let observers = model::observers(doc, &root.key("observers"), toml.observers, &identification)?;
+    let observers = model::observers(
+        doc,
+        &root.key("observers"),
+        toml.observers,
+        &identification,
+        turbine::N_OUTPUTS,
+    )?;
     let thresholds = detection::thresholds(doc, &root.key("thresholds"), toml.thresholds)?;
     let mdf = toml
         .mdf
@@ -67,6 +75,18 @@ pub(crate) fn scenario(doc: &Doc<'_>, toml: ScenarioToml) -> Res<Scenario> {
     let detection = toml
         .detection
         .map(|det| detection::detection(doc, &root.key("detection"), det, mdf.as_ref()))
+        .transpose()?;
+    let isolation = toml
+        .isolation
+        .map(|iso| {
+            let ctx = isolation::Context {
+                test: &test,
+                calibration: &calibration,
+                thresholds: &thresholds,
+                mdf: mdf.as_ref(),
+            };
+            isolation::isolation(doc, &root.key("isolation"), iso, &ctx)
+        })
         .transpose()?;
     let faults = faults::faults(doc, &root.key("faults"), toml.faults, &test)?;
     let outputs = faults::outputs(doc, &root.key("outputs"), toml.outputs, &faults)?;
@@ -88,6 +108,7 @@ pub(crate) fn scenario(doc: &Doc<'_>, toml: ScenarioToml) -> Res<Scenario> {
         mdf,
         regimes,
         detection,
+        isolation,
         faults,
         outputs,
     };
