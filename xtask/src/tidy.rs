@@ -98,6 +98,7 @@ pub(crate) fn check(root: &Path) -> anyhow::Result<Vec<String>> {
                 }
             }
         }
+        problems.extend(flow_violations(relative, text));
         let pure_source = PURE
             .iter()
             .any(|name| relative.starts_with(&format!("crates/{name}/src/")));
@@ -143,6 +144,37 @@ pub(crate) fn check(root: &Path) -> anyhow::Result<Vec<String>> {
         Err(err) => problems.push(format!("ARCHITECTURE.md: {err:#}")),
     }
     Ok(problems)
+}
+
+/// The runner's one-way flow (ARCHITECTURE.md): `pipeline` never imports `report` or `app`, and
+/// `report` never imports `pipeline` or `app`.
+const FLOW: &[(&str, &[&str])] = &[
+    (
+        "crates/runner/src/pipeline/",
+        &["crate::report", "crate::app"],
+    ),
+    (
+        "crates/runner/src/report/",
+        &["crate::pipeline", "crate::app"],
+    ),
+];
+
+/// The imports of `relative` that go against the one-way flow.
+fn flow_violations(relative: &str, text: &str) -> Vec<String> {
+    let mut problems = Vec::new();
+    for (dir, forbidden) in FLOW {
+        if !relative.starts_with(dir) {
+            continue;
+        }
+        for (n, line) in code_lines(text) {
+            for module in forbidden.iter().filter(|m| line.contains(*m)) {
+                problems.push(format!(
+                    "{relative}:{n}: uses {module} (the runner's flow is scenario -> pipeline -> report -> output -> app)"
+                ));
+            }
+        }
+    }
+    problems
 }
 
 /// The `.rs` files under `crates/` and `xtask/` (without `target` and hidden directories), as
@@ -504,6 +536,20 @@ mod tests {
     fn tidy() {
         let problems = check(&crate::project_root()).unwrap();
         assert!(problems.is_empty(), "\n{}", problems.join("\n"));
+    }
+
+    #[test]
+    fn flags_imports_against_the_runner_flow() {
+        let pipeline = "//! x\nuse crate::report::json;\n// crate::app in a comment\n";
+        let found = flow_violations("crates/runner/src/pipeline/mod.rs", pipeline);
+        assert_eq!(found.len(), 1, "{found:?}");
+        assert!(found[0].starts_with("crates/runner/src/pipeline/mod.rs:2: uses crate::report"));
+        assert!(flow_violations("crates/runner/src/app/mod.rs", pipeline).is_empty());
+        let report = "//! x\nfn f() { crate::pipeline::run(); }\n";
+        assert_eq!(
+            flow_violations("crates/runner/src/report/x.rs", report).len(),
+            1
+        );
     }
 
     #[test]
