@@ -22,7 +22,8 @@ use crate::recording::{
 };
 use crate::report::format::{fmt_num, md_table};
 use crate::results::{
-    CellResult, LoggedRunData, RecordSeries, Table2Recording, ThresholdSet, Verdict,
+    CellResult, LoggedIsolation, LoggedRunData, RecordSeries, Table2Recording, ThresholdSet,
+    Verdict,
 };
 use crate::scenario::{SAMPLE_SECS, Scenario, ThresholdChoice};
 use crate::signal::{self, Signal};
@@ -612,14 +613,116 @@ fn unknown_series(out: &mut Vec<Series>, record: &RecordSeries, span: Span) {
     }
 }
 
-/// The layout of a logged run; with `unknown`, a row of the true unknown inputs.
-fn run_layout(selection: (f64, f64), unknown: bool) -> Layout {
+/// Entity root of the isolation decisions.
+const ISOLATION: &str = "isolation";
+
+/// The isolation decisions of a logged run (issue 14): a text event at each decision (info when it
+/// names the injected fault, a warning otherwise) and the estimated size, with its interval, as
+/// points at the decision time.
+fn isolation_marks(
+    series: &mut Vec<Series>,
+    events: &mut Vec<Event>,
+    logged: &LoggedIsolation,
+    injected: &str,
+    span: Span,
+) {
+    for design in Design::ALL {
+        for decision in &logged.decisions[design] {
+            let Some(idx) = decision.decided_idx else {
+                continue;
+            };
+            let t_secs = span.secs(idx);
+            let size = match (
+                decision.size_pct,
+                decision.size_lower_pct,
+                decision.size_upper_pct,
+            ) {
+                (Some(s), Some(lo), Some(hi)) => {
+                    format!(
+                        ", estimated size {} % [{}, {}]",
+                        fmt_num(s),
+                        fmt_num(lo),
+                        fmt_num(hi)
+                    )
+                }
+                (Some(s), _, _) => format!(", estimated size {} %", fmt_num(s)),
+                _ => String::new(),
+            };
+            events.push(Event {
+                t_secs,
+                level: if decision.decided == injected {
+                    Level::Info
+                } else {
+                    Level::Warn
+                },
+                text: format!(
+                    "{} {} isolation: `{}` (runner-up {}){size}",
+                    design.name(),
+                    decision.scheme,
+                    decision.decided,
+                    decision.runner_up.as_deref().unwrap_or("none"),
+                ),
+            });
+            let entity = format!("{ISOLATION}/{}/{}", design.name(), decision.scheme);
+            let points = [
+                ("size", decision.size_pct, 7.0),
+                ("lower", decision.size_lower_pct, 4.0),
+                ("upper", decision.size_upper_pct, 4.0),
+            ];
+            for (what, value, size) in points {
+                let Some(value) = value else { continue };
+                series.push(Series {
+                    entity: format!("{entity}/{what}"),
+                    name: format!(
+                        "{} {} estimated size ({what}) [% of mean]",
+                        design.name(),
+                        decision.scheme
+                    ),
+                    color: design_color(design),
+                    style: Style::Points {
+                        marker: Marker::Diamond,
+                        size,
+                    },
+                    time_secs: vec![t_secs],
+                    values: vec![value],
+                });
+            }
+        }
+    }
+}
+
+/// The designs with at least one estimated fault size among the isolation decisions.
+fn sized_designs(logged: &LoggedIsolation) -> Vec<Design> {
+    Design::ALL
+        .into_iter()
+        .filter(|&d| {
+            logged.decisions[d]
+                .iter()
+                .any(|x| x.decided_idx.is_some() && x.size_pct.is_some())
+        })
+        .collect()
+}
+
+/// The layout of a logged run; with `unknown`, a row of the true unknown inputs; a view of the
+/// estimated fault sizes under the residuals of each design in `isolation`.
+fn run_layout(selection: (f64, f64), unknown: bool, isolation: &[Design]) -> Layout {
     let residuals = Block::container(
         Arrangement::Columns,
         "residuals and thresholds",
         Design::ALL
             .iter()
-            .map(|&d| design_column(d, Vec::new()))
+            .map(|&d| {
+                let extra = if isolation.contains(&d) {
+                    vec![Block::view(
+                        ViewKind::TimeSeries { legend: true },
+                        &format!("isolation · {}: estimated size [% of mean]", d.name()),
+                        &format!("{ISOLATION}/{}", d.name()),
+                    )]
+                } else {
+                    Vec::new()
+                };
+                design_column(d, extra)
+            })
             .collect(),
     );
     let plant_row = |title: &str, signals: &[Signal], what: &str, dir: &str, legend: bool| {
@@ -754,6 +857,13 @@ pub fn recording(
             alarms.component_names(),
         ]);
     }
+    let isolation = cell
+        .isolation
+        .as_ref()
+        .and_then(|iso| iso.logged.iter().find(|l| l.id == run.id));
+    if let Some(logged) = isolation {
+        isolation_marks(&mut series, &mut events, logged, &run.signal, span);
+    }
     events.sort_by(|a, b| a.t_secs.total_cmp(&b.t_secs));
     let name = format!(
         "{} · {} · {} % · seed 0",
@@ -806,6 +916,7 @@ pub fn recording(
         layout: run_layout(
             (onset_secs, span.secs(span.horizon_end_idx(run.onset_idx))),
             !run.record.unknown_inputs.is_empty(),
+            &isolation.map_or_else(Vec::new, sized_designs),
         ),
     })
 }
