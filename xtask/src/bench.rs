@@ -3,8 +3,8 @@
 //! Runs `cargo bench --workspace --bench '*'`: only the bench targets (criterion's options would
 //! be refused by the libtest harness of the other targets), resolved with the whole workspace so
 //! that the build reuses the dependencies of `cargo test --workspace --release`. `--quick` passes
-//! `--warm-up-time 1 --measurement-time 2 --sample-size 10` (groups that set their own times keep
-//! them). Then prints one line per benchmark that ran: the mean time per iteration and, where the
+//! `--warm-up-time 0.2 --measurement-time 0.5 --sample-size 10`, a smoke run whose figures are
+//! rough (groups that set their own times keep them). Then prints one line per benchmark that ran: the mean time per iteration and, where the
 //! bench declares a throughput, elements or bytes per second, read from criterion's
 //! `<target>/criterion/<id>/new/{estimates,benchmark}.json`.
 
@@ -19,9 +19,9 @@ use crate::{USAGE, cargo, target_dir};
 /// The criterion options of `--quick`.
 pub(crate) const QUICK: &[&str] = &[
     "--warm-up-time",
-    "1",
+    "0.2",
     "--measurement-time",
-    "2",
+    "0.5",
     "--sample-size",
     "10",
 ];

@@ -247,7 +247,9 @@ fn quoted(path: &Path) -> String {
     format!("'{}'", path.display().to_string().replace('\'', r"'\''"))
 }
 
-/// The variables every script starts with: overridable when the script runs.
+/// The variables every script starts with: overridable when the script runs. Written as
+/// `NAME=${NAME:-'value'}` (unquoted: an assignment is not split, and the single quotes of the
+/// default are removed as they would not be inside double quotes).
 fn header(plan: &Plan, engine_line: &str) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "#!/usr/bin/env bash");
@@ -276,10 +278,10 @@ fn header(plan: &Plan, engine_line: &str) -> String {
         "# timing member of summary.json aside). A failed shard can be rerun alone."
     );
     let _ = writeln!(s, "set -euo pipefail");
-    let _ = writeln!(s, "GTFDD=\"${{GTFDD:-{}}}\"", quoted(&plan.binary));
-    let _ = writeln!(s, "SCENARIO=\"${{SCENARIO:-{}}}\"", quoted(&plan.scenario));
-    let _ = writeln!(s, "PARTS=\"${{PARTS:-{}}}\"", quoted(&plan.parts));
-    let _ = writeln!(s, "OUT=\"${{OUT:-{}}}\"", quoted(&plan.out));
+    let _ = writeln!(s, "GTFDD=${{GTFDD:-{}}}", quoted(&plan.binary));
+    let _ = writeln!(s, "SCENARIO=${{SCENARIO:-{}}}", quoted(&plan.scenario));
+    let _ = writeln!(s, "PARTS=${{PARTS:-{}}}", quoted(&plan.parts));
+    let _ = writeln!(s, "OUT=${{OUT:-{}}}", quoted(&plan.out));
     let _ = writeln!(s, "SHARDS={}", plan.shards);
     s
 }
@@ -399,7 +401,38 @@ mod tests {
     }
 
     #[test]
-    fn quotes_paths_for_the_shell() {
+    fn quotes_paths_for_the_shell() -> anyhow::Result<()> {
         assert_eq!(quoted(Path::new("/a b/c'd")), r"'/a b/c'\''d'");
+        // The header's defaults expand to the paths themselves in bash.
+        let dir = std::env::temp_dir().join(format!("xtask-cluster-{}", std::process::id()));
+        std::fs::create_dir_all(&dir)?;
+        let scenario = dir.join("my scenario's.toml");
+        std::fs::write(&scenario, "")?;
+        let plan = parse(
+            &root(),
+            &args(&[
+                "--parallel",
+                "2",
+                &scenario.display().to_string(),
+                "--binary",
+                "/opt/g t/gtfdd",
+            ]),
+        )?;
+        let script = format!(
+            "{}\nprintf '%s\\n' \"$GTFDD\" \"$SCENARIO\"",
+            header(&plan, "#")
+        );
+        let out = std::process::Command::new("bash")
+            .arg("-c")
+            .arg(&script)
+            .env_remove("GTFDD")
+            .env_remove("SCENARIO")
+            .output()?;
+        std::fs::remove_dir_all(&dir)?;
+        assert_eq!(
+            String::from_utf8_lossy(&out.stdout),
+            format!("/opt/g t/gtfdd\n{}\n", scenario.display())
+        );
+        Ok(())
     }
 }
