@@ -263,7 +263,7 @@ fn header(plan: &Plan, engine_line: &str) -> String {
     let _ = writeln!(s, "{engine_line}");
     let _ = writeln!(
         s,
-        "# Every shard computes a fixed share of the scenario's cells (round robin over its plan) and"
+        "# Every shard computes a fixed share of the scenario's cells (balanced by estimated cost) and"
     );
     let _ = writeln!(
         s,

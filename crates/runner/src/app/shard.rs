@@ -64,18 +64,13 @@ impl fmt::Display for Shard {
 }
 
 impl Shard {
-    /// The plan indices of this shard among `n_cells`.
+    /// The plan indices of this shard, given the shard of every cell
+    /// ([`crate::scenario::plan::shard_of_cells`]).
     #[must_use]
-    pub fn cells(self, n_cells: usize) -> Vec<usize> {
-        (0..n_cells)
-            .filter(|i| i % self.count == self.index - 1)
+    pub fn cells(self, assignment: &[usize]) -> Vec<usize> {
+        (0..assignment.len())
+            .filter(|&i| assignment[i] == self.index)
             .collect()
-    }
-
-    /// The shard that owns plan index `cell`.
-    #[must_use]
-    pub fn of_cell(cell: usize, count: usize) -> usize {
-        cell % count.max(1) + 1
     }
 }
 
@@ -111,7 +106,11 @@ pub fn run_shard(
     let started = std::time::Instant::now();
     let ctx = Context::new(&scn)?;
     let plan = pipeline::plan(&scn);
-    let selected = shard.cells(plan.len());
+    let selected = shard.cells(&crate::scenario::plan::shard_of_cells(
+        &scn,
+        &plan,
+        shard.count,
+    ));
     let cells = pipeline::run_cells(&ctx, &plan, &selected, &console)?;
     let part = PartFile {
         format: PART_FORMAT,
@@ -189,7 +188,10 @@ fn read_part(file: &Path) -> anyhow::Result<PartFile> {
 }
 
 /// Checks that the parts belong to one run and returns the cells in plan order.
-fn check_parts(parts: &[(PathBuf, PartFile)]) -> anyhow::Result<Vec<CellResult>> {
+fn check_parts(
+    parts: &[(PathBuf, PartFile)],
+    assignment: &[usize],
+) -> anyhow::Result<Vec<CellResult>> {
     let Some((first_file, first)) = parts.first() else {
         anyhow::bail!("no part files to merge");
     };
@@ -248,7 +250,7 @@ fn check_parts(parts: &[(PathBuf, PartFile)]) -> anyhow::Result<Vec<CellResult>>
         .map(|(idx, _)| {
             format!(
                 "{idx} (shard {}/{})",
-                Shard::of_cell(idx, first.n_shards),
+                assignment.get(idx).copied().unwrap_or(0),
                 first.n_shards
             )
         })
@@ -270,10 +272,12 @@ pub fn merge(inputs: &[PathBuf], out_dir: &Path, progress: bool) -> anyhow::Resu
         .into_iter()
         .map(|file| read_part(&file).map(|part| (file, part)))
         .collect::<anyhow::Result<Vec<_>>>()?;
-    let cells = check_parts(&parts)?;
     let (_, first) = parts.first().context("no part files to merge")?;
     let scenario_path = PathBuf::from(&first.scenario_path);
     let scn = scenario::parse(&first.scenario_path, &first.scenario_text)?;
+    let plan = pipeline::plan(&scn);
+    let assignment = crate::scenario::plan::shard_of_cells(&scn, &plan, first.n_shards);
+    let cells = check_parts(&parts, &assignment)?;
     let ctx = Context::new(&scn)?;
     let mut timings: Vec<StageTime> = parts.iter().flat_map(|(_, p)| p.timings.clone()).collect();
     timings.push(StageTime {

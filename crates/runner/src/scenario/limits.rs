@@ -41,6 +41,7 @@
 //! cannot know, so a run may use longer windows than estimated here.
 
 use super::detection::DetectionStudy;
+use super::plan::Cell;
 use super::types::{Control, FaultRun, IsolationConfig, MdfSearch, Scenario, TestConfig};
 use crate::signal;
 
@@ -155,13 +156,79 @@ pub struct Work {
     pub stages: Vec<(Stage, Samples)>,
 }
 
+/// The per-cell stages of one cell: records, trajectories, calibration, false alarms, Table 2.
+fn cell_stages(scenario: &Scenario, counts: &Counts, cell: &Cell) -> [Samples; 5] {
+    // With process disturbances every seed is its own plant simulation, as in closed loop.
+    let closed = scenario.programme.control == Control::ClosedLoop;
+    let per_seed = closed || cell.process_scale > 0.0;
+    [
+        counts.records(),
+        counts.trajectories(per_seed),
+        counts.calibration(per_seed),
+        counts.false_alarms(per_seed),
+        scenario
+            .mdf
+            .as_ref()
+            .map_or_else(Samples::default, |mdf| counts.table2(mdf, per_seed)),
+    ]
+}
+
+/// The stages of the main cell only: the explicit fault runs, isolation and the detection study.
+fn main_only_stages(scenario: &Scenario, counts: &Counts) -> Vec<(Stage, Samples)> {
+    let closed = scenario.programme.control == Control::ClosedLoop;
+    let mut stages = vec![
+        (Stage::FaultRuns, counts.fault_runs(&scenario.faults)),
+        (
+            Stage::Isolation,
+            scenario
+                .isolation
+                .as_ref()
+                .map_or_else(Samples::default, |iso| counts.isolation(iso, closed)),
+        ),
+    ];
+    if let (Some(study), Some(mdf)) = (&scenario.detection, &scenario.mdf) {
+        let per_seed = closed || scenario.plant.process_noise.scale > 0.0;
+        stages.push((Stage::Detection, counts.detection(study, mdf, per_seed)));
+    }
+    stages
+}
+
+/// Residual samples per plant sample of equal cost (measured on one core: the plant's fast
+/// setting at about 1.3e6 samples/s, a residual generator at about 1.6e7 samples/s).
+const RESIDUALS_PER_PLANT_SAMPLE: u128 = 12;
+
+/// The estimated cost of each cell of `plan`, in plant-sample equivalents (a residual sample
+/// counts `1 / RESIDUALS_PER_PLANT_SAMPLE`): what sharded runs balance.
+#[must_use]
+pub fn cell_costs(scenario: &Scenario, plan: &[Cell]) -> Vec<u128> {
+    let counts = Counts::of(scenario);
+    let cost = |samples: &Samples| {
+        samples
+            .plant
+            .saturating_add(samples.residual / RESIDUALS_PER_PLANT_SAMPLE)
+    };
+    plan.iter()
+        .map(|cell| {
+            let own = cell_stages(scenario, &counts, cell)
+                .iter()
+                .fold(0u128, |sum, s| sum.saturating_add(cost(s)));
+            if cell.main {
+                main_only_stages(scenario, &counts)
+                    .iter()
+                    .fold(own, |sum, (_, s)| sum.saturating_add(cost(s)))
+            } else {
+                own
+            }
+        })
+        .collect()
+}
+
 impl Work {
     /// The work of `scenario`, a pure function of the validated scenario.
     #[must_use]
     pub fn of(scenario: &Scenario) -> Self {
         let cells = super::plan::plan(scenario);
         let counts = Counts::of(scenario);
-        let closed = scenario.programme.control == Control::ClosedLoop;
         let mut per_cell: Vec<(Stage, Samples)> = [
             Stage::Records,
             Stage::Trajectories,
@@ -173,18 +240,7 @@ impl Work {
         .map(|stage| (stage, Samples::default()))
         .collect();
         for cell in &cells {
-            // With process disturbances every seed is its own plant simulation, as in closed loop.
-            let per_seed = closed || cell.process_scale > 0.0;
-            let samples = [
-                counts.records(),
-                counts.trajectories(per_seed),
-                counts.calibration(per_seed),
-                counts.false_alarms(per_seed),
-                scenario
-                    .mdf
-                    .as_ref()
-                    .map_or_else(Samples::default, |mdf| counts.table2(mdf, per_seed)),
-            ];
+            let samples = cell_stages(scenario, &counts, cell);
             for ((_, total), add) in per_cell.iter_mut().zip(samples) {
                 total.plant = total.plant.saturating_add(add.plant);
                 total.residual = total.residual.saturating_add(add.residual);
@@ -198,18 +254,7 @@ impl Work {
             },
         )];
         stages.extend(per_cell);
-        stages.push((Stage::FaultRuns, counts.fault_runs(&scenario.faults)));
-        stages.push((
-            Stage::Isolation,
-            scenario
-                .isolation
-                .as_ref()
-                .map_or_else(Samples::default, |iso| counts.isolation(iso, closed)),
-        ));
-        if let (Some(study), Some(mdf)) = (&scenario.detection, &scenario.mdf) {
-            let per_seed = closed || scenario.plant.process_noise.scale > 0.0;
-            stages.push((Stage::Detection, counts.detection(study, mdf, per_seed)));
-        }
+        stages.extend(main_only_stages(scenario, &counts));
         Self {
             n_noise_scales: cells.len() as u128,
             stages,
@@ -503,6 +548,49 @@ mod tests {
 
     fn samples(plant: u128, residual: u128) -> Samples {
         Samples { plant, residual }
+    }
+
+    #[test]
+    fn shards_balance_the_estimated_cell_costs() {
+        let base = small("open_loop");
+        let mut scn = base.clone();
+        scn.regimes = Some(crate::scenario::Regimes {
+            noise_scales: vec![0.5, 1.0, 2.0],
+            process_scales: vec![0.0, 1.0],
+        });
+        let plan = super::super::plan::plan(&scn);
+        assert_eq!(plan.len(), 6);
+        let costs = cell_costs(&scn, &plan);
+        // The main cell also runs the fault runs; a cell with process disturbances simulates
+        // every seed.
+        assert!(plan[0].main);
+        for (cell, cost) in plan.iter().zip(&costs).skip(1) {
+            assert!(costs[0] > *cost || cell.process_scale > 0.0);
+            if cell.process_scale > 0.0 {
+                let twin = plan
+                    .iter()
+                    .position(|c| c.noise_scale == cell.noise_scale && c.process_scale == 0.0)
+                    .unwrap();
+                assert!(*cost > costs[twin], "{cell:?}");
+            }
+        }
+        let largest = costs.iter().copied().max().unwrap();
+        for count in 1..=7 {
+            let shards = super::super::plan::shard_of_cells(&scn, &plan, count);
+            assert_eq!(shards.len(), plan.len());
+            assert!(shards.iter().all(|&k| (1..=count).contains(&k)));
+            let mut load = vec![0u128; count];
+            for (k, cost) in shards.iter().zip(&costs) {
+                load[k - 1] += cost;
+            }
+            // Greedy on decreasing costs: no shard exceeds another by more than one cell.
+            let (lo, hi) = (load.iter().min().unwrap(), load.iter().max().unwrap());
+            assert!(hi - lo <= largest, "{count} shards: {load:?}");
+            assert_eq!(
+                shards,
+                super::super::plan::shard_of_cells(&scn, &plan, count)
+            );
+        }
     }
 
     #[test]

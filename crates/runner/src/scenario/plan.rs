@@ -55,6 +55,30 @@ pub fn plan(scn: &Scenario) -> Vec<Cell> {
     cells
 }
 
+/// The shard (1-based) of each cell of `plan` among `count` shards: the cells in decreasing
+/// estimated cost ([`super::limits::cell_costs`]; ties in plan order), each given to the shard
+/// with the least cost so far (the lowest index on ties). A pure function of the scenario, so
+/// every shard and the merge agree on it without talking to each other.
+#[must_use]
+pub fn shard_of_cells(scn: &Scenario, plan: &[Cell], count: usize) -> Vec<usize> {
+    let count = count.max(1);
+    let costs = super::limits::cell_costs(scn, plan);
+    let mut order: Vec<usize> = (0..plan.len()).collect();
+    order.sort_by(|&a, &b| costs[b].cmp(&costs[a]).then(a.cmp(&b)));
+    let mut load = vec![0u128; count];
+    let mut shard = vec![1; plan.len()];
+    for idx in order {
+        let (least, _) = load
+            .iter()
+            .enumerate()
+            .min_by(|(i, a), (j, b)| a.cmp(b).then(i.cmp(j)))
+            .unwrap_or((0, &0));
+        load[least] = load[least].saturating_add(costs[idx]);
+        shard[idx] = least + 1;
+    }
+    shard
+}
+
 /// The regime grid: for each process scale (rows) and noise scale (columns) of `[regimes]`, the
 /// index of its cell in `plan` order.
 #[must_use]
