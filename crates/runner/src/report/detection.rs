@@ -271,8 +271,8 @@ fn markdown(scn: &Scenario, main: &CellResult, det: &DetectionResults) -> String
     for load in &det.far {
         for e in &load.entries {
             rows.push(vec![
-                fmt_num(load.load_pct),
-                fmt_num(load.hours),
+                load.load_pct.to_string(),
+                load.hours.to_string(),
                 e.design.clone(),
                 e.detector.clone(),
                 e.alarms.to_string(),
