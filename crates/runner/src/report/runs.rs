@@ -249,6 +249,46 @@ fn vertical(entity: String, name: String, color: [u8; 3], t_secs: f64, lo: f64, 
     }
 }
 
+/// One design's residual panels of a logged run (`fdi/<design>/<signal>`, each with its band and
+/// markers), and the alarms behind its verdict.
+fn design_panels(
+    scn: &Scenario,
+    cell: &CellResult,
+    run: &LoggedRunData,
+    design: Design,
+    span: Span,
+    rule: &str,
+    series: &mut Vec<Series>,
+) -> anyhow::Result<Alarms> {
+    let thr = thresholds(scn, cell, design);
+    let residuals = &run.residuals[design];
+    let alarms = Alarms::new(
+        residuals,
+        thr,
+        scn.thresholds.consecutive_samples,
+        span,
+        run.verdicts[design],
+        run.onset_idx,
+    )
+    .with_context(|| format!("{} design", design.name()))?;
+    for (k, column) in residuals.iter().enumerate() {
+        let sig = signal::OUTPUTS.get(k).map_or("?", |s| s.name());
+        residual_panel(
+            series,
+            &format!("fdi/{}/{sig}", design.name()),
+            design,
+            k,
+            column,
+            thr,
+            rule,
+            span,
+            run.onset_idx,
+            &alarms,
+        );
+    }
+    Ok(alarms)
+}
+
 /// The series of one residual panel under `base` (`fdi/<design>/<signal>`): the residual, its
 /// upper and lower thresholds, the onset marker, and the first alarm (a vertical marker, and a
 /// point on the residual when this component is out of band there).
@@ -819,33 +859,8 @@ pub fn recording(
     ];
     let mut rows = Vec::new();
     for design in Design::ALL {
-        let thr = thresholds(scn, cell, design);
-        let residuals = &run.residuals[design];
         let verdict = run.verdicts[design];
-        let alarms = Alarms::new(
-            residuals,
-            thr,
-            scn.thresholds.consecutive_samples,
-            span,
-            verdict,
-            run.onset_idx,
-        )
-        .with_context(|| format!("{} design", design.name()))?;
-        for (k, column) in residuals.iter().enumerate() {
-            let sig = signal::OUTPUTS.get(k).map_or("?", |s| s.name());
-            residual_panel(
-                &mut series,
-                &format!("fdi/{}/{sig}", design.name()),
-                design,
-                k,
-                column,
-                thr,
-                &rule,
-                span,
-                run.onset_idx,
-                &alarms,
-            );
-        }
+        let alarms = design_panels(scn, cell, run, design, span, &rule, &mut series)?;
         lanes.push(alarm_lane(design, &alarms, span));
         events.push(verdict_event(design, verdict, &alarms, span, run.onset_idx));
         rows.push(vec![
@@ -996,33 +1011,8 @@ pub fn table2_recording(
                 span.secs(span.horizon_end_idx(run.onset_idx)),
             ));
         }
-        let thr = thresholds(scn, cell, design);
-        let residuals = &run.residuals[design];
         let verdict = run.verdicts[design];
-        let alarms = Alarms::new(
-            residuals,
-            thr,
-            scn.thresholds.consecutive_samples,
-            span,
-            verdict,
-            run.onset_idx,
-        )
-        .with_context(|| format!("{} design", design.name()))?;
-        for (k, column) in residuals.iter().enumerate() {
-            let sig = signal::OUTPUTS.get(k).map_or("?", |s| s.name());
-            residual_panel(
-                &mut series,
-                &format!("fdi/{}/{sig}", design.name()),
-                design,
-                k,
-                column,
-                thr,
-                &rule,
-                span,
-                run.onset_idx,
-                &alarms,
-            );
-        }
+        let alarms = design_panels(scn, cell, run, design, span, &rule, &mut series)?;
         plant_series(
             &mut series,
             &faulty_signal_entity(design),
