@@ -11,6 +11,7 @@
 
 pub mod bench;
 pub mod calibrate;
+pub mod cap;
 pub mod convert;
 pub mod detection;
 pub mod isolation;

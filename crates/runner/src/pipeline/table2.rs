@@ -15,6 +15,7 @@ use rayon::prelude::*;
 use super::Progress;
 use super::bench::Bench;
 use super::calibrate::Calibrated;
+use super::cap;
 use super::records::{self, PlantRun, Realisation};
 use crate::design::{Design, PerDesign};
 use crate::results::{CapCause, LoadMdf, MdfAnswer, MdfCell, SearchCap, SignedSearch, Table2};
@@ -375,82 +376,16 @@ impl Searcher<'_> {
             .collect())
     }
 
-    /// The saturation size of an actuator bias of sign `sign` on `sig` at load `load_idx`: the
-    /// distance from the mean actuator position to its mechanical stop, in % of the signal mean
-    /// (the IGV in open loop; `None` where no stop applies).
-    fn saturation(&self, sig: Signal, load_idx: usize, sign: i8) -> Option<(f64, f64)> {
-        if sig != Signal::Alpha {
-            return None;
-        }
-        let position = *self.bench.igv_positions_deg().get(load_idx)?;
-        let spec = self.bench.plant_spec();
-        let headroom = if sign > 0 {
-            spec.igv_max_deg - position
-        } else {
-            position - spec.igv_min_deg
-        }
-        .max(0.0);
-        Some((headroom, 100.0 * headroom / self.bench.mean(sig).abs()))
-    }
-
-    /// The largest size the search of a bias of sign `sign` on `sig` at `load_idx` may try:
-    /// `[mdf].max_pct`, lowered to the saturation size of the actuator, and to the last size at
-    /// which the plant stays in its physical domain (found by bisection between the largest scan
-    /// size the plant survives and the smallest it does not).
+    /// The largest size the search of a bias of sign `sign` on `sig` at `load_idx` may try
+    /// (`cap::effective_cap`: the search limit, the actuator's saturation, the bisected physical
+    /// boundary).
     fn effective_cap(&self, sig: Signal, load_idx: usize, sign: i8) -> anyhow::Result<SearchCap> {
-        let mut cap = SearchCap {
-            size_pct: self.config.max_size_pct,
-            cause: CapCause::SearchLimit,
-        };
-        if let Some((headroom, pct)) = self.saturation(sig, load_idx, sign)
-            && pct < cap.size_pct
-        {
-            cap = SearchCap {
-                size_pct: pct,
-                cause: CapCause::Saturation { headroom },
-            };
-        }
         let signed = |size: f64| f64::from(sign) * size;
-        let Some(mut what) = self.physical_run(sig, load_idx, signed(cap.size_pct))? else {
-            return Ok(cap);
-        };
-        let mut failed_pct = cap.size_pct;
-        let limit = failed_pct;
-        let sizes = fdd::evaluate::scan_sizes(&self.config)?;
-        for &size in sizes.iter().rev().filter(|&&s| s < limit) {
-            match self.physical_run(sig, load_idx, signed(size))? {
-                Some(failure) => {
-                    what = failure;
-                    failed_pct = size;
-                }
-                None => {
-                    // Bisect the boundary between `size` (survived) and `failed_pct` (failed).
-                    let mut survived = size;
-                    for _ in 0..self.config.max_bisections {
-                        if failed_pct - survived <= self.config.rel_tol * failed_pct {
-                            break;
-                        }
-                        let mid = (survived * failed_pct).sqrt();
-                        match self.physical_run(sig, load_idx, signed(mid))? {
-                            Some(failure) => {
-                                what = failure;
-                                failed_pct = mid;
-                            }
-                            None => survived = mid,
-                        }
-                    }
-                    return Ok(SearchCap {
-                        size_pct: survived,
-                        cause: CapCause::Unphysical { what, failed_pct },
-                    });
-                }
-            }
-        }
-        // Even the smallest scan size fails: nothing below it survives.
-        Ok(SearchCap {
-            size_pct: self.config.min_size_pct,
-            cause: CapCause::Unphysical { what, failed_pct },
-        })
+        cap::effective_cap(
+            &self.config,
+            cap::saturation(self.bench, sig, load_idx, sign),
+            |size| self.physical_run(sig, load_idx, signed(size)),
+        )
     }
 
     /// `None` if an actuator bias of `size_pct` keeps the plant in its domain, otherwise what fails.

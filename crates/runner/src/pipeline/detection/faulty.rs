@@ -15,11 +15,12 @@ use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};
 
 use anyhow::Context as _;
-use fdd::evaluate::{Detect, MdfConfig, Outcome, RunReduction, RunWindow, Superposed, scan_sizes};
+use fdd::evaluate::{Detect, MdfConfig, Outcome, RunReduction, RunWindow, Superposed};
 use nalgebra::DMatrix;
 use turbine::{FaultKind, FaultSize, ResolvedFault};
 
 use super::super::bench::Bench;
+use super::super::cap;
 use super::super::records::{self, PlantRun, ProcessDraw, Realisation};
 use super::super::table2::TestSeeds;
 use crate::design::{Design, PerDesign};
@@ -163,38 +164,36 @@ impl<'a> Group<'a> {
         })
     }
 
-    /// The effective cap of the group's search under `config`: `max_size_pct` for a sensor fault;
-    /// for an actuator fault the largest scan size at which the plant stays in its physical
-    /// domain (the noise-free trajectory in open loop, test seed 0's record otherwise), scanning
-    /// down from the top (a coarser boundary than Table 2's bisected one).
+    /// The effective cap of the group's search under `config` (`cap::effective_cap`, as Table 2):
+    /// `max_size_pct` for a sensor fault; for an actuator fault lowered to the actuator's
+    /// saturation (for a drift, the rate that reaches the stop at the end of the record) and to
+    /// the bisected boundary of the plant's physical domain (the noise-free trajectory in open
+    /// loop, test seed 0's record otherwise).
     pub fn cap(&self, config: &MdfConfig) -> anyhow::Result<SearchCap> {
-        let limit = SearchCap {
-            size_pct: config.max_size_pct,
-            cause: CapCause::SearchLimit,
-        };
         if !signal::is_input(self.signal) {
-            return Ok(limit);
+            return Ok(SearchCap {
+                size_pct: config.max_size_pct,
+                cause: CapCause::SearchLimit,
+            });
         }
-        let mut failed: Option<(f64, String)> = None;
-        for &size in scan_sizes(config)?.iter().rev() {
-            match self.physical(size)? {
-                None => {
-                    return Ok(match failed {
-                        None => limit,
-                        Some((failed_pct, what)) => SearchCap {
-                            size_pct: size,
-                            cause: CapCause::Unphysical { what, failed_pct },
-                        },
-                    });
+        let sign = if self.sign < 0.0 { -1 } else { 1 };
+        let saturation = cap::saturation(self.bench, self.signal, self.load_idx, sign).map(|sat| {
+            match self.shape {
+                FaultShape::Abrupt | FaultShape::Intermittent => sat,
+                FaultShape::Drift => {
+                    // The ramp from the onset to the last sample, in minutes.
+                    let layout = self.bench.layout();
+                    let minutes = layout.n_samples.saturating_sub(layout.onset_idx + 1) as f64
+                        * SAMPLE_SECS
+                        / 60.0;
+                    cap::Saturation {
+                        size: sat.size / minutes.max(f64::MIN_POSITIVE),
+                        ..sat
+                    }
                 }
-                Some(what) => failed = Some((size, what)),
             }
-        }
-        let (failed_pct, what) = failed.unwrap_or((config.min_size_pct, String::new()));
-        Ok(SearchCap {
-            size_pct: config.min_size_pct,
-            cause: CapCause::Unphysical { what, failed_pct },
-        })
+        });
+        cap::effective_cap(config, saturation, |size| self.physical(size))
     }
 
     /// `None` if the fault at magnitude `size` keeps the plant in its domain, else what fails.

@@ -3,7 +3,8 @@
 //! both signs; the cell is the worst load's answer of the better sign, as in Table 2. Abrupt and
 //! intermittent sizes are % of the mean, scanned over `[mdf]` `min_pct..max_pct`; drift rates are %
 //! of the mean per minute, scanned over `drift_min_pct_per_min..drift_max_pct_per_min`. Actuator
-//! searches stop at the largest scan size the plant survives (`faulty::Group::cap`); a seed whose
+//! searches stop at the effective cap of Table 2 (`faulty::Group::cap`, `pipeline::cap`: the
+//! actuator's saturation and the bisected boundary of the plant's physical domain); a seed whose
 //! run still leaves the physical domain counts as failed (undetected).
 
 use std::collections::BTreeMap;
