@@ -28,8 +28,10 @@ pub fn protocol(scn: &Scenario, det: &DetectionResults) -> String {
     let mdf = scn.mdf.as_ref();
     format!(
         "Detection study (issue 15), {loop_kind}. Every detector is calibrated on the same {c} fault-free \
-         calibration records (seeds x loads, inspected from T0 to the end of a test window) to the same target \
-         false-alarm probability per test window P_fa = {pfa} with margin κ = {kappa} (decision 7): the bands \
+         calibration records (seeds x loads, inspected from T0 to the end of a test window; the seeds of a load \
+         run on {real} excitation trajectories, seed k on trajectory k mod {real}) to the same target \
+         false-alarm probability per test window P_fa = {pfa} with margin κ = {kappa} (decision 7), for the \
+         test loads pooled (one load can exceed it where its residuals are wider than the others'): the bands \
          `threshold` (the `{rule}` rule, per component, Bonferroni over the components) and `paper` (the paper's \
          single-record (1 + κ) max rule, kept for comparison) take their thresholds from Table 2's calibration; \
          `chi2` (squared Mahalanobis norm, window {w} samples), `cusum` (two-sided per standardised component), \
@@ -40,7 +42,8 @@ pub fn protocol(scn: &Scenario, det: &DetectionResults) -> String {
          S = {s} seeds at every test load (the worst load reported; actuator faults in both signs, the better one), \
          a pre-onset alarm counting as a miss, by {k} log-spaced scan points then bisection (decision 8), searched up \
          to the scan cap ({max} % of the mean; drift rates {dmin} to {dmax} % of the mean per minute), actuator \
-         faults only up to the largest scan size at which the plant stays in its physical domain. Shapes: abrupt (step bias at the onset), drift (ramp from the onset, rate in % of \
+         faults only up to the effective cap of Table 2 (the IGV's saturation, for a drift the rate that \
+         reaches the stop at the end of the record, and the bisected boundary of the plant's physical domain). Shapes: abrupt (step bias at the onset), drift (ramp from the onset, rate in % of \
          the mean per minute, so after the {hor} s horizon it has reached rate x {hor_min} %), intermittent (the step \
          on for {duty} of every {period} s from the onset). Sweeps: abrupt faults at {mult} x the reference MDF (the \
          `threshold` detector's, per design and signal), over every load and seed; P_d with Wilson 95 % intervals; \
@@ -58,6 +61,7 @@ pub fn protocol(scn: &Scenario, det: &DetectionResults) -> String {
             "open loop (sensor faults by superposition, actuator faults through the non-linear plant)"
         },
         c = det.calibration_records,
+        real = scn.calibration.excitation_realisations,
         pfa = det.p_fa_target,
         kappa = det.kappa,
         rule = scn.thresholds.rule.name(),

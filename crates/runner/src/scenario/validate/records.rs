@@ -77,7 +77,10 @@ pub(super) fn calibration(
     )?;
     let excitation_realisations = doc.count(
         &key.key("excitation_realisations"),
-        toml.excitation_realisations.unwrap_or(1),
+        // Default: every calibration seed its own trajectory (independent Monte Carlo samples
+        // of the input-driven model error as well as of the noise), up to the limit.
+        toml.excitation_realisations
+            .unwrap_or_else(|| (seeds as u64).min(limits::MAX_REALISATIONS)),
         1,
         limits::MAX_REALISATIONS,
         "realisations",
