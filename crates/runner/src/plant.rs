@@ -2,6 +2,8 @@
 //! integrator settings, the disturbances, the noise levels and the operating programmes of every
 //! record.
 
+use std::sync::atomic::{AtomicU64, Ordering};
+
 use anyhow::Context;
 use turbine::{
     Amplitude, Connection, Disturbances, Excitation, ExcitationKind as PlantExcitation,
@@ -31,6 +33,18 @@ pub struct PlantSetup {
     pub operation: Operation,
     igv_excitation: Option<Excitation>,
     fuel_excitation: Option<Excitation>,
+    simulated: SampleCounter,
+}
+
+/// Plant samples simulated through one [`PlantSetup`] (atomic, so that parallel simulations add
+/// up; a clone starts from the count of the original).
+#[derive(Debug, Default)]
+struct SampleCounter(AtomicU64);
+
+impl Clone for SampleCounter {
+    fn clone(&self) -> Self {
+        Self(AtomicU64::new(self.0.load(Ordering::Relaxed)))
+    }
 }
 
 impl PlantSetup {
@@ -85,7 +99,23 @@ impl PlantSetup {
             operation,
             igv_excitation,
             fuel_excitation,
+            simulated: SampleCounter::default(),
         })
+    }
+
+    /// The plant samples simulated through this setup so far: every record, trajectory and
+    /// fault run the pipeline asked for, at its full requested length (what
+    /// `scenario::limits::Work` estimates).
+    #[must_use]
+    pub fn simulated_samples(&self) -> u64 {
+        self.simulated.0.load(Ordering::Relaxed)
+    }
+
+    /// Counts `n_samples` simulated plant samples.
+    pub(crate) fn count_simulated(&self, n_samples: usize) {
+        self.simulated
+            .0
+            .fetch_add(n_samples as u64, Ordering::Relaxed);
     }
 
     /// The disturbances of one record: the deterministic ones, and the process disturbances at

@@ -124,6 +124,7 @@ pub fn run_shard(
         timings: vec![StageTime {
             stage: format!("shard {shard}"),
             secs: started.elapsed().as_secs_f64(),
+            plant_samples: 0,
         }],
     };
     let bytes = rmp_serde::to_vec_named(&part).context("encoding the part file")?;
@@ -283,6 +284,7 @@ pub fn merge(inputs: &[PathBuf], out_dir: &Path, progress: bool) -> anyhow::Resu
     timings.push(StageTime {
         stage: "merge: plant and signal means".to_owned(),
         secs: started.elapsed().as_secs_f64(),
+        plant_samples: ctx.shared_plant_samples,
     });
     let results = pipeline::assemble(&ctx, cells, timings)?;
     super::write_results(

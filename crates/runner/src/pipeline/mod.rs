@@ -45,6 +45,8 @@ pub struct Context<'s> {
     pub setup: PlantSetup,
     /// The means that "% of the signal mean" refers to.
     pub means: SignalMeans,
+    /// Plant samples of the shared stage (the reference means).
+    pub shared_plant_samples: u64,
 }
 
 impl<'s> Context<'s> {
@@ -52,7 +54,12 @@ impl<'s> Context<'s> {
     pub fn new(scn: &'s Scenario) -> anyhow::Result<Self> {
         let setup = PlantSetup::new(scn)?;
         let means = records::reference_means(scn, &setup)?;
-        Ok(Self { scn, setup, means })
+        Ok(Self {
+            scn,
+            shared_plant_samples: setup.simulated_samples(),
+            setup,
+            means,
+        })
     }
 }
 
@@ -73,6 +80,7 @@ pub fn run(scn: &Scenario, progress: &dyn Progress) -> anyhow::Result<RunResults
         vec![StageTime {
             stage: "plant and signal means".to_owned(),
             secs: shared_secs,
+            plant_samples: ctx.shared_plant_samples,
         }],
     )
 }
@@ -117,6 +125,9 @@ pub fn assemble(
         .position(|c| c.main)
         .context("the run has no main cell")?;
     let sigmas = ctx.setup.noise(&scn.noise, 1.0)?;
+    let plant_samples = cells.iter().fold(ctx.shared_plant_samples, |sum, cell| {
+        sum.saturating_add(cell.plant_samples)
+    });
     Ok(RunResults {
         scenario: scn.name.clone(),
         signal_means: ctx.means.values.to_vec(),
@@ -130,28 +141,62 @@ pub fn assemble(
         main_cell,
         cells,
         timings,
+        plant_samples,
     })
 }
 
-/// Wall times of named stages.
+/// Wall times of named stages, and the plant samples each simulated (with a setup to count on).
 #[derive(Debug, Default)]
-pub(crate) struct Timings(pub(crate) Vec<StageTime>);
+pub(crate) struct Timings<'a>(pub(crate) Vec<StageTime>, Option<&'a PlantSetup>);
 
-impl Timings {
-    /// Runs `f`, recording its wall time under `stage`.
+impl<'a> Timings<'a> {
+    /// Timings that also count the plant samples `setup` simulates in each stage.
+    pub(crate) fn counting(setup: &'a PlantSetup) -> Self {
+        Self(Vec::new(), Some(setup))
+    }
+
+    /// Runs `f`, recording its wall time (and plant samples) under `stage`.
     pub(crate) fn time<T>(
         &mut self,
         stage: &str,
         f: impl FnOnce() -> anyhow::Result<T>,
     ) -> anyhow::Result<T> {
         let start = Instant::now();
+        let before = self.1.map_or(0, PlantSetup::simulated_samples);
         let res = f();
         self.0.push(StageTime {
             stage: stage.to_owned(),
             secs: start.elapsed().as_secs_f64(),
+            plant_samples: self
+                .1
+                .map_or(0, PlantSetup::simulated_samples)
+                .saturating_sub(before),
         });
         res
     }
+}
+
+/// The loader's limit on the plant samples of a run, checked again once a cell's test records
+/// have their length (the transient lengthened to the slowest observer's can make them much
+/// longer than the file's): the samples simulated so far and the cell's bound
+/// (`scenario::limits::cell_work`) must stay within `MAX_PLANT_SAMPLES`.
+pub fn within_plant_budget(ctx: &Context<'_>, cell: &Cell, layout: &Layout) -> anyhow::Result<()> {
+    use crate::scenario::limits::{MAX_PLANT_SAMPLES, cell_work, window_samples};
+    let bound = cell_work(ctx.scn, cell, layout.n_samples)
+        .iter()
+        .fold(0_u128, |sum, (_, s)| sum.saturating_add(s.plant));
+    let total = bound.saturating_add(u128::from(ctx.setup.simulated_samples()));
+    if total > MAX_PLANT_SAMPLES {
+        anyhow::bail!(
+            "the observers' transient lengthens the test records from the file's {} to {} samples, \
+             so the run would simulate up to {total} plant samples, above the limit of \
+             {MAX_PLANT_SAMPLES}: lower the seeds, loads or search sizes of the scenario, or \
+             records.test.pre_onset_secs and horizon_secs",
+            window_samples(&ctx.scn.test),
+            layout.n_samples
+        );
+    }
+    Ok(())
 }
 
 /// Runs the protocol of one cell.
@@ -161,7 +206,8 @@ pub fn run_cell(
     progress: &dyn Progress,
 ) -> anyhow::Result<CellResult> {
     let scn = ctx.scn;
-    let mut timings = Timings::default();
+    let simulated_before = ctx.setup.simulated_samples();
+    let mut timings = Timings::counting(&ctx.setup);
     let label = format!(
         "noise x{}, process x{}",
         cell.noise_scale, cell.process_scale
@@ -181,6 +227,7 @@ pub fn run_cell(
     progress.note(&format!("{label}: model identified and observers designed"));
     let sigmas = ctx.setup.noise(&scn.noise, cell.noise_scale)?;
     let layout = layout(scn, &ident).with_context(|| format!("{label}: test record layout"))?;
+    within_plant_budget(ctx, cell, &layout).with_context(|| format!("{label}: work"))?;
     let bench = timings
         .time("test and calibration trajectories", || {
             Bench::new(ctx, &ident, sigmas, layout, cell.process_scale)
@@ -272,6 +319,11 @@ pub fn run_cell(
         table2_recordings,
         isolation,
         timings: timings.0,
+        // Cells run one after the other: the setup's count since the cell began is its own.
+        plant_samples: ctx
+            .setup
+            .simulated_samples()
+            .saturating_sub(simulated_before),
     })
 }
 

@@ -230,7 +230,7 @@ fn programme_record(
         stream: noise.process_of(),
         indices: &[],
     };
-    Ok(turbine::simulate(
+    let record = turbine::simulate(
         &setup.plant,
         &programme,
         &process.disturbances(scn, setup),
@@ -238,7 +238,9 @@ fn programme_record(
         &sigmas,
         derive(scn.seed, noise, &[]),
         &setup.settings,
-    )?)
+    )?;
+    setup.count_simulated(record.len());
+    Ok(record)
 }
 
 /// The plant fault of an explicit `[[faults]]` run at `size` in the test layout: its onset at
@@ -286,6 +288,7 @@ pub fn steady_trajectory(
         actuator_faults,
         &setup.settings,
     );
+    setup.count_simulated(n_samples);
     PlantRun::from_result(result)
         .with_context(|| format!("simulating a test trajectory at {load} % load"))
 }
@@ -319,6 +322,7 @@ pub fn steady_record(
         noise_seed,
         &setup.settings,
     );
+    setup.count_simulated(n_samples);
     PlantRun::from_result(result)
         .with_context(|| format!("simulating a test record at {load} % load"))
 }
@@ -348,6 +352,7 @@ pub fn reference_means(scn: &Scenario, setup: &PlantSetup) -> anyhow::Result<Sig
         &setup.settings,
     )
     .context("simulating the identification record for the signal means")?;
+    setup.count_simulated(record.len());
     let mut values = [0.0; turbine::N_SIGNALS];
     let columns = record.commanded_inputs.iter().chain(&record.true_outputs);
     for (value, column) in values.iter_mut().zip(columns) {

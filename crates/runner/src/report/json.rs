@@ -264,6 +264,18 @@ pub struct TimingJson {
     pub wall_time_secs: Named<f64>,
     /// Rayon threads.
     pub threads: usize,
+    /// Plant samples: the loader's estimate (`scenario::limits::Work`, what the limit applies
+    /// to) and the count simulated (a sharded run counts the shared stage once per shard).
+    pub plant_samples: PlantSamplesJson,
+}
+
+/// The plant samples of a run, estimated and simulated.
+#[derive(Debug, Serialize)]
+pub struct PlantSamplesJson {
+    /// `scenario::limits::Work::of(scenario).plant_samples()`.
+    pub estimated: u128,
+    /// Counted by the pipeline.
+    pub simulated: u64,
 }
 
 /// The whole `summary.json`.
@@ -517,6 +529,10 @@ pub fn summary(
         timing: TimingJson {
             wall_time_secs: timings(results, total_secs),
             threads: rayon::current_num_threads(),
+            plant_samples: PlantSamplesJson {
+                estimated: crate::scenario::limits::Work::of(scn).plant_samples(),
+                simulated: results.plant_samples,
+            },
         },
     };
     super::format::json_bytes(&summary)

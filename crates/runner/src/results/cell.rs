@@ -14,6 +14,9 @@ pub struct StageTime {
     pub stage: String,
     /// Wall time, s.
     pub secs: f64,
+    /// Plant samples simulated in the stage.
+    #[serde(default)]
+    pub plant_samples: u64,
 }
 
 /// The sample layout of every test and calibration record of a cell.
@@ -455,4 +458,6 @@ pub struct CellResult {
     pub isolation: Option<IsolationResult>,
     /// Stage wall times, s.
     pub timings: Vec<StageTime>,
+    /// Plant samples the cell simulated (what `scenario::limits::Work` estimates per cell).
+    pub plant_samples: u64,
 }

@@ -62,6 +62,8 @@ pub struct RunResults {
     pub regime_grid: Vec<Vec<usize>>,
     /// Wall time of the stages outside the cells, s.
     pub timings: Vec<StageTime>,
+    /// Plant samples of the whole run: the shared stage (the signal means) once, and every cell.
+    pub plant_samples: u64,
 }
 
 impl RunResults {

@@ -127,6 +127,16 @@ impl Stage {
         }
     }
 
+    /// Whether the stage's count is an upper bound rather than the samples the pipeline
+    /// simulates: the minimal detectable fault searches (every scan size, bisection and seed;
+    /// where the answer lies decides how many run) and the isolation study (its sizes are
+    /// multiples of those answers; a signal without one is not run, and the plant runs are
+    /// shared with Table 2's where the sizes coincide).
+    #[must_use]
+    pub fn is_bound(self) -> bool {
+        matches!(self, Stage::Table2 | Stage::Detection | Stage::Isolation)
+    }
+
     /// Whether the stage runs once per noise scale (rather than once per run).
     #[must_use]
     pub fn per_noise_scale(self) -> bool {
@@ -155,6 +165,15 @@ pub struct Work {
     /// Samples of each stage over the whole run (the per-cell stages summed over the cells).
     pub stages: Vec<(Stage, Samples)>,
 }
+
+/// The stages of every cell, in the order of [`cell_stages`].
+const CELL_STAGES: [Stage; 5] = [
+    Stage::Records,
+    Stage::Trajectories,
+    Stage::Calibration,
+    Stage::FalseAlarms,
+    Stage::Table2,
+];
 
 /// The per-cell stages of one cell: records, trajectories, calibration, false alarms, Table 2.
 fn cell_stages(scenario: &Scenario, counts: &Counts, cell: &Cell) -> [Samples; 5] {
@@ -189,6 +208,25 @@ fn main_only_stages(scenario: &Scenario, counts: &Counts) -> Vec<(Stage, Samples
     if let (Some(study), Some(mdf)) = (&scenario.detection, &scenario.mdf) {
         let per_seed = closed || scenario.plant.process_noise.scale > 0.0;
         stages.push((Stage::Detection, counts.detection(study, mdf, per_seed)));
+    }
+    stages
+}
+
+/// The work of one cell of `scenario` whose test and calibration records have `window` samples
+/// each, as the pipeline lays them out once the cell's observers are designed (the file's
+/// transient lengthened to the slowest observer's, method.md §5; [`Work::of`] uses the file's):
+/// the per-cell stages and, for the main cell, the explicit fault runs and the studies. The
+/// stages without a search are what the pipeline simulates; the searches
+/// ([`Stage::is_bound`]) are their upper bound.
+#[must_use]
+pub fn cell_work(scenario: &Scenario, cell: &Cell, window: usize) -> Vec<(Stage, Samples)> {
+    let counts = Counts::with_window(scenario, window as u128);
+    let mut stages: Vec<(Stage, Samples)> = CELL_STAGES
+        .into_iter()
+        .zip(cell_stages(scenario, &counts, cell))
+        .collect();
+    if cell.main {
+        stages.extend(main_only_stages(scenario, &counts));
     }
     stages
 }
@@ -229,16 +267,10 @@ impl Work {
     pub fn of(scenario: &Scenario) -> Self {
         let cells = super::plan::plan(scenario);
         let counts = Counts::of(scenario);
-        let mut per_cell: Vec<(Stage, Samples)> = [
-            Stage::Records,
-            Stage::Trajectories,
-            Stage::Calibration,
-            Stage::FalseAlarms,
-            Stage::Table2,
-        ]
-        .into_iter()
-        .map(|stage| (stage, Samples::default()))
-        .collect();
+        let mut per_cell: Vec<(Stage, Samples)> = CELL_STAGES
+            .into_iter()
+            .map(|stage| (stage, Samples::default()))
+            .collect();
         for cell in &cells {
             let samples = cell_stages(scenario, &counts, cell);
             for ((_, total), add) in per_cell.iter_mut().zip(samples) {
@@ -281,7 +313,7 @@ impl Work {
 /// Samples of one test window, `max(transient, 50) + pre-onset + horizon`, as the pipeline lays
 /// out its test and calibration records (with the file's transient, at least the floor).
 #[must_use]
-pub(crate) fn window_samples(test: &TestConfig) -> usize {
+pub fn window_samples(test: &TestConfig) -> usize {
     test.transient_samples().max(TRANSIENT_FLOOR_SAMPLES)
         + test.pre_onset_samples()
         + test.horizon_samples()
@@ -321,12 +353,16 @@ fn product(factors: &[u128]) -> u128 {
 
 impl Counts {
     fn of(scenario: &Scenario) -> Self {
+        Self::with_window(scenario, window_samples(&scenario.test) as u128)
+    }
+
+    fn with_window(scenario: &Scenario, window: u128) -> Self {
         let test = &scenario.test;
         Self {
             n_id: scenario.identification_record.n_samples() as u128,
             n_val: scenario.validation_record.n_samples() as u128,
             loads: test.loads_pct.len() as u128,
-            window: window_samples(test) as u128,
+            window,
             calibration_seeds: scenario.calibration.seeds as u128,
             realisations: scenario.calibration.excitation_realisations as u128,
             false_alarm_seeds: test.false_alarm_seeds as u128,

@@ -36,7 +36,7 @@ pub fn study(
     let (Some(study), Some(mdf)) = (&scn.detection, &scn.mdf) else {
         return Ok((None, Vec::new()));
     };
-    let mut clock = Timings::default();
+    let mut clock = Timings::counting(&bench.context().setup);
     let detectors = clock
         .time("detection: calibration", || {
             detectors::calibrate(bench, scn, study, calibrated, progress)
