@@ -979,10 +979,11 @@ fn absurd_work_is_refused_at_once_with_the_limit_in_the_message() {
         (
             "a huge total of seeds times samples",
             limit_doc(
-                "[records.calibration]\nseeds = 100000\n[records.test]\nseeds = 100000\nfalse_alarm_seeds = 100000\nhorizon_secs = 100000.0\n",
+                "[records.calibration]\nseeds = 100000\nexcitation_realisations = 1\n[records.test]\nseeds = 100000\nfalse_alarm_seeds = 100000\nhorizon_secs = 100000.0\n",
             ),
             // Calibration 2*3*C*3*W with C = 100,000 and W = 100 + 600 + 1,000,000: the window
-            // is the factor furthest above its default.
+            // is the factor furthest above its default (one trajectory per load, so that the
+            // plant samples stay within their limit).
             "records.test.horizon_secs",
             "residual samples (the calibration runs: 1,801,260,000,000), more than the limit of 20,000,000,000",
         ),
