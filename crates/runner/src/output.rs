@@ -82,6 +82,26 @@ impl Staging {
         Ok(())
     }
 
+    /// Writes a file into the staging directory through `fill`, which writes its content in parts
+    /// into a buffered writer (for a file too large to build in memory first).
+    pub fn write_with(
+        &mut self,
+        relative: &str,
+        fill: impl FnOnce(&mut dyn Write) -> anyhow::Result<()>,
+    ) -> anyhow::Result<()> {
+        let path = self.path_for(relative)?;
+        let file =
+            fs::File::create(&path).with_context(|| format!("creating {}", path.display()))?;
+        let mut writer = std::io::BufWriter::with_capacity(1 << 20, file);
+        fill(&mut writer).with_context(|| format!("writing {}", path.display()))?;
+        let file = writer
+            .into_inner()
+            .map_err(|err| anyhow::anyhow!("writing {}: {}", path.display(), err.error()))?;
+        file.sync_all()
+            .with_context(|| format!("flushing {}", path.display()))?;
+        Ok(())
+    }
+
     /// Moves every staged file into the output directory (one atomic rename each) and removes the
     /// staging directory. Returns the final paths.
     ///

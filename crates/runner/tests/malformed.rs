@@ -62,7 +62,13 @@ impl Fixture {
     fn new() -> Self {
         let dir = tempfile::tempdir().unwrap();
         let columns = dir.path().join("columns.toml");
-        fs::write(&columns, SYNTHETIC_COLUMNS).unwrap();
+        // Isolation windows of 20 + 120 samples: the held-out 2,400 samples give the 10 the
+        // margin needs.
+        fs::write(
+            &columns,
+            format!("{SYNTHETIC_COLUMNS}[isolation]\nwindow_secs = 60.0\n"),
+        )
+        .unwrap();
         let train = dir.path().join("train.csv");
         let (u, y) = synthetic(8_000, 5, None, None);
         write_synthetic(&train, &u, &y);
@@ -400,6 +406,24 @@ fn columns_cases(fx: &Fixture) -> Vec<Case> {
             fx.columns_with("seed = 3", "seed = 3\nmax_gap_samples = 20000"),
             &["max_gap_samples: 20000 samples exceeds the limit of 10000"],
         ),
+        case(
+            "an isolation confidence outside (0, 1)",
+            I,
+            fx.columns_with(
+                "[calibration]",
+                "[isolation]\nconfidence = 1.5\n[calibration]",
+            ),
+            &["isolation.confidence:"],
+        ),
+        case(
+            "held-out data too short for the isolation windows it asks for",
+            I,
+            fx.columns_with(
+                "[calibration]",
+                "[isolation]\nconfidence = 0.9\n[calibration]",
+            ),
+            &["isolation: the held-out data give 3 fault-free windows of D + L = 20 + 580 samples"],
+        ),
     ]
 }
 
@@ -416,7 +440,39 @@ fn model_cases(fx: &Fixture) -> Vec<Case> {
             "an older schema version",
             M,
             fx.model_with(|v| v["schema_version"] = json!(1)),
-            &["schema_version: schema_version 1 is not supported (this build reads 2"],
+            &["schema_version: schema_version 1 is not supported (this build reads 3 and 2"],
+        ),
+        case(
+            "isolation in a version-2 file",
+            M,
+            fx.model_with(|v| v["schema_version"] = json!(2)),
+            &["isolation: unknown key"],
+        ),
+        case(
+            "an isolation hypothesis that is not the model's",
+            M,
+            fx.model_with(|v| v["isolation"]["hypotheses"][0]["name"] = json!("pump")),
+            &["isolation.hypotheses[0]: is actuator `pump` in `%`, expected the actuator `valve`"],
+        ),
+        case(
+            "an isolation inflation of the wrong shape",
+            M,
+            fx.model_with(|v| {
+                v["isolation"]["designs"]["classical"]["inflation"]
+                    .as_array_mut()
+                    .unwrap()
+                    .pop();
+            }),
+            &["isolation.designs.classical.inflation: has 2 rows, expected 3"],
+        ),
+        case(
+            "an isolation noise covariance that is not positive definite",
+            M,
+            fx.model_with(|v| {
+                v["isolation"]["designs"]["dead_beat"]["noise_covariance"] =
+                    json!([[1.0, 2.0], [2.0, 1.0]]);
+            }),
+            &["isolation.designs.dead_beat.noise_covariance:"],
         ),
         case(
             "an unknown key",

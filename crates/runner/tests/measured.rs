@@ -68,13 +68,19 @@ fn request(kind: RecordKind) -> RecordRequest {
 /// Writes `exported` as the CSV `gtfdd simulate` writes.
 /// The time of the first sample where the CSV's column `column` is non-zero.
 fn onset_secs(csv_path: &Path, column: &str) -> f64 {
+    onset_and_value(csv_path, column).0
+}
+
+/// The time of the first sample where the CSV's column `column` is non-zero, and its value.
+fn onset_and_value(csv_path: &Path, column: &str) -> (f64, f64) {
     let mut reader = ::csv::Reader::from_path(csv_path).unwrap();
     let header = reader.headers().unwrap().clone();
     let idx = header.iter().position(|h| h == column).unwrap();
     for row in reader.records() {
         let row = row.unwrap();
-        if row[idx].parse::<f64>().unwrap() != 0.0 {
-            return row[0].parse().unwrap();
+        let value = row[idx].parse::<f64>().unwrap();
+        if value != 0.0 {
+            return (row[0].parse().unwrap(), value);
         }
     }
     panic!("{column} is never active");
@@ -163,6 +169,10 @@ fn simulate_identify_diagnose_round_trip() {
         assert_eq!(verdict.lines().count(), 1, "{verdict}");
         let onset = onset_secs(&csv_of(name), &format!("fault_{fault}"));
         let summary = read_summary(&diag);
+        assert!(
+            verdict.contains("isolated at the first alarm (glr)"),
+            "{verdict}"
+        );
         for design in Design::ALL {
             let first = summary["designs"][design.name()]["first_alarm_secs"]
                 .as_f64()
@@ -180,6 +190,31 @@ fn simulate_identify_diagnose_round_trip() {
                 design.name()
             );
         }
+        // The isolator names the injected signal in every design: the p_ot sensor bias (whose
+        // model signature is exact: the generator is linear in the measured output) and the IGV
+        // actuator bias (the identified model's signature of a bias on α).
+        // The sensor bias's size (Pa, the value the fault adds to the measurement) is estimated
+        // within twice its interval's width.
+        let (isolated, size) = if name == "sensor" {
+            (
+                "p_ot",
+                Some(onset_and_value(&csv_of(name), &format!("fault_{fault}")).1),
+            )
+        } else {
+            ("alpha", None)
+        };
+        for design in Design::ALL {
+            assert_isolated(&summary, design, isolated, size);
+        }
+        let alarms = fs::read_to_string(diag.join("alarms.csv")).unwrap();
+        assert!(
+            alarms
+                .lines()
+                .next()
+                .unwrap()
+                .contains("isolated_fault,fault_size"),
+            "{alarms}"
+        );
         for file in [
             "residuals.csv",
             "alarms.csv",
@@ -367,12 +402,21 @@ fn a_synthetic_one_input_two_output_system_is_identified_and_its_faults_detected
         ["Tank level [m]", "Outlet temp [K]"]
     );
     assert_eq!(model.file.calibration.method, "block_bootstrap");
-    let cases: [(&str, Actuator, Sensor); 3] = [
-        ("sensor", None, Some((1, 300, 3.0))),
-        ("actuator", Some((300, 1.0)), None),
-        ("free", None, None),
+    let iso = model
+        .file
+        .isolation
+        .as_ref()
+        .expect("identify calibrates the isolation");
+    let names: Vec<&str> = iso.hypotheses.iter().map(|h| h.name.as_str()).collect();
+    assert_eq!(names, ["valve", "level", "temp"]);
+    // (name, actuator, sensor, the hypothesis and size the isolator must give).
+    type Injected = Option<(&'static str, f64)>;
+    let cases: [(&str, Actuator, Sensor, Injected); 3] = [
+        ("sensor", None, Some((1, 300, 3.0)), Some(("temp", 3.0))),
+        ("actuator", Some((300, 1.0)), None, Some(("valve", 1.0))),
+        ("free", None, None, None),
     ];
-    for (name, actuator, sensor) in cases {
+    for (name, actuator, sensor, injected) in cases {
         let data = dir.path().join(format!("{name}.csv"));
         let (u, y) = synthetic(600, 100, actuator, sensor);
         write_synthetic(&data, &u, &y);
@@ -406,7 +450,35 @@ fn a_synthetic_one_input_two_output_system_is_identified_and_its_faults_detected
                     design.name()
                 );
             }
+            if let Some((fault, size)) = injected {
+                assert_isolated(&summary, design, fault, Some(size));
+            }
         }
+    }
+}
+
+/// The isolator's decision at `design`'s first alarm names `fault`; with `size`, the estimate is
+/// within twice its interval's width (about four standard errors: a false failure of order 1e-4
+/// per check) of it.
+fn assert_isolated(summary: &Value, design: Design, fault: &str, size: Option<f64>) {
+    let decision = &summary["designs"][design.name()]["first_alarm_isolation"];
+    assert_eq!(
+        decision["isolated_fault"].as_str(),
+        Some(fault),
+        "{}: {decision}",
+        design.name()
+    );
+    if let Some(size) = size {
+        let (value, lower, upper) = (
+            decision["size"].as_f64().unwrap(),
+            decision["size_lower"].as_f64().unwrap(),
+            decision["size_upper"].as_f64().unwrap(),
+        );
+        assert!(
+            lower <= value && value <= upper && (value - size).abs() <= 2.0 * (upper - lower),
+            "{}: size {value} [{lower}, {upper}], injected {size}",
+            design.name()
+        );
     }
 }
 

@@ -313,6 +313,25 @@ impl SizeEstimator {
             })
     }
 
+    /// The estimator with the variance inflation `κ_j(n)` of an earlier calibration (e.g. a
+    /// stored [`crate::isolate::GlrCalibration::glr`]): `s (L + 1)` values, `κ_j(n)` at
+    /// `[j (L + 1) + n]` as [`Self::inflation`] reads them. Where the signature has no energy
+    /// yet, or a value is not finite, `κ = 1` is kept (as the calibration does).
+    ///
+    /// # Errors
+    /// [`IsolateError::Length`] for another number of values.
+    pub fn with_inflation(mut self, inflation: Vec<f64>) -> Result<Self, IsolateError> {
+        if inflation.len() != self.inflation.len() {
+            return Err(IsolateError::Length {
+                name: "variance inflation",
+                len: inflation.len(),
+                expected: self.inflation.len(),
+            });
+        }
+        self.set_inflation(inflation);
+        Ok(self)
+    }
+
     /// Replaces the variance inflation (`s (L + 1)` values, checked by the caller); where the
     /// signature has no energy yet (`E_j(n) = 0`, e.g. the first lag of an input fault, which
     /// has no direct feedthrough) the statistic carries no information and `κ = 1` is kept.
@@ -680,6 +699,29 @@ mod tests {
         }
         assert_eq!(est.n_components(), 2);
         r
+    }
+
+    #[test]
+    fn a_stored_inflation_gives_back_the_same_estimator() {
+        let est = estimator(20, 2);
+        let (s, window) = (est.n_hypotheses(), est.window_samples());
+        let values: Vec<f64> = (0..s * (window + 1))
+            .map(|i| 1.0 + i as f64 / 8.0)
+            .collect();
+        let mut calibrated = est.clone();
+        calibrated.set_inflation(values.clone());
+        let stored: Vec<f64> = (0..s)
+            .flat_map(|j| (0..=window).map(move |n| (j, n)))
+            .map(|(j, n)| calibrated.inflation(j, n).unwrap())
+            .collect();
+        // n = 0 has no energy yet: κ = 1 is kept, the rest is the given table.
+        assert_eq!(stored[0], 1.0);
+        assert_eq!(&stored[1..], &values[1..]);
+        assert_eq!(est.clone().with_inflation(stored).unwrap(), calibrated);
+        assert!(matches!(
+            est.with_inflation(vec![1.0; 3]),
+            Err(IsolateError::Length { len: 3, .. })
+        ));
     }
 
     #[test]

@@ -71,6 +71,9 @@ pub fn diagnose(
         outputs,
     )?;
     let mut staging = Staging::new(out_dir)?;
+    staging.write_with("residuals.csv", |out| {
+        diagnose::write_residuals_csv(&model, &diagnosis, out)
+    })?;
     stage_all(&mut staging, &artifacts)?;
     staging.commit()?;
     Ok(diagnose::verdict_line(&model, &diagnosis))

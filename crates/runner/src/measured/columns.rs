@@ -11,13 +11,16 @@ use std::path::Path;
 use toml::Spanned;
 use toml::de::DeValue;
 
-use super::spec::{COLUMNS_SCHEMA_VERSION, CalibrationToml, ChannelToml, ColumnsToml};
+use super::spec::{
+    COLUMNS_SCHEMA_VERSION, CalibrationToml, ChannelToml, ColumnsToml, IsolationToml,
+};
 use crate::locate::KeyPath;
 use crate::pipeline::model::ModelSettings;
 use crate::results::ModelFile;
 use crate::scenario::limits::MAX_FILE_BYTES;
 use crate::scenario::{
-    Doc, ScenarioError, ThresholdConfig, quoted, toml_error, validate_detection, validate_model,
+    Doc, GlrSettings, ScenarioError, ThresholdConfig, quoted, toml_error, validate_detection,
+    validate_isolation, validate_model,
 };
 
 /// Most input or output channels of a mapping.
@@ -182,8 +185,27 @@ pub struct ColumnsConfig {
     pub thresholds: ThresholdConfig,
     /// Calibration from the data.
     pub calibration: DataCalibration,
+    /// The isolator's settings (`None`: `[isolation] enabled = false`).
+    pub isolation: Option<DataIsolation>,
     /// Master seed.
     pub seed: u64,
+}
+
+/// `[isolation]` resolved: the `glr` scheme's settings, in samples.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DataIsolation {
+    /// Isolation window `L` from the alarm, samples.
+    pub window_samples: usize,
+    /// Largest onset lag `D` before the alarm, samples.
+    pub max_onset_lag_samples: usize,
+    /// Confidence level of the size intervals, `0 < c < 1`.
+    pub confidence: f64,
+    /// The margin rule and `n_min` (`[isolation.glr]`, as in scenarios).
+    pub glr: GlrSettings,
+    /// The COLUMNS.toml whose `[isolation]` table asks for the isolator: then held-out data too
+    /// short for it are an error naming that file; without the table (`None`), `gtfdd identify`
+    /// writes the model without isolation and says why.
+    pub required_by: Option<String>,
 }
 
 impl ColumnsConfig {
@@ -282,11 +304,19 @@ pub fn parse(path: &str, source: &str) -> Result<ColumnsConfig, ScenarioError> {
         &map,
         &thresholds,
     )?;
+    let isolation = isolation(
+        &doc,
+        &root.key("isolation"),
+        toml.isolation.unwrap_or_default(),
+        &map,
+        &calibration,
+    )?;
     Ok(ColumnsConfig {
         model: ModelSettings::new(seed, clustering, identification, observers),
         map,
         thresholds,
         calibration,
+        isolation,
         seed,
     })
 }
@@ -301,6 +331,7 @@ fn check_shapes(doc: &Doc<'_>) -> Result<(), ScenarioError> {
         "observers",
         "thresholds",
         "calibration",
+        "isolation",
     ] {
         if let Some(DeValue::Array(_)) = doc.locator.value(&root.key(key)).map(Spanned::get_ref) {
             return Err(doc.err(
@@ -308,6 +339,13 @@ fn check_shapes(doc: &Doc<'_>) -> Result<(), ScenarioError> {
                 format!("invalid type: array, expected a table: write `[{key}]`"),
             ));
         }
+    }
+    let glr = root.key("isolation").key("glr");
+    if let Some(DeValue::Array(_)) = doc.locator.value(&glr).map(Spanned::get_ref) {
+        return Err(doc.err(
+            &glr,
+            "invalid type: array, expected a table: write `[isolation.glr]`",
+        ));
     }
     for key in ["inputs", "outputs"] {
         match doc.locator.value(&root.key(key)).map(Spanned::get_ref) {
@@ -524,6 +562,61 @@ fn calibration(
         block_samples,
         replicates,
     })
+}
+
+/// Default onset lags `D` of the isolator, samples (fdd's `EstimatorConfig::standard`).
+const DEFAULT_ONSET_LAG_SAMPLES: usize = 20;
+
+/// Default longest isolation window `L`, samples (fdd's `EstimatorConfig::standard`).
+const DEFAULT_ISOLATION_WINDOW_SAMPLES: usize = 600;
+
+/// `[isolation]`: by default `D = min(20, W / 4)` samples and `L = min(600, W - D)` samples for
+/// the calibration window `W`, so that every calibration window holds one isolation window.
+fn isolation(
+    doc: &Doc<'_>,
+    key: &KeyPath,
+    toml: IsolationToml,
+    map: &ColumnMap,
+    calibration: &DataCalibration,
+) -> Result<Option<DataIsolation>, ScenarioError> {
+    if toml.enabled == Some(false) {
+        return Ok(None);
+    }
+    let required_by = doc.locator.value(key).map(|_| doc.path.to_owned());
+    let step = map.sample_secs;
+    let samples_of = |secs: f64| (secs / step).round() as usize;
+    let w = calibration.window_samples;
+    let lag_default = DEFAULT_ONSET_LAG_SAMPLES.min(w / 4);
+    let max_onset_lag_samples = samples_of(doc.range(
+        &key.key("max_onset_lag_secs"),
+        toml.max_onset_lag_secs.unwrap_or(lag_default as f64 * step),
+        0.0,
+        1.0e6,
+    )?);
+    let window_default =
+        DEFAULT_ISOLATION_WINDOW_SAMPLES.min(w.saturating_sub(max_onset_lag_samples));
+    let window_samples = samples_of(
+        doc.above(
+            &key.key("window_secs"),
+            toml.window_secs
+                .unwrap_or(window_default.max(1) as f64 * step),
+            0.0,
+            1.0e6,
+        )?,
+    )
+    .max(1);
+    Ok(Some(DataIsolation {
+        window_samples,
+        max_onset_lag_samples,
+        confidence: validate_isolation::confidence(doc, &key.key("confidence"), toml.confidence)?,
+        glr: validate_isolation::glr(
+            doc,
+            &key.key("glr"),
+            toml.glr.unwrap_or_default(),
+            window_samples,
+        )?,
+        required_by,
+    }))
 }
 
 #[cfg(test)]

@@ -12,7 +12,7 @@
 //! cell, the column, and says what is wrong and what was expected. Nothing is written when
 //! reading fails.
 
-use std::io::Read as _;
+use std::io::{BufRead as _, Read as _};
 use std::path::Path;
 
 use nalgebra::DMatrix;
@@ -149,21 +149,30 @@ impl CsvRecord {
 /// time stamps that are not finite, do not increase or are not uniform (with the expected step).
 pub fn read(path: &Path, map: &ColumnMap) -> Result<CsvRecord, CsvError> {
     let shown = path.display().to_string();
-    let bytes = read_bounded(path, MAX_CSV_BYTES).map_err(|err| match err {
-        Bounded::Io(source) => CsvError::Io {
-            path: shown.clone(),
-            source,
-        },
-        Bounded::TooLarge(len) => CsvError::File {
-            path: shown.clone(),
-            message: format!(
-                "the file has {} bytes, more than the limit of {} bytes",
-                grouped(u128::from(len)),
-                grouped(u128::from(MAX_CSV_BYTES))
-            ),
-        },
-    })?;
-    parse(&shown, &bytes, map)
+    let io_err = |source| CsvError::Io {
+        path: shown.clone(),
+        source,
+    };
+    let too_large = |len: u64| CsvError::File {
+        path: shown.clone(),
+        message: format!(
+            "the file has {} bytes, more than the limit of {} bytes",
+            grouped(u128::from(len)),
+            grouped(u128::from(MAX_CSV_BYTES))
+        ),
+    };
+    let file = std::fs::File::open(path).map_err(io_err)?;
+    let len = file.metadata().map_err(io_err)?.len();
+    if len > MAX_CSV_BYTES {
+        return Err(too_large(len));
+    }
+    // Streamed through the CSV reader's own buffer (no copy of the whole file in memory); at most
+    // one byte past the limit is read, so an endless device is refused as well.
+    let (record, n_bytes) = parse_reader(&shown, file.take(MAX_CSV_BYTES + 1), map)?;
+    if n_bytes > MAX_CSV_BYTES {
+        return Err(too_large(n_bytes));
+    }
+    Ok(record)
 }
 
 /// Column indices of the mapped channels in the header.
@@ -178,15 +187,40 @@ struct Layout {
 /// # Errors
 /// As [`read`].
 pub fn parse(path: &str, bytes: &[u8], map: &ColumnMap) -> Result<CsvRecord, CsvError> {
+    parse_reader(path, bytes, map).map(|(record, _)| record)
+}
+
+/// Buffer of the streamed CSV reader, bytes.
+const READ_BUFFER_BYTES: usize = 1 << 20;
+
+/// Parses a CSV stream (see [`read`]): the record and the bytes read.
+fn parse_reader(
+    path: &str,
+    source: impl std::io::Read,
+    map: &ColumnMap,
+) -> Result<(CsvRecord, u64), CsvError> {
     let file_err = |message: String| CsvError::File {
         path: path.to_owned(),
         message,
     };
-    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+    let mut source = std::io::BufReader::with_capacity(READ_BUFFER_BYTES, source);
+    // A UTF-8 byte-order mark is skipped (its 3 bytes are in the first buffer of any file that
+    // has one).
+    let buffered = source.fill_buf().map_err(|source| CsvError::Io {
+        path: path.to_owned(),
+        source,
+    })?;
+    let bom = if buffered.starts_with(b"\xEF\xBB\xBF") {
+        3
+    } else {
+        0
+    };
+    source.consume(bom);
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(false)
         .flexible(true)
-        .from_reader(bytes);
+        .buffer_capacity(READ_BUFFER_BYTES)
+        .from_reader(source);
     let mut record = csv::ByteRecord::new();
     let header = match reader.read_byte_record(&mut record) {
         Ok(true) => record.clone(),
@@ -195,7 +229,7 @@ pub fn parse(path: &str, bytes: &[u8], map: &ColumnMap) -> Result<CsvRecord, Csv
                 "the file is empty: it needs a header row".to_owned(),
             ));
         }
-        Err(err) => return Err(csv_error(path, &err)),
+        Err(err) => return Err(csv_error(path, err)),
     };
     let layout = header_layout(path, &header, map)?;
     let n_channels = layout.channels.len();
@@ -213,7 +247,7 @@ pub fn parse(path: &str, bytes: &[u8], map: &ColumnMap) -> Result<CsvRecord, Csv
         match reader.read_byte_record(&mut record) {
             Ok(true) => {}
             Ok(false) => break,
-            Err(err) => return Err(csv_error(path, &err)),
+            Err(err) => return Err(csv_error(path, err)),
         }
         let row = record.position().map_or(0, csv::Position::line);
         if record.len() == 1 && record.get(0).is_some_and(<[u8]>::is_empty) {
@@ -308,7 +342,8 @@ pub fn parse(path: &str, bytes: &[u8], map: &ColumnMap) -> Result<CsvRecord, Csv
     let n = rows.len();
     let r = map.n_inputs();
     let (input_values, output_values) = values.split_at(r);
-    Ok(CsvRecord {
+    let n_bytes = reader.position().byte() + bom as u64;
+    let record = CsvRecord {
         path: path.to_owned(),
         time_secs,
         inputs: DMatrix::from_iterator(n, r, input_values.iter().flatten().copied()),
@@ -319,7 +354,8 @@ pub fn parse(path: &str, bytes: &[u8], map: &ColumnMap) -> Result<CsvRecord, Csv
         ),
         interpolated_samples,
         rows,
-    })
+    };
+    Ok((record, n_bytes))
 }
 
 /// The positions of the mapped columns, after checking the header.
@@ -555,12 +591,19 @@ fn interpolate(
 }
 
 /// A located error of the CSV reader (malformed quoting, invalid UTF-8 in a field).
-fn csv_error(path: &str, err: &csv::Error) -> CsvError {
+fn csv_error(path: &str, err: csv::Error) -> CsvError {
     let row = err.position().map_or(0, csv::Position::line);
-    CsvError::Row {
-        path: path.to_owned(),
-        row,
-        message: err.to_string(),
+    let message = err.to_string();
+    match err.into_kind() {
+        csv::ErrorKind::Io(source) => CsvError::Io {
+            path: path.to_owned(),
+            source,
+        },
+        _ => CsvError::Row {
+            path: path.to_owned(),
+            row,
+            message,
+        },
     }
 }
 

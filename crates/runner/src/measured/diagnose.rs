@@ -14,6 +14,7 @@ use std::fmt::Write as _;
 
 use anyhow::Context as _;
 use fdd::evaluate::{AlarmEvent, Window};
+use fdd::isolate::Decision;
 use nalgebra::DMatrix;
 use serde::Serialize;
 
@@ -22,6 +23,7 @@ use super::csv::CsvRecord;
 use super::model::Model;
 use crate::design::{Design, PerDesign};
 use crate::figures::{ResidualFigure, ResidualPanel};
+use crate::pipeline::residuals::Residualiser;
 use crate::recording::{
     Arrangement, Block, EVENTS_ENTITY, Event, Layout, Level, LoggedRun, Property, Series, Style,
     ViewKind,
@@ -44,6 +46,9 @@ pub struct DesignVerdict {
     pub events: Vec<AlarmEvent>,
     /// Alarm samples.
     pub n_alarm_samples: usize,
+    /// The isolator's decision on each event, in event order (empty when the model has no
+    /// isolation).
+    pub isolations: Vec<Decision>,
 }
 
 /// One component out of its band at the start of an alarm event.
@@ -59,6 +64,8 @@ pub struct AlarmRow {
     pub component_idx: usize,
     /// Residual at the event's first sample, % of mean.
     pub residual_pct: f64,
+    /// The isolator's decision on the event (`None` when the model has no isolation).
+    pub isolation: Option<Decision>,
 }
 
 /// Residuals and alarms of every design on one record.
@@ -152,11 +159,7 @@ pub fn diagnose(model: &Model, record: CsvRecord) -> anyhow::Result<Diagnosis> {
             record.path
         );
     }
-    let residuals = PerDesign::try_from_fn(|design| {
-        model.designs[design]
-            .run_raw(&record.inputs, &record.outputs)
-            .with_context(|| format!("residuals of the {} design", design.name()))
-    })?;
+    let residuals = Residualiser::run_raw_all(&model.designs, &record.inputs, &record.outputs)?;
     let window = Window::new(t0, n - t0);
     let mut alarms = Vec::new();
     let verdicts = PerDesign::try_from_fn(|design| -> anyhow::Result<DesignVerdict> {
@@ -165,7 +168,17 @@ pub fn diagnose(model: &Model, record: CsvRecord) -> anyhow::Result<Diagnosis> {
         let series = detector.alarms(res, window)?;
         let events = series.events();
         let thresholds = detector.thresholds();
-        for event in &events {
+        // The isolator at every event's first sample (the window of L samples from it, and the
+        // D onset lags before it).
+        let isolations = match &model.isolators {
+            Some(isolators) => events
+                .iter()
+                .map(|event| isolators[design].isolate(res, event.start_idx))
+                .collect::<Result<Vec<_>, _>>()
+                .with_context(|| format!("isolation in the {} design", design.name()))?,
+            None => Vec::new(),
+        };
+        for (event_idx, event) in events.iter().enumerate() {
             for k in 0..thresholds.n_components() {
                 let value = res[(event.start_idx, k)];
                 if thresholds.exceeds(k, value) {
@@ -175,6 +188,7 @@ pub fn diagnose(model: &Model, record: CsvRecord) -> anyhow::Result<Diagnosis> {
                         end_idx: event.end_idx,
                         component_idx: k,
                         residual_pct: value,
+                        isolation: isolations.get(event_idx).copied(),
                     });
                 }
             }
@@ -183,6 +197,7 @@ pub fn diagnose(model: &Model, record: CsvRecord) -> anyhow::Result<Diagnosis> {
             first_alarm_idx: events.first().map(|e| e.start_idx),
             n_alarm_samples: series.n_alarm_samples(),
             events,
+            isolations,
         })
     })?;
     Ok(Diagnosis {
@@ -220,7 +235,7 @@ struct SummaryJson<'a> {
     expected_false_alarm_windows: f64,
     fault_detected: bool,
     designs: PerDesign<DesignJson>,
-    isolation: &'static str,
+    isolation: IsolationJson,
     recording: String,
     units: &'static str,
 }
@@ -232,10 +247,66 @@ struct DesignJson {
     first_alarm_components: Vec<String>,
     events: usize,
     alarm_samples: usize,
+    /// The isolator's decision on the first alarm event (`null` without an alarm or isolation).
+    first_alarm_isolation: Option<DecisionJson>,
 }
 
-/// The files of a diagnosis: `residuals.csv`, `alarms.csv`, `summary.json`, the figures and the
-/// recording.
+/// `summary.json`'s `isolation`.
+#[derive(Debug, Serialize)]
+struct IsolationJson {
+    /// `glr`, or `null` when the model has no isolation.
+    scheme: Option<String>,
+    /// The hypotheses in order, or empty.
+    hypotheses: Vec<String>,
+    /// In words.
+    note: String,
+}
+
+/// One isolation decision in `summary.json`.
+#[derive(Debug, Serialize)]
+struct DecisionJson {
+    isolated_fault: String,
+    best: String,
+    size: f64,
+    size_lower: f64,
+    size_upper: f64,
+    confidence: f64,
+    unit: String,
+    decided_secs: f64,
+}
+
+/// The hypothesis named by `decision` (`unknown` when none is distinguished).
+fn isolated_name(model: &Model, decision: &Decision) -> String {
+    decision
+        .hypothesis()
+        .and_then(|j| hypothesis(model, j))
+        .map_or_else(|| "unknown".to_owned(), |h| h.name.clone())
+}
+
+fn hypothesis(model: &Model, j: usize) -> Option<&crate::results::HypothesisEntry> {
+    model.file.isolation.as_ref()?.hypotheses.get(j)
+}
+
+fn decision_json(model: &Model, record: &CsvRecord, decision: &Decision) -> DecisionJson {
+    let best = hypothesis(model, decision.best.hypothesis_idx);
+    DecisionJson {
+        isolated_fault: isolated_name(model, decision),
+        best: best.map_or_else(String::new, |h| h.name.clone()),
+        size: decision.size.value,
+        size_lower: decision.size.lower,
+        size_upper: decision.size.upper,
+        confidence: decision.size.confidence,
+        unit: best.map_or_else(String::new, |h| h.unit.clone()),
+        decided_secs: record
+            .time_secs
+            .get(decision.decided_idx)
+            .copied()
+            .unwrap_or(f64::NAN),
+    }
+}
+
+/// The files of a diagnosis but `residuals.csv` (which [`write_residuals_csv`] streams):
+/// `alarms.csv`, `summary.json`, the figures and the recording.
 ///
 /// # Errors
 /// On a formatting failure.
@@ -245,10 +316,7 @@ pub fn artifacts(
     diagnosis: &Diagnosis,
     outputs: DiagnoseOutputs,
 ) -> anyhow::Result<Vec<Artifact>> {
-    let mut out = vec![
-        bytes("residuals.csv", residuals_csv(model, diagnosis)?),
-        bytes("alarms.csv", alarms_csv(model, diagnosis)?),
-    ];
+    let mut out = vec![bytes("alarms.csv", alarms_csv(model, diagnosis)?)];
     if outputs.figures {
         for design in Design::ALL {
             out.push(Artifact {
@@ -292,8 +360,30 @@ pub fn artifacts(
             first_alarm_components: first_components(model, diagnosis, design),
             events: v.events.len(),
             alarm_samples: v.n_alarm_samples,
+            first_alarm_isolation: v
+                .isolations
+                .first()
+                .map(|d| decision_json(model, record, d)),
         }),
-        isolation: "not available: alarms name the components out of band, not the faulty signal",
+        isolation: match &model.file.isolation {
+            Some(iso) => IsolationJson {
+                scheme: Some(iso.scheme.clone()),
+                hypotheses: iso.hypotheses.iter().map(|h| h.name.clone()).collect(),
+                note: format!(
+                    "at every alarm event: a bias on each input (actuator) or output (sensor), sizes in the \
+                     channel's unit with {} % intervals; `unknown` when no hypothesis stands out by the \
+                     calibrated margin",
+                    100.0 * iso.confidence
+                ),
+            },
+            None => IsolationJson {
+                scheme: None,
+                hypotheses: Vec::new(),
+                note: "not available: the model has no `isolation` (identified with [isolation] enabled = false, \
+                       or written by `gtfdd run`); alarms name the components out of band, not the faulty signal"
+                    .to_owned(),
+            },
+        },
         recording,
         units: "residuals in % of the signal means; times in s; rows are lines of the data file (header = 1)",
     };
@@ -322,33 +412,67 @@ fn first_components(model: &Model, diagnosis: &Diagnosis, design: Design) -> Vec
         .collect()
 }
 
-/// `time_secs`, then `<design>_<output>` for every design and output (% of mean).
-fn residuals_csv(model: &Model, diagnosis: &Diagnosis) -> anyhow::Result<Vec<u8>> {
+/// Writes `residuals.csv`: `time_secs`, then `<design>_<output>` for every design and output
+/// (% of mean), each number in its shortest round-trip form (`ryu`, as the `csv` crate writes an
+/// `f64`: reading it back gives the same `f64`). The rows are formatted into a buffer of about
+/// [`RESIDUALS_CHUNK_BYTES`] handed to `out` when full (a 6-output record of 10^6 rows is 19 x
+/// 10^6 numbers, about 390 MB: formatting them is the largest part of `gtfdd diagnose`'s time).
+///
+/// # Errors
+/// When `out` fails.
+pub fn write_residuals_csv(
+    model: &Model,
+    diagnosis: &Diagnosis,
+    out: &mut dyn std::io::Write,
+) -> anyhow::Result<()> {
     let m = model.n_outputs();
     let n = diagnosis.record.n_samples();
-    let mut writer = csv::Writer::from_writer(Vec::with_capacity(n * (1 + 3 * m) * 16));
     let mut header = vec!["time_secs".to_owned()];
     for design in Design::ALL {
         for name in &model.file.outputs {
             header.push(format!("{}_{name}", design.name()));
         }
     }
+    // The header through the csv writer (it quotes names that need it); numbers never need
+    // quoting, so the rows are written directly.
+    let mut writer = csv::Writer::from_writer(Vec::new());
     writer.write_record(&header)?;
-    let mut row = vec![0.0; 1 + 3 * m];
-    for t in 0..n {
-        row[0] = diagnosis.record.time_secs[t];
-        for (d, design) in Design::ALL.into_iter().enumerate() {
-            let res = &diagnosis.residuals[design];
-            for k in 0..m {
-                row[1 + d * m + k] = res[(t, k)];
-            }
-        }
-        writer.serialize(&row[..])?;
-    }
-    writer
+    let mut chunk = writer
         .into_inner()
-        .map_err(|err| anyhow::anyhow!("formatting residuals.csv: {err}"))
+        .map_err(|err| anyhow::anyhow!("formatting residuals.csv: {err}"))?;
+    chunk.reserve(RESIDUALS_CHUNK_BYTES + (1 + 3 * m) * (MAX_NUMBER_BYTES + 1));
+    // Column-major: column k of a design's `N x m` matrix is one contiguous slice.
+    let columns: Vec<&[f64]> = Design::ALL
+        .iter()
+        .flat_map(|&design| {
+            diagnosis.residuals[design]
+                .as_slice()
+                .chunks_exact(n.max(1))
+        })
+        .collect();
+    let mut number = ryu::Buffer::new();
+    for (t, &time) in diagnosis.record.time_secs.iter().enumerate() {
+        chunk.extend_from_slice(number.format(time).as_bytes());
+        for column in &columns {
+            chunk.push(b',');
+            let value = column.get(t).copied().unwrap_or(f64::NAN);
+            chunk.extend_from_slice(number.format(value).as_bytes());
+        }
+        chunk.push(b'\n');
+        if chunk.len() >= RESIDUALS_CHUNK_BYTES {
+            out.write_all(&chunk)?;
+            chunk.clear();
+        }
+    }
+    out.write_all(&chunk)?;
+    Ok(())
 }
+
+/// The formatting buffer of [`write_residuals_csv`], bytes.
+const RESIDUALS_CHUNK_BYTES: usize = 1 << 20;
+
+/// Longest shortest-round-trip form of an `f64` (`-1.2345678901234567e-308`), bytes.
+const MAX_NUMBER_BYTES: usize = 24;
 
 /// One row per component out of band at the start of an alarm event.
 fn alarms_csv(model: &Model, diagnosis: &Diagnosis) -> anyhow::Result<Vec<u8>> {
@@ -365,13 +489,18 @@ fn alarms_csv(model: &Model, diagnosis: &Diagnosis) -> anyhow::Result<Vec<u8>> {
         "end_time_secs",
         "alarm_samples",
         "isolated_fault",
+        "fault_size",
+        "fault_size_lower",
+        "fault_size_upper",
+        "fault_size_unit",
+        "isolated_time_secs",
     ])?;
     let record = &diagnosis.record;
     for alarm in &diagnosis.alarms {
         let thresholds = model.detectors[alarm.design].thresholds();
         let k = alarm.component_idx;
         let last = alarm.end_idx.saturating_sub(1).min(record.n_samples() - 1);
-        writer.write_record([
+        let mut fields = vec![
             record.time_secs[alarm.start_idx].to_string(),
             record.rows[alarm.start_idx].to_string(),
             alarm.design.name().to_owned(),
@@ -382,8 +511,19 @@ fn alarms_csv(model: &Model, diagnosis: &Diagnosis) -> anyhow::Result<Vec<u8>> {
             thresholds.tau()[k].to_string(),
             record.time_secs[last].to_string(),
             (alarm.end_idx - alarm.start_idx).to_string(),
-            String::new(),
-        ])?;
+        ];
+        match alarm.isolation.map(|d| decision_json(model, record, &d)) {
+            Some(d) => fields.extend([
+                d.isolated_fault,
+                d.size.to_string(),
+                d.size_lower.to_string(),
+                d.size_upper.to_string(),
+                d.unit,
+                d.decided_secs.to_string(),
+            ]),
+            None => fields.extend(std::iter::repeat_n(String::new(), 6)),
+        }
+        writer.write_record(&fields)?;
     }
     writer
         .into_inner()
@@ -642,5 +782,42 @@ pub fn verdict_line(model: &Model, diagnosis: &Diagnosis) -> String {
         .map(|(design, t)| format!("{} {} s", design.name(), record.time_secs[*t]))
         .collect();
     let _ = write!(text, "{})", parts.join(", "));
+    match &model.file.isolation {
+        None => text.push_str("; isolation not available (the model has none)"),
+        Some(iso) => {
+            let decisions: Vec<String> = diagnosis
+                .verdicts
+                .iter()
+                .filter_map(|(design, v)| {
+                    v.isolations.first().map(|d| {
+                        let name = isolated_name(model, d);
+                        let kind = d
+                            .hypothesis()
+                            .and_then(|j| hypothesis(model, j))
+                            .map_or("", |h| h.kind.as_str());
+                        match hypothesis(model, d.best.hypothesis_idx).filter(|_| !kind.is_empty())
+                        {
+                            Some(h) => format!(
+                                "{} {name} ({kind} bias {:.4} {}, {} % interval [{:.4}, {:.4}])",
+                                design.name(),
+                                d.size.value,
+                                h.unit,
+                                100.0 * iso.confidence,
+                                d.size.lower,
+                                d.size.upper
+                            ),
+                            None => format!("{} {name}", design.name()),
+                        }
+                    })
+                })
+                .collect();
+            let _ = write!(
+                text,
+                "; isolated at the first alarm ({}): {}",
+                iso.scheme,
+                decisions.join(", ")
+            );
+        }
+    }
     text
 }

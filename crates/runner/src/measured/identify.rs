@@ -6,7 +6,8 @@
 //! a bias of order `n / N` on the fit: prefer few long records). Steps 2-3 of the protocol run
 //! through the pipeline's own [`identify_data`] (clustering, common Q, P and regional D_i,
 //! validation on the held-out data, realisation, E*, the designs); the thresholds are calibrated
-//! on the held-out residuals ([`super::calibrate`]).
+//! on the held-out residuals ([`super::calibrate`]), and so is the `glr` isolator
+//! ([`super::isolation`]).
 
 use anyhow::Context as _;
 use fdd::IoData;
@@ -15,9 +16,10 @@ use nalgebra::DMatrix;
 use super::calibrate::{self, DataThresholds};
 use super::columns::{ColumnMap, ColumnsConfig};
 use super::csv::CsvRecord;
+use super::isolation;
 use crate::pipeline::convert::{self, ModelContext};
 use crate::pipeline::model::{Identified, identify_data, observer_transient};
-use crate::results::{DataSource, DetectionSettings, ModelFile};
+use crate::results::{DataSource, DetectionSettings, ModelFile, standard_hypotheses};
 
 /// The model file's `scenario` for a model identified from measured data.
 pub const MEASURED_SOURCE: &str = "measured";
@@ -35,6 +37,8 @@ pub struct IdentifyOutcome {
     pub n_identification: usize,
     /// Held-out samples.
     pub n_held_out: usize,
+    /// Why the model has no isolation (`None` when it has).
+    pub isolation_note: Option<String>,
 }
 
 /// Joins records (same mapping) into one data set.
@@ -198,10 +202,55 @@ pub fn identify(
         calibration: thresholds.info.clone(),
         data: sources,
     };
-    let model = convert::model_file(&identified, &thresholds.thresholds, context);
+    let mut model = convert::model_file(&identified, &thresholds.thresholds, context);
+    let lengths: Vec<usize> = held.iter().map(|r| r.n_samples()).collect();
+    let mut isolation_note = None;
+    let settings = match &config.isolation {
+        None => {
+            isolation_note = Some("not calibrated ([isolation] enabled = false)".to_owned());
+            None
+        }
+        Some(settings) => {
+            match isolation::too_few_windows(isolation::n_windows(&lengths, t0, settings), settings)
+            {
+                Some(message) => match &settings.required_by {
+                    Some(columns) => anyhow::bail!("{columns}: {message}"),
+                    None => {
+                        isolation_note = Some(format!(
+                            "not calibrated: {}",
+                            message.trim_start_matches("isolation: ")
+                        ));
+                        None
+                    }
+                },
+                None => Some(settings),
+            }
+        }
+    };
+    if let Some(settings) = settings {
+        let hypotheses = standard_hypotheses(
+            &model.inputs,
+            &model.input_units,
+            &model.outputs,
+            &model.output_units,
+        );
+        model.isolation = Some(
+            isolation::calibrate(
+                &identified.designs,
+                &identified.sys,
+                &identified.norm,
+                &residuals,
+                t0,
+                settings,
+                hypotheses,
+            )
+            .context("calibrating the isolation on the held-out data")?,
+        );
+    }
     Ok(IdentifyOutcome {
         n_identification: ident_data.n_samples(),
         n_held_out: held_data.n_samples(),
+        isolation_note,
         identified,
         thresholds,
         model,
@@ -264,5 +313,30 @@ pub fn summary(outcome: &IdentifyOutcome) -> String {
         model.detection.transient_samples,
         info.false_alarm_probability
     );
+    match &model.isolation {
+        Some(iso) => {
+            let _ = write!(
+                text,
+                "\n  isolation ({}, {} hypotheses: a bias on each input and output) from {} held-out windows \
+                 of {} + {} samples, margins {}",
+                iso.scheme,
+                iso.hypotheses.len(),
+                iso.calibration_windows,
+                iso.max_onset_lag_samples,
+                iso.window_samples,
+                iso.designs
+                    .iter()
+                    .map(|(design, d)| format!("{} {:.3}", design.name(), d.margin))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
+        None => {
+            let _ = write!(
+                text,
+                "\n  isolation: not calibrated ([isolation] enabled = false)"
+            );
+        }
+    }
     text
 }

@@ -4,8 +4,9 @@
 //! - [`columns`]: COLUMNS.toml, the mapping of CSV columns to channels with units, the sample
 //!   time, the time column, the interpolation policy and the settings of `gtfdd identify`.
 //! - [`csv`]: reading records, with every bad-data check (file, row, column).
-//! - [`identify`]: identification, designs and [`calibrate`]d thresholds from fault-free data,
-//!   through the pipeline's own code path; the result is a [`crate::results::ModelFile`].
+//! - [`identify`]: identification, designs, [`calibrate`]d thresholds and the [`isolation`]
+//!   scheme from fault-free data, through the pipeline's own code path; the result is a
+//!   [`crate::results::ModelFile`].
 //! - [`model`]: a model file checked and rebuilt for use.
 //! - [`diagnose`] and [`validate`]: residuals, alarms and fits of a model on new records.
 
@@ -14,6 +15,7 @@ pub mod columns;
 pub mod csv;
 pub mod diagnose;
 pub mod identify;
+pub mod isolation;
 pub mod model;
 mod spec;
 pub mod validate;

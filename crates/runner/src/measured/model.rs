@@ -1,13 +1,15 @@
 //! A model file made ready to use: the residual generators, detectors, operating regions and
 //! polynomial model rebuilt from a [`ModelFile`], with the checks that need `fdd`'s numerics (a
 //! stable `A - K C` for every design, `Λ_i` positive semidefinite, a realisation `A, B, C, E_i`
-//! that is the polynomial's, the stored spectral radii). Every failure names the key to edit.
+//! that is the polynomial's, the stored spectral radii, a positive definite isolation noise
+//! covariance). Every failure names the key to edit.
 
 use std::path::Path;
 
 use fdd::cluster::Standardisation;
 use fdd::data::ChannelStats;
 use fdd::evaluate::{Detector, Thresholds};
+use fdd::isolate::Glr;
 use fdd::model::MimoArmax;
 use fdd::{Clustering, Normalisation, ResidualGenerator, StateSpace, realise};
 use nalgebra::DMatrix;
@@ -66,6 +68,8 @@ pub struct Model {
     pub regions: Clustering,
     /// The polynomial model (for validation).
     pub polynomial: MimoArmax,
+    /// The `glr` isolator of every design (`None`: the file has no `isolation`).
+    pub isolators: Option<PerDesign<Glr>>,
 }
 
 fn key_err(key: &str, message: impl Into<String>) -> ModelKeyError {
@@ -212,6 +216,7 @@ impl Model {
                 .map_err(|err| key_err("detection.consecutive_samples", err.to_string()))
         })?;
         let regions = regions(&file)?;
+        let isolators = super::isolation::isolators(&file, &designs, &sys, &norm)?;
         Ok(Self {
             file,
             designs,
@@ -219,6 +224,7 @@ impl Model {
             detectors,
             regions,
             polynomial,
+            isolators,
         })
     }
 

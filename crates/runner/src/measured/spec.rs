@@ -6,7 +6,9 @@
 
 use serde::Deserialize;
 
-use crate::spec::{ClusteringToml, IdentificationToml, ObserversToml, ThresholdsToml};
+use crate::spec::{
+    ClusteringToml, IdentificationToml, IsolationGlrToml, ObserversToml, ThresholdsToml,
+};
 
 /// The schema version of COLUMNS.toml this build reads.
 pub(crate) const COLUMNS_SCHEMA_VERSION: u32 = 1;
@@ -41,6 +43,8 @@ pub(crate) struct ColumnsToml {
     pub(crate) thresholds: Option<ThresholdsToml>,
     /// Threshold calibration from the data.
     pub(crate) calibration: Option<CalibrationToml>,
+    /// Fault isolation calibrated from the data.
+    pub(crate) isolation: Option<IsolationToml>,
 }
 
 /// One `[[inputs]]` or `[[outputs]]` entry.
@@ -69,4 +73,20 @@ pub(crate) struct CalibrationToml {
     pub(crate) block_secs: Option<f64>,
     /// Bootstrap replicates.
     pub(crate) replicates: Option<u64>,
+}
+
+/// `[isolation]`: the `glr` isolator calibrated on the held-out data.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct IsolationToml {
+    /// Calibrate and store the isolator (default true).
+    pub(crate) enabled: Option<bool>,
+    /// Isolation window `L` after the alarm, s.
+    pub(crate) window_secs: Option<f64>,
+    /// Largest onset lag `D` before the alarm, s.
+    pub(crate) max_onset_lag_secs: Option<f64>,
+    /// Confidence level of the size intervals.
+    pub(crate) confidence: Option<f64>,
+    /// `glr` settings (the scenario's `[isolation.glr]`).
+    pub(crate) glr: Option<IsolationGlrToml>,
 }

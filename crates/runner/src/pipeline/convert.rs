@@ -174,6 +174,7 @@ pub fn model_file(
         detection: context.detection,
         calibration: context.calibration,
         data: context.data,
+        isolation: None,
     }
 }
 

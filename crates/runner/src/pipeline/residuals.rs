@@ -10,6 +10,7 @@
 //! linear in the data: `r(clean + noise + fault) = r(clean) + r(noise) + r(fault)` exactly (up to
 //! rounding), the identity the fast path relies on and the tests check.
 
+use crate::design::{Design, PerDesign};
 use anyhow::Context;
 use fdd::data::ChannelStats;
 use fdd::{Normalisation, ResidualGenerator};
@@ -134,6 +135,31 @@ impl Residualiser {
     pub fn run_raw(&self, u: &DMatrix<f64>, y: &DMatrix<f64>) -> anyhow::Result<DMatrix<f64>> {
         let (u_n, y_n) = self.normalise(u, y, true)?;
         self.run_normalised(&u_n, &y_n)
+    }
+
+    /// [`Self::run_raw`] of every design of `designs` on one record, normalising the data once
+    /// for the designs that share the first design's normalisation (every design of one
+    /// identification does): the same numbers as `run_raw` per design, without two copies of
+    /// the record.
+    ///
+    /// # Errors
+    /// As [`Self::run_raw`], naming the design.
+    pub fn run_raw_all(
+        designs: &PerDesign<Self>,
+        u: &DMatrix<f64>,
+        y: &DMatrix<f64>,
+    ) -> anyhow::Result<PerDesign<DMatrix<f64>>> {
+        let shared = &designs[Design::ALL[0]];
+        let (u_n, y_n) = shared.normalise(u, y, true)?;
+        PerDesign::try_from_fn(|design| {
+            let residualiser = &designs[design];
+            let res = if residualiser.norm == shared.norm {
+                residualiser.run_normalised(&u_n, &y_n)
+            } else {
+                residualiser.run_raw(u, y)
+            };
+            res.with_context(|| format!("residuals of the {} design", design.name()))
+        })
     }
 
     /// Residuals of a measured record (explicit path).

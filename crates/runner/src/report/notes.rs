@@ -525,7 +525,7 @@ mod tests {
             }),
         };
         ModelFile {
-            schema_version: 2,
+            schema_version: 3,
             description: String::new(),
             scenario: String::new(),
             sample_secs: 0.1,
@@ -582,6 +582,7 @@ mod tests {
                 held_out_samples: None,
             },
             data: Vec::new(),
+            isolation: None,
         }
     }
 

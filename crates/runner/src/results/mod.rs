@@ -31,8 +31,9 @@ pub use isolation::{
 };
 pub use model_file::{
     CALIBRATION_METHODS, CalibrationInfo, ChannelStatistics, ColumnNames, DataSource, DesignModel,
-    DetectionSettings, MAX_MODEL_BYTES, MODEL_SCHEMA_VERSION, Matrix, ModelFile, ModelKeyError,
-    NormalisationEntry, Polynomial, RegionModel, ThresholdSet,
+    DetectionSettings, GLR_SCHEME, GlrDesign, HypothesisEntry, IsolationModel, MAX_MODEL_BYTES,
+    MODEL_SCHEMA_VERSION, MODEL_SCHEMA_VERSION_NO_ISOLATION, Matrix, ModelFile, ModelKeyError,
+    NormalisationEntry, Polynomial, RegionModel, ThresholdSet, standard_hypotheses,
 };
 pub use part::{PART_EXTENSION, PART_FORMAT, PartFile};
 pub use table2::{CapCause, LoadMdf, MdfAnswer, MdfCell, SearchCap, SignedSearch, Table2};

@@ -11,11 +11,11 @@
 //! `x(t+1) = A x + B u + E_i d`, `y = C x + d`; generator (§3.1): `x̂(t+1) = A x̂ + B u + K (y - C x̂)`,
 //! `r = W (y - C x̂)`. With `r` inputs, `m` outputs, order `n`, `n_x = n m` states and `M` regions:
 //!
-//! # Keys (schema version 2)
+//! # Keys (schema version 3)
 //!
 //! | key | what |
 //! |---|---|
-//! | `schema_version` | `2`; a file of another version is refused (version 1 lacked `columns`, `regions`, `detection`, `calibration`, `data`: rerun `gtfdd run` or `gtfdd identify`) |
+//! | `schema_version` | `3`; version 2 (the same keys without `isolation`) is still read, as a model without isolation; another version is refused (version 1 lacked `columns`, `regions`, `detection`, `calibration`, `data`: rerun `gtfdd run` or `gtfdd identify`) |
 //! | `description` | what the file holds, one paragraph (free text) |
 //! | `scenario` | where the model comes from: the scenario name (`gtfdd run`) or `measured` (`gtfdd identify`) |
 //! | `sample_secs` | sample time of the data, s (finite, positive) |
@@ -51,6 +51,18 @@
 //! | `calibration.block_samples`, `calibration.replicates`, `calibration.seed` | the bootstrap's block length, replicates and seed (`null` otherwise) |
 //! | `calibration.held_out_samples` | samples of held-out data used (`null` for `monte_carlo`) |
 //! | `data[]` | measured data the model was identified from: `{file, role, rows, interpolated_samples}` (`role` is `identification` or `held_out`; empty for `gtfdd run`) |
+//! | `isolation` | the `glr` fault isolator `gtfdd identify` calibrated on the held-out data (`null`: none, e.g. `gtfdd run` or `[isolation] enabled = false`): |
+//! | `isolation.scheme` | `glr` (the generalised likelihood ratio over the hypotheses, `fdd::isolate::Glr`) |
+//! | `isolation.hypotheses[]` | `{name, kind, unit}`: an `actuator` bias on each input, then a `sensor` bias on each output, in channel order, named and sized (`unit`) as the channel |
+//! | `isolation.window_samples` | isolation window `L` from the alarm, samples (`>= 1`) |
+//! | `isolation.max_onset_lag_samples` | largest onset lag `D` before the alarm, samples |
+//! | `isolation.confidence` | confidence level of the size intervals, in `(0, 1)` |
+//! | `isolation.min_samples` | samples from the alarm before a fault can be named (`1 ..= L`) |
+//! | `isolation.margin_alpha`, `isolation.margin_kappa` | the margin rule: the margin is `1 + κ` times the quantile `1 - α` of the largest best-to-second gap over fault-free windows (`0 < α < 1`, `κ >= 0`) |
+//! | `isolation.calibration_windows` | fault-free windows the margin and the inflation were calibrated on |
+//! | `isolation.designs.*.noise_mean`, `isolation.designs.*.noise_covariance` | mean (`m`) and covariance (`m x m`) of the fault-free residual, % of the output means |
+//! | `isolation.designs.*.margin` | the calibrated margin `h >= 0` |
+//! | `isolation.designs.*.inflation` | variance inflation `κ_j(n)` of the size intervals: one row of `L + 1` values per hypothesis (`n = 0 ..= L` samples in the fit) |
 //!
 //! Every key is required (`null` where the table says so) and no other key is accepted: a
 //! mistake names the key path, e.g. `designs.decoupled.K[3][1]: expected a number, got null`.
@@ -58,12 +70,20 @@
 use serde::Serialize;
 use serde_json::{Map, Value};
 
+mod isolation;
+
+pub use self::isolation::{
+    GLR_SCHEME, GlrDesign, HypothesisEntry, IsolationModel, standard_hypotheses,
+};
 use super::PerRule;
 use crate::design::{Design, PerDesign};
 use crate::scenario::ThresholdChoice;
 
 /// The `schema_version` this build writes and reads.
-pub const MODEL_SCHEMA_VERSION: u32 = 2;
+pub const MODEL_SCHEMA_VERSION: u32 = 3;
+
+/// The earlier version this build still reads (without `isolation`).
+pub const MODEL_SCHEMA_VERSION_NO_ISOLATION: u32 = 2;
 
 /// Largest model file read, bytes.
 pub const MAX_MODEL_BYTES: usize = 64 << 20;
@@ -121,6 +141,8 @@ pub struct ModelFile {
     pub calibration: CalibrationInfo,
     /// The measured data the model comes from (empty for `gtfdd run`).
     pub data: Vec<DataSource>,
+    /// The calibrated fault isolator (`None`: isolation not available).
+    pub isolation: Option<IsolationModel>,
 }
 
 /// The CSV columns of the time stamps and of every channel.
@@ -331,16 +353,18 @@ impl ModelFile {
     pub fn from_value(value: &Value) -> Res<Self> {
         let root = Obj::new("", value)?;
         let version: u64 = root.uint("schema_version")?;
-        if version != u64::from(MODEL_SCHEMA_VERSION) {
+        let with_isolation = version == u64::from(MODEL_SCHEMA_VERSION);
+        if !with_isolation && version != u64::from(MODEL_SCHEMA_VERSION_NO_ISOLATION) {
             return Err(key_err(
                 "schema_version",
                 format!(
-                    "schema_version {version} is not supported (this build reads {MODEL_SCHEMA_VERSION}; \
+                    "schema_version {version} is not supported (this build reads {MODEL_SCHEMA_VERSION} \
+                     and {MODEL_SCHEMA_VERSION_NO_ISOLATION}; \
                      rerun `gtfdd run` or `gtfdd identify` to write the current version)"
                 ),
             ));
         }
-        root.known(&[
+        let keys = [
             "schema_version",
             "description",
             "scenario",
@@ -362,7 +386,14 @@ impl ModelFile {
             "detection",
             "calibration",
             "data",
-        ])?;
+            "isolation",
+        ];
+        // Version 2 files have every key but `isolation`.
+        root.known(if with_isolation {
+            &keys
+        } else {
+            &keys[..keys.len() - 1]
+        })?;
         let inputs = root.strings("inputs")?;
         let outputs = root.strings("outputs")?;
         let (r, m) = (inputs.len(), outputs.len());
@@ -408,6 +439,12 @@ impl ModelFile {
             .enumerate()
             .map(|(idx, item)| data_source(&Obj::new(&format!("data[{idx}]"), item)?))
             .collect::<Res<Vec<_>>>()?;
+        let isolation = if with_isolation {
+            let expected = standard_hypotheses(&inputs, &input_units, &outputs, &output_units);
+            isolation::isolation(&root, &expected, m)?
+        } else {
+            None
+        };
         Ok(Self {
             schema_version: MODEL_SCHEMA_VERSION,
             description: root.string("description")?,
@@ -430,6 +467,7 @@ impl ModelFile {
             detection,
             calibration,
             data,
+            isolation,
         })
     }
 }

@@ -30,4 +30,6 @@ pub use types::{
     PlantConfig, PlantMode, ProcessNoiseConfig, ProgrammeConfig, Regimes, SAMPLE_SECS, Scenario,
     SignalFaultKind, SignatureSettings, TestConfig, ThresholdChoice, ThresholdConfig, WeightKind,
 };
-pub(crate) use validate::{detection as validate_detection, model as validate_model};
+pub(crate) use validate::{
+    detection as validate_detection, isolation as validate_isolation, model as validate_model,
+};

@@ -3,12 +3,15 @@
 //! `[isolation]`: every fault class at every size multiple of its Table-2 MDF (per design and
 //! load), at every test load over the test seeds, plus the fault-free test records.
 //!
+//! - [`glr`]: the `glr` calibration of one design on fault-free residuals (also the measured-data
+//!   mode's);
 //! - [`setup`]: signatures, noise models, the calibrated `glr` and `signature` isolators per
 //!   design and load, the signature matrices and isolability;
 //! - [`runs`]: the sizes from Table 2, the residual of every run (superposition or explicit) and
 //!   its decision (detector, then isolator);
 //! - [`score`]: confusion matrices and their scores.
 
+pub mod glr;
 pub mod runs;
 pub mod score;
 pub mod setup;

@@ -32,14 +32,15 @@
 use anyhow::Context as _;
 use fdd::evaluate::{RecordSummary, ThresholdCalibration, Thresholds, Window};
 use fdd::isolate::{
-    BankConfig, EstimatorConfig, FaultResponse, GainKind, Glr, GlrCalibration, IncidenceMatrix,
-    IncidenceRule, Isolability, IsolabilityConfig, Isolator, MarginRule, NoiseCalibration,
-    NoiseModel, NotIsolable, SignatureConfig, SignatureIsolator, SizeEstimator, StructuredBank,
+    BankConfig, EstimatorConfig, FaultResponse, GainKind, Glr, IncidenceMatrix, IncidenceRule,
+    Isolability, IsolabilityConfig, Isolator, MarginRule, NoiseModel, NotIsolable, SignatureConfig,
+    SignatureIsolator, StructuredBank,
 };
-use fdd::observer::{FaultDirections, FaultSignal};
+use fdd::observer::FaultSignal;
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 
+use super::glr::{CalibratedGlr, GlrSettings, calibrate_glr, model_response};
 use crate::design::{Design, PerDesign};
 use crate::pipeline::Context;
 use crate::pipeline::bench::Bench;
@@ -229,14 +230,13 @@ impl Inputs<'_> {
     /// The model signatures of `design`, % of mean per % of mean.
     fn model_response(&self, design: Design) -> anyhow::Result<FaultResponse> {
         let signals: Vec<FaultSignal> = Signal::ALL.iter().map(|&s| fault_signal(s)).collect();
-        let sys = &self.bench.ident().sys;
-        let faults = FaultDirections::new(sys, &signals).context("fault directions")?;
-        let generator = &self.residualiser(design).generator;
-        Ok(
-            FaultResponse::from_generator(generator, &faults, self.n_taps())
-                .context("model fault signatures")?
-                .scale_residuals(&self.residual_scale()?)?
-                .scale_faults(&self.fault_scale())?,
+        model_response(
+            &self.residualiser(design).generator,
+            &self.bench.ident().sys,
+            &signals,
+            self.n_taps(),
+            &self.residual_scale()?,
+            &self.fault_scale(),
         )
     }
 
@@ -436,38 +436,25 @@ impl Inputs<'_> {
     ) -> anyhow::Result<LoadPart> {
         let layout = self.bench.layout();
         let window = Window::new(layout.t0_idx, layout.n_samples - layout.t0_idx);
-        let mut noise_cal = NoiseCalibration::new(turbine::N_OUTPUTS)?;
-        for record in records {
-            noise_cal.add_record(&record[design], window)?;
-        }
-        let noise = noise_cal.noise_model().context("residual noise model")?;
-        let config = EstimatorConfig {
-            window_samples: self.iso.window_samples(),
-            max_onset_lag: self.iso.max_onset_lag_samples(),
-            confidence: self.iso.confidence,
+        let noise_windows: Vec<_> = records.iter().map(|r| (&r[design], window)).collect();
+        let alarms: Vec<_> = records
+            .iter()
+            .map(|r| (&r[design], layout.onset_idx))
+            .collect();
+        let settings = GlrSettings {
+            estimator: EstimatorConfig {
+                window_samples: self.iso.window_samples(),
+                max_onset_lag: self.iso.max_onset_lag_samples(),
+                confidence: self.iso.confidence,
+            },
+            min_samples: self.iso.glr.min_samples,
+            margin: MarginRule {
+                alpha: self.iso.glr.margin_alpha,
+                kappa: self.iso.glr.margin_kappa,
+            },
         };
-        let estimator = SizeEstimator::new(&response, noise.clone(), &config)?;
-        let min_samples = self.iso.glr.min_samples;
-        let stats = records
-            .par_iter()
-            .map(|record| {
-                GlrCalibration::window_stats(
-                    &estimator,
-                    &record[design],
-                    layout.onset_idx,
-                    min_samples,
-                )
-            })
-            .collect::<Result<Vec<_>, _>>()?;
-        let mut glr_cal = GlrCalibration::new(&estimator, min_samples)?;
-        for window_stats in &stats {
-            glr_cal.add_stats(window_stats)?;
-        }
-        let rule = MarginRule {
-            alpha: self.iso.glr.margin_alpha,
-            kappa: self.iso.glr.margin_kappa,
-        };
-        let glr = glr_cal.glr(estimator, &rule).context("glr margin")?;
+        let CalibratedGlr { noise, glr, .. } =
+            calibrate_glr(&response, &noise_windows, &alarms, &settings)?;
         let residualiser = self.residualiser(design);
         let bank = StructuredBank::new(
             &self.bench.ident().sys,

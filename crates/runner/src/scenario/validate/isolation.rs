@@ -108,12 +108,7 @@ pub(super) fn isolation(
         window_secs,
         max_onset_lag_secs,
         calibration_seeds,
-        confidence: doc.between_open(
-            &key.key("confidence"),
-            toml.confidence.unwrap_or(0.95),
-            0.0,
-            1.0,
-        )?,
+        confidence: confidence(doc, &key.key("confidence"), toml.confidence)?,
         reference_pct: doc.above(
             &key.key("reference_pct"),
             toml.reference_pct.unwrap_or(1.0),
@@ -177,8 +172,13 @@ fn size_multiples(doc: &Doc<'_>, key: &KeyPath, values: Option<Vec<f64>>) -> Res
     Ok(checked)
 }
 
-/// `[isolation.glr]`.
-fn glr(
+/// The confidence level of the size intervals, `0 < c < 1` (default 0.95; also COLUMNS.toml's).
+pub(crate) fn confidence(doc: &Doc<'_>, key: &KeyPath, value: Option<f64>) -> Res<f64> {
+    doc.between_open(key, value.unwrap_or(0.95), 0.0, 1.0)
+}
+
+/// `[isolation.glr]` (also COLUMNS.toml's).
+pub(crate) fn glr(
     doc: &Doc<'_>,
     key: &KeyPath,
     toml: IsolationGlrToml,

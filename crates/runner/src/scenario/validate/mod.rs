@@ -6,7 +6,7 @@
 mod cross;
 pub(crate) mod detection;
 mod faults;
-mod isolation;
+pub(crate) mod isolation;
 pub(crate) mod model;
 mod plant;
 mod records;
