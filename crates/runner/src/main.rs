@@ -102,13 +102,14 @@ enum Command {
         #[arg(long)]
         any_version: bool,
     },
-    /// Identify a model, design the residual generators and calibrate thresholds from measured
-    /// fault-free CSV records, and write the model file.
+    /// Identify a model, design the residual generators, calibrate thresholds and the fault
+    /// isolator from measured fault-free CSV records, and write the model file.
     ///
     /// Thresholds are calibrated on held-out fault-free data: the --holdout files, or the last
     /// `calibration.holdout_fraction` of every --data record (COLUMNS.toml `[calibration]`:
-    /// disjoint windows, or a moving-block bootstrap of the residuals). A record written by
-    /// `gtfdd simulate --csv` needs no --columns.
+    /// disjoint windows, or a moving-block bootstrap of the residuals). The `glr` isolator (a bias
+    /// on each input and output) is calibrated on the same data (COLUMNS.toml `[isolation]`).
+    /// A record written by `gtfdd simulate --csv` needs no --columns.
     Identify {
         /// A fault-free CSV record to identify from (repeat for several; joined in order).
         #[arg(long = "data", required = true)]
@@ -124,8 +125,9 @@ enum Command {
         #[arg(long, default_value = "model.json")]
         out: PathBuf,
     },
-    /// Diagnose a CSV record with a model: residuals, alarms, figures, a Rerun recording and a
-    /// one-line verdict. Exit code 0 whether or not a fault is found.
+    /// Diagnose a CSV record with a model: residuals, alarms with the isolated fault and its size,
+    /// figures, a Rerun recording and a one-line verdict. Exit code 0 whether or not a fault is
+    /// found.
     Diagnose {
         #[command(flatten)]
         inputs: ModelAndData,

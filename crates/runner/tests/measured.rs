@@ -149,6 +149,11 @@ fn simulate_identify_diagnose_round_trip() {
     assert_success(&out);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.contains("from 60 held-out windows"), "{stdout}");
+    // One isolation window of D + L = 20 + 380 samples per 40 s calibration record.
+    assert!(
+        stdout.contains("isolation (glr, 8 hypotheses: a bias on each input and output) from 60 held-out windows of 20 + 380 samples"),
+        "{stdout}"
+    );
     for (name, fault) in [("sensor", "p_ot_bias"), ("igv", "alpha_actuator")] {
         let diag = dir.path().join(format!("diag-{name}"));
         let out = run_gtfdd(

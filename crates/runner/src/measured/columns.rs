@@ -1,7 +1,8 @@
 //! COLUMNS.toml: which CSV columns are the `r` inputs and `m` outputs (with their units), the
 //! sample time and optional time column, the interpolation policy, and the settings of
 //! `gtfdd identify` (the scenario's `[clustering]`, `[identification]`, `[observers]` and
-//! `[thresholds]` tables, validated by the scenario's own rules, plus `[calibration]`). A record
+//! `[thresholds]` tables, validated by the scenario's own rules, plus `[calibration]` and
+//! `[isolation]`, whose `[isolation.glr]` is the scenario's too). A record
 //! written by `gtfdd simulate --csv` needs no mapping: [`ColumnMap::simulate_record`] is its header.
 //!
 //! Errors name the file, line, column and key, as for scenarios.

@@ -14,7 +14,7 @@ use std::fmt::Write as _;
 
 use anyhow::Context as _;
 use fdd::evaluate::{AlarmEvent, Window};
-use fdd::isolate::Decision;
+use fdd::isolate::{Decision, Glr};
 use nalgebra::DMatrix;
 use serde::Serialize;
 
@@ -168,13 +168,8 @@ pub fn diagnose(model: &Model, record: CsvRecord) -> anyhow::Result<Diagnosis> {
         let series = detector.alarms(res, window)?;
         let events = series.events();
         let thresholds = detector.thresholds();
-        // The isolator at every event's first sample (the window of L samples from it, and the
-        // D onset lags before it).
         let isolations = match &model.isolators {
-            Some(isolators) => events
-                .iter()
-                .map(|event| isolators[design].isolate(res, event.start_idx))
-                .collect::<Result<Vec<_>, _>>()
+            Some(isolators) => isolate_events(&isolators[design], res, &events)
                 .with_context(|| format!("isolation in the {} design", design.name()))?,
             None => Vec::new(),
         };
@@ -207,6 +202,30 @@ pub fn diagnose(model: &Model, record: CsvRecord) -> anyhow::Result<Diagnosis> {
         verdicts,
         alarms,
     })
+}
+
+/// The isolator's decision on every event: run at the event's first sample (over the `L`
+/// samples from it and the `D` onset lags before it), except for an event that starts inside the
+/// isolation window of the last event isolated (fewer than `L` samples after its alarm), which
+/// is the same episode and shares its decision. So a record costs at most one isolation per `L`
+/// samples, however often a faulty residual crosses its threshold back and forth.
+fn isolate_events(
+    glr: &Glr,
+    res: &DMatrix<f64>,
+    events: &[AlarmEvent],
+) -> Result<Vec<Decision>, fdd::isolate::IsolateError> {
+    let window = glr.estimator().window_samples();
+    let mut out: Vec<Decision> = Vec::with_capacity(events.len());
+    let mut last: Option<Decision> = None;
+    for event in events {
+        let decision = match last {
+            Some(previous) if event.start_idx < previous.alarm_idx + window => previous,
+            _ => glr.isolate(res, event.start_idx)?,
+        };
+        last = Some(decision);
+        out.push(decision);
+    }
+    Ok(out)
 }
 
 /// Which optional outputs `gtfdd diagnose` writes.
@@ -820,4 +839,44 @@ pub fn verdict_line(model: &Model, diagnosis: &Diagnosis) -> String {
         }
     }
     text
+}
+
+#[cfg(test)]
+mod tests {
+    use fdd::isolate::{EstimatorConfig, FaultResponse, NoiseModel, SizeEstimator};
+    use fdd::observer::FaultSignal;
+
+    use super::*;
+
+    #[test]
+    fn events_inside_an_isolation_window_share_its_decision() {
+        // One sensor hypothesis on one residual with a unit step signature, L = 20, D = 2.
+        let step = DMatrix::from_element(22, 1, 1.0);
+        let dc = DMatrix::from_element(1, 1, 1.0);
+        let response = FaultResponse::new(vec![FaultSignal::Sensor(0)], vec![step], dc).unwrap();
+        let noise = NoiseModel::new(vec![0.0], DMatrix::identity(1, 1)).unwrap();
+        let config = EstimatorConfig {
+            window_samples: 20,
+            max_onset_lag: 2,
+            confidence: 0.95,
+        };
+        let glr = Glr::new(
+            SizeEstimator::new(&response, noise, &config).unwrap(),
+            0.0,
+            1,
+        )
+        .unwrap();
+        // A bias of 2 from sample 10 on.
+        let res = DMatrix::from_fn(100, 1, |t, _| if t >= 10 { 2.0 } else { 0.0 });
+        let event = |start_idx| AlarmEvent {
+            start_idx,
+            end_idx: start_idx + 1,
+        };
+        let decisions = isolate_events(&glr, &res, &[event(10), event(29), event(30)]).unwrap();
+        // 29 < 10 + 20: the first event's decision; 30 opens a new window.
+        assert_eq!(decisions[0].alarm_idx, 10);
+        assert_eq!(decisions[1], decisions[0]);
+        assert_eq!(decisions[2].alarm_idx, 30);
+        assert!((decisions[0].size.value - 2.0).abs() < 1e-12);
+    }
 }
