@@ -691,12 +691,16 @@ fn recording(model: &Model, diagnosis: &Diagnosis) -> LoggedRun {
             t_secs: record.time_secs[alarm.start_idx] - t0_secs,
             level: Level::Warn,
             text: format!(
-                "{} alarm on {} ({} % of mean)",
+                "{} alarm on {} ({} % of mean){}",
                 alarm.design.name(),
                 file.outputs
                     .get(alarm.component_idx)
                     .map_or("?", String::as_str),
-                alarm.residual_pct
+                alarm.residual_pct,
+                alarm.isolation.map_or_else(String::new, |d| format!(
+                    "; isolated: {}",
+                    isolated_name(model, &d)
+                ))
             ),
         });
     }
