@@ -180,6 +180,13 @@ fn cell_stages(scenario: &Scenario, counts: &Counts, cell: &Cell) -> [Samples; 5
     // With process disturbances every seed is its own plant simulation, as in closed loop.
     let closed = scenario.programme.control == Control::ClosedLoop;
     let per_seed = closed || cell.process_scale > 0.0;
+    let path = if closed {
+        PlantPath::Closed
+    } else if per_seed {
+        PlantPath::PerSeed
+    } else {
+        PlantPath::Shared
+    };
     [
         counts.records(),
         counts.trajectories(per_seed),
@@ -188,7 +195,7 @@ fn cell_stages(scenario: &Scenario, counts: &Counts, cell: &Cell) -> [Samples; 5
         scenario
             .mdf
             .as_ref()
-            .map_or_else(Samples::default, |mdf| counts.table2(mdf, per_seed)),
+            .map_or_else(Samples::default, |mdf| counts.table2(mdf, path)),
     ]
 }
 
@@ -344,6 +351,19 @@ struct Counts {
     test_seeds: u128,
 }
 
+/// How the runs of a cell reach the plant (what a fault run costs in plant samples).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum PlantPath {
+    /// Open loop without process disturbances: one trajectory per load, realisation and
+    /// actuator-fault size serves every noise seed.
+    Shared,
+    /// Open loop with process disturbances: each seed is its own plant realisation (sensor
+    /// faults still superpose on it).
+    PerSeed,
+    /// Closed loop: every run is its own simulation.
+    Closed,
+}
+
 /// The saturating product of `factors`.
 fn product(factors: &[u128]) -> u128 {
     factors
@@ -410,7 +430,7 @@ impl Counts {
         }
     }
 
-    fn table2(&self, mdf: &MdfSearch, closed: bool) -> Samples {
+    fn table2(&self, mdf: &MdfSearch, path: PlantPath) -> Samples {
         let max_bisections = mdf.search_config(self.test_seeds as usize).max_bisections;
         let scan = mdf.scan_points as u128;
         let bisections = bisection_steps(mdf, max_bisections) as u128;
@@ -421,23 +441,35 @@ impl Counts {
         let n_sensors = n_signals - n_actuators;
         let n_actuator_searches = 2 * n_actuators;
         let (d, l, w, s) = (N_DESIGNS, self.loads, self.window, self.test_seeds);
-        if closed {
-            let searches = product(&[d, n_sensors + n_actuator_searches, l, sizes, s, w]);
-            Samples {
-                plant: product(&[n_actuator_searches, l, sizes, w]).saturating_add(searches),
-                residual: searches,
+        // The cap of each actuator search: at most K scan sizes and B bisections of the physical
+        // boundary (on one plant realisation); the searches: the scan sizes shared by the designs
+        // (memoised trajectories), and each design's bisections.
+        let caps = product(&[n_actuator_searches, l, sizes, w]);
+        let searched = scan.saturating_add(d * bisections);
+        match path {
+            PlantPath::Closed => {
+                let searches = product(&[d, n_sensors + n_actuator_searches, l, sizes, s, w]);
+                Samples {
+                    plant: caps.saturating_add(searches),
+                    residual: searches,
+                }
             }
-        } else {
-            // The cap of each actuator search: at most K scan sizes and B bisections of the
-            // physical boundary; the searches: the scan sizes shared by the designs, and each
-            // design's bisections.
-            let trajectories = (2 * scan + bisections).saturating_add(d * bisections);
-            Samples {
-                plant: product(&[n_actuator_searches, l, trajectories, w]),
+            // Sensor faults superpose on each seed's fault-free record; every actuator
+            // trajectory is one seed's plant realisation.
+            PlantPath::PerSeed => Samples {
+                plant: product(&[l, s, w])
+                    .saturating_add(caps)
+                    .saturating_add(product(&[n_actuator_searches, l, searched, s, w])),
+                residual: product(&[d, l, s, w])
+                    .saturating_add(product(&[d, n_sensors, l, w]))
+                    .saturating_add(product(&[d, n_actuator_searches, l, sizes, s, w])),
+            },
+            PlantPath::Shared => Samples {
+                plant: product(&[n_actuator_searches, l, sizes.saturating_add(searched), w]),
                 residual: product(&[d, l, s, w])
                     .saturating_add(product(&[d, n_sensors, l, w]))
                     .saturating_add(product(&[d, n_actuator_searches, l, sizes, w])),
-            }
+            },
         }
     }
 
