@@ -198,7 +198,7 @@ fn the_pipeline_refuses_a_cell_whose_records_outgrow_the_limit() {
     let err = pipeline::within_plant_budget(&ctx, main, &layout(30_000_000)).unwrap_err();
     let message = format!("{err:#}");
     for fragment in [
-        "from the file's 500 to 30000000 samples",
+        "the test records have 30000000 samples (the file's 500 with its own transient)",
         "above the limit of 2000000000",
     ] {
         assert!(message.contains(fragment), "{message}");

@@ -188,12 +188,12 @@ pub fn within_plant_budget(ctx: &Context<'_>, cell: &Cell, layout: &Layout) -> a
     let total = bound.saturating_add(u128::from(ctx.setup.simulated_samples()));
     if total > MAX_PLANT_SAMPLES {
         anyhow::bail!(
-            "the observers' transient lengthens the test records from the file's {} to {} samples, \
-             so the run would simulate up to {total} plant samples, above the limit of \
-             {MAX_PLANT_SAMPLES}: lower the seeds, loads or search sizes of the scenario, or \
-             records.test.pre_onset_secs and horizon_secs",
-            window_samples(&ctx.scn.test),
-            layout.n_samples
+            "with the observers' transient the test records have {} samples (the file's {} \
+             with its own transient), so the run would simulate up to {total} plant samples, above \
+             the limit of {MAX_PLANT_SAMPLES}: lower the seeds, loads or search sizes of the \
+             scenario, or records.test.pre_onset_secs and horizon_secs",
+            layout.n_samples,
+            window_samples(&ctx.scn.test)
         );
     }
     Ok(())
