@@ -99,7 +99,8 @@ fn check(label: &str, source: &str) -> (u128, u64) {
         assert_eq!(in_stages, result.plant_samples, "{label}: uncounted stage");
     }
     let shared = counted(&results.timings, simulated_in(Stage::SignalMeans));
-    let means = Work::of(&scn)
+    let work = Work::of(&scn);
+    let means = work
         .stages
         .iter()
         .find(|(s, _)| *s == Stage::SignalMeans)
@@ -113,7 +114,7 @@ fn check(label: &str, source: &str) -> (u128, u64) {
         failures.join("\n"),
         report.join("\n")
     );
-    (Work::of(&scn).plant_samples(), results.plant_samples)
+    (work.plant_samples(), results.plant_samples)
 }
 
 #[test]

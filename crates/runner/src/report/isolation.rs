@@ -12,7 +12,7 @@ use super::table2::cause_name;
 use crate::design::{Design, PerDesign};
 use crate::figures::ConfusionFigure;
 use crate::results::{
-    CellResult, ClassSizes, FiringThresholds, IsolabilityReason, IsolationProtocol,
+    CellResult, ClassScore, ClassSizes, FiringThresholds, IsolabilityReason, IsolationProtocol,
     IsolationResult, LoadSignatures, NotEvaluable, Quantiles, Rate, SchemeResult, Scores,
     SignatureEntry, SignatureSource,
 };
@@ -165,22 +165,30 @@ fn ccr_table(iso: &IsolationResult) -> String {
     )
 }
 
-/// Per-class quantiles of a `Scores` and their value over every fault.
-type PerClassQuantiles<'a> = (Vec<Option<&'a Quantiles>>, Option<&'a Quantiles>);
-
-fn quantile_table(iso: &IsolationResult, pick: fn(&Scores) -> PerClassQuantiles<'_>) -> String {
+/// One quantile row per design, scheme and size: `class` of every faulty class, then `all` of the
+/// whole `Scores`.
+fn quantile_table(
+    iso: &IsolationResult,
+    class: fn(&ClassScore) -> Option<&Quantiles>,
+    all: fn(&Scores) -> Option<&Quantiles>,
+) -> String {
     let mut rows = Vec::new();
     for (design, scheme) in scheme_rows(iso) {
         for scores in all_scores(scheme) {
-            let (per_class, all) = pick(scores);
             let mut row = vec![format!(
                 "{} {} {}",
                 design.name(),
                 scheme.scheme,
                 size_label(scores)
             )];
-            row.extend(per_class.into_iter().map(fmt_quantiles));
-            row.push(fmt_quantiles(all));
+            row.extend(
+                scores
+                    .classes
+                    .iter()
+                    .filter(|c| c.class != "no_fault")
+                    .map(|c| fmt_quantiles(class(c))),
+            );
+            row.push(fmt_quantiles(all(scores)));
             rows.push(row);
         }
     }
@@ -194,30 +202,6 @@ fn quantile_table(iso: &IsolationResult, pick: fn(&Scores) -> PerClassQuantiles<
         .chain(std::iter::once("all faults".to_owned()))
         .collect();
     md_table(&headers, &rows)
-}
-
-fn delays(scores: &Scores) -> PerClassQuantiles<'_> {
-    (
-        scores
-            .classes
-            .iter()
-            .filter(|c| c.class != "no_fault")
-            .map(|c| c.delay_secs.as_ref())
-            .collect(),
-        scores.delay_secs.as_ref(),
-    )
-}
-
-fn size_errors(scores: &Scores) -> PerClassQuantiles<'_> {
-    (
-        scores
-            .classes
-            .iter()
-            .filter(|c| c.class != "no_fault")
-            .map(|c| c.size_error_pct.as_ref())
-            .collect(),
-        scores.size_error_pct.as_ref(),
-    )
 }
 
 fn confusion_table(iso: &IsolationResult, counts: &[Vec<u64>]) -> String {
@@ -567,12 +551,20 @@ pub fn markdown(scn: &Scenario, main: &CellResult, iso: &IsolationResult) -> Str
         "\n\n## Isolation delay\n\nDecision sample minus onset, s, `median / 90th percentile`, over the correctly classified \
          runs without a false alarm:\n\n",
     );
-    md.push_str(&quantile_table(iso, delays));
+    md.push_str(&quantile_table(
+        iso,
+        |c| c.delay_secs.as_ref(),
+        |s| s.delay_secs.as_ref(),
+    ));
     md.push_str(
         "\n## Size-estimate error\n\n`|f̂ - f|` in % of the signal mean, `median / 90th percentile`, same runs (the estimate \
          is the scheme's best hypothesis's least-squares size at the decision):\n\n",
     );
-    md.push_str(&quantile_table(iso, size_errors));
+    md.push_str(&quantile_table(
+        iso,
+        |c| c.size_error_pct.as_ref(),
+        |s| s.size_error_pct.as_ref(),
+    ));
     md.push_str(
         "\n## False alarms and failed runs\n\nPer class over every size: runs with a false alarm (an alarm before the \
          onset; for `no fault` any alarm) / runs whose plant left its physical domain (not in the matrices) / runs in \
