@@ -109,6 +109,7 @@ fn bench_diagnose(c: &mut Criterion) {
             None,
             &out_dir,
             DiagnoseOutputs {
+                residuals: true,
                 figures: true,
                 recording: false,
             },

@@ -134,6 +134,10 @@ enum Command {
         /// Output directory (residuals.csv, alarms.csv, summary.json, figures/, diagnose.rrd).
         #[arg(long)]
         out: PathBuf,
+        /// Skip residuals.csv (the residuals of every sample; most of the time and the disk of a
+        /// long record). Alarms, summary, figures and recording are unchanged.
+        #[arg(long)]
+        no_residuals: bool,
         /// Skip the PNG figures.
         #[arg(long)]
         no_figures: bool,
@@ -290,10 +294,12 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
                     columns,
                 },
             out,
+            no_residuals,
             no_figures,
             no_recording,
         } => {
             let outputs = runner::measured::diagnose::DiagnoseOutputs {
+                residuals: !no_residuals,
                 figures: !no_figures,
                 recording: !no_recording,
             };

@@ -20,6 +20,8 @@ pub struct Staging {
     out_dir: PathBuf,
     staging_dir: PathBuf,
     files: Vec<PathBuf>,
+    /// Earlier outputs removed at the commit unless written this time.
+    retired: Vec<PathBuf>,
     committed: bool,
 }
 
@@ -40,6 +42,7 @@ impl Staging {
             out_dir: out_dir.to_path_buf(),
             staging_dir,
             files: Vec::new(),
+            retired: Vec::new(),
             committed: false,
         })
     }
@@ -102,8 +105,16 @@ impl Staging {
         Ok(())
     }
 
-    /// Moves every staged file into the output directory (one atomic rename each) and removes the
-    /// staging directory. Returns the final paths.
+    /// Marks `relative` as an output of this command that the commit removes from the output
+    /// directory unless it is written this time (an optional file a previous call wrote and this
+    /// one was asked not to: left in place, it would describe another run).
+    pub fn remove_on_commit(&mut self, relative: &str) {
+        self.retired.push(PathBuf::from(relative));
+    }
+
+    /// Moves every staged file into the output directory (one atomic rename each), removes the
+    /// retired files not written this time ([`Self::remove_on_commit`]) and the staging
+    /// directory. Returns the final paths.
     ///
     /// Every check that can fail (a staged file missing, a destination directory that cannot be
     /// created, a directory in the way of a file) runs for all files before the first rename, so
@@ -136,6 +147,13 @@ impl Staging {
             fs::rename(&from, &to)
                 .with_context(|| format!("moving {} to {}", from.display(), to.display()))?;
             written.push(to);
+        }
+        for rel in &self.retired {
+            let stale = self.out_dir.join(rel);
+            if !self.files.contains(rel) && stale.is_file() {
+                fs::remove_file(&stale)
+                    .with_context(|| format!("removing the earlier {}", stale.display()))?;
+            }
         }
         self.committed = true;
         fs::remove_dir_all(&self.staging_dir)

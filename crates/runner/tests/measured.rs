@@ -229,21 +229,37 @@ fn simulate_identify_diagnose_round_trip() {
         }
     }
     let diag = dir.path().join("diag-free");
-    let out = run_gtfdd(
-        &[
+    let free_csv = csv_of("free");
+    let diagnose_free = |flags: &[&str]| {
+        let mut args = vec![
             "diagnose",
             "--model",
             path_str(&model),
             "--data",
-            path_str(&csv_of("free")),
+            path_str(&free_csv),
             "--out",
             path_str(&diag),
-        ],
-        &[],
-    );
+        ];
+        args.extend_from_slice(flags);
+        run_gtfdd(&args, &[])
+    };
+    let out = diagnose_free(&[]);
     assert_success(&out);
     assert!(String::from_utf8_lossy(&out.stdout).contains("no fault detected"));
     assert_eq!(read_summary(&diag)["fault_detected"], Value::Bool(false));
+    assert_eq!(read_summary(&diag)["residuals"], "residuals.csv");
+    // Again into the same directory without the residuals and figures: the files of the first
+    // diagnosis that this one did not write are gone, the verdict is the same.
+    let again = diagnose_free(&["--no-residuals", "--no-figures"]);
+    assert_success(&again);
+    assert_eq!(again.stdout, out.stdout);
+    let summary = read_summary(&diag);
+    assert_eq!(summary["residuals"], "not requested");
+    assert!(diag.join("alarms.csv").is_file());
+    for file in diagnose::optional_files() {
+        let written = file == "diagnose.rrd" && runner::recording::ENABLED;
+        assert_eq!(diag.join(&file).is_file(), written, "{file}");
+    }
 
     // The calibrated rate over 20 fault-free records, through the library (the same functions).
     let model = Model::load(&model).unwrap();

@@ -71,10 +71,16 @@ pub fn diagnose(
         outputs,
     )?;
     let mut staging = Staging::new(out_dir)?;
-    staging.write_with("residuals.csv", |out| {
-        diagnose::write_residuals_csv(&model, &diagnosis, out)
-    })?;
+    if outputs.residuals {
+        staging.write_with("residuals.csv", |out| {
+            diagnose::write_residuals_csv(&model, &diagnosis, out)
+        })?;
+    }
     stage_all(&mut staging, &artifacts)?;
+    // The optional files not written this time go, so that the directory holds one diagnosis.
+    for stale in diagnose::optional_files() {
+        staging.remove_on_commit(&stale);
+    }
     staging.commit()?;
     Ok(diagnose::verdict_line(&model, &diagnosis))
 }

@@ -168,7 +168,7 @@ pub fn read(path: &Path, map: &ColumnMap) -> Result<CsvRecord, CsvError> {
     }
     // Streamed through the CSV reader's own buffer (no copy of the whole file in memory); at most
     // one byte past the limit is read, so an endless device is refused as well.
-    let (record, n_bytes) = parse_reader(&shown, file.take(MAX_CSV_BYTES + 1), map)?;
+    let (record, n_bytes) = parse_reader(&shown, file.take(MAX_CSV_BYTES + 1), len, map)?;
     if n_bytes > MAX_CSV_BYTES {
         return Err(too_large(n_bytes));
     }
@@ -187,16 +187,19 @@ struct Layout {
 /// # Errors
 /// As [`read`].
 pub fn parse(path: &str, bytes: &[u8], map: &ColumnMap) -> Result<CsvRecord, CsvError> {
-    parse_reader(path, bytes, map).map(|(record, _)| record)
+    parse_reader(path, bytes, bytes.len() as u64, map).map(|(record, _)| record)
 }
 
 /// Buffer of the streamed CSV reader, bytes.
 const READ_BUFFER_BYTES: usize = 1 << 20;
 
 /// Parses a CSV stream (see [`read`]): the record and the bytes read.
+///
+/// `size_hint` is the stream's length in bytes if known (it sizes the columns), or 0.
 fn parse_reader(
     path: &str,
     source: impl std::io::Read,
+    size_hint: u64,
     map: &ColumnMap,
 ) -> Result<(CsvRecord, u64), CsvError> {
     let file_err = |message: String| CsvError::File {
@@ -243,11 +246,26 @@ fn parse_reader(
     let mut time_secs: Vec<f64> = Vec::new();
     let mut rows: Vec<u64> = Vec::new();
     let step = map.sample_secs;
+    let header_bytes = reader.position().byte();
     loop {
         match reader.read_byte_record(&mut record) {
             Ok(true) => {}
             Ok(false) => break,
             Err(err) => return Err(csv_error(path, err)),
+        }
+        if rows.is_empty() {
+            // The columns sized once from the first row's length (no reallocation and copy of
+            // long records as they grow).
+            let row_bytes = reader.position().byte().saturating_sub(header_bytes).max(1);
+            let expected = usize::try_from(size_hint / row_bytes)
+                .unwrap_or(MAX_ROWS)
+                .saturating_add(2)
+                .min(MAX_ROWS);
+            time_secs.reserve(expected);
+            rows.reserve(expected);
+            for column in &mut values {
+                column.reserve(expected);
+            }
         }
         let row = record.position().map_or(0, csv::Position::line);
         if record.len() == 1 && record.get(0).is_some_and(<[u8]>::is_empty) {
@@ -460,10 +478,10 @@ fn cell(record: &csv::ByteRecord, col: usize) -> Cell<'_> {
     if trimmed.is_empty() {
         return Cell::Missing;
     }
-    let Ok(text) = std::str::from_utf8(trimmed) else {
-        return Cell::Text(trimmed);
-    };
-    match text.parse::<f64>() {
+    // `fast-float2` reads the bytes as `str::parse::<f64>` reads the text (the same accepted
+    // forms, `inf` and `NaN` included, the same correctly rounded value; tested below), without
+    // the UTF-8 check and about 1.5x faster.
+    match fast_float2::parse::<f64, _>(trimmed) {
         Ok(v) if v.is_finite() => Cell::Number(v),
         Ok(v) if v.is_nan() => Cell::Missing,
         Ok(_) => Cell::Infinite,
@@ -667,5 +685,87 @@ mod tests {
         let text = b"u,y1,y2\n1,2,3\n4,5,6\n";
         let rec = parse("d.csv", text, &map(0, false)).unwrap();
         assert_eq!(rec.time_secs, vec![0.0, 0.5]);
+    }
+
+    /// The cell parser accepts, refuses and rounds exactly as `str::parse::<f64>` does.
+    #[test]
+    fn cells_parse_as_str_parse_does() {
+        let texts = [
+            "1",
+            "-1",
+            "+1",
+            ".5",
+            "5.",
+            "-.5e-3",
+            "1e5",
+            "1E5",
+            "1e+5",
+            "1e-5",
+            "00012",
+            "0",
+            "-0",
+            "0.30000000000000004",
+            "1.7976931348623157e308",
+            "4.9e-324",
+            "2.5e-324",
+            "1e400",
+            "-1e400",
+            "1e-400",
+            "123456789012345678901234567890",
+            "inf",
+            "-inf",
+            "+inf",
+            "Inf",
+            "infinity",
+            "INFINITY",
+            "nan",
+            "NaN",
+            "-nan",
+            "NAN",
+            "1e",
+            "e5",
+            "1_0",
+            "0x10",
+            "1.2.3",
+            "1,5",
+            "-",
+            "+",
+            ".",
+            "++1",
+            "1d5",
+            "1f",
+            "--1",
+            "1e5.0",
+            "\u{661}",
+            "one",
+        ];
+        for text in texts {
+            let std = text.parse::<f64>().ok();
+            let ours = fast_float2::parse::<f64, _>(text.as_bytes()).ok();
+            match (std, ours) {
+                (Some(a), Some(b)) => assert!(
+                    a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+                    "{text}: {a} vs {b}"
+                ),
+                (None, None) => {}
+                _ => panic!("{text}: std {std:?}, fast-float2 {ours:?}"),
+            }
+        }
+        // And on many shortest forms of random values and their 15-digit roundings.
+        let mut x = 0x2545_f491_4f6c_dd1d_u64;
+        for _ in 0..20_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let value = f64::from_bits(x);
+            if !value.is_finite() {
+                continue;
+            }
+            for text in [format!("{value}"), format!("{value:.15e}")] {
+                let std = text.parse::<f64>().ok();
+                let ours = fast_float2::parse::<f64, _>(text.as_bytes()).ok();
+                assert_eq!(std.map(f64::to_bits), ours.map(f64::to_bits), "{text}");
+            }
+        }
     }
 }

@@ -231,10 +231,25 @@ fn isolate_events(
 /// Which optional outputs `gtfdd diagnose` writes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct DiagnoseOutputs {
+    /// `residuals.csv`.
+    pub residuals: bool,
     /// PNG figures of the residuals with their bands.
     pub figures: bool,
     /// A Rerun recording (needs the `rrd` feature).
     pub recording: bool,
+}
+
+/// The optional files of a diagnosis (written or not by [`DiagnoseOutputs`]), relative to the
+/// output directory.
+#[must_use]
+pub fn optional_files() -> Vec<String> {
+    let mut files = vec!["residuals.csv".to_owned(), "diagnose.rrd".to_owned()];
+    files.extend(Design::ALL.map(figure_path));
+    files
+}
+
+fn figure_path(design: Design) -> String {
+    format!("figures/residuals_{}.png", design.name())
 }
 
 /// `summary.json` of a diagnosis.
@@ -255,6 +270,7 @@ struct SummaryJson<'a> {
     fault_detected: bool,
     designs: PerDesign<DesignJson>,
     isolation: IsolationJson,
+    residuals: &'static str,
     recording: String,
     units: &'static str,
 }
@@ -339,7 +355,7 @@ pub fn artifacts(
     if outputs.figures {
         for design in Design::ALL {
             out.push(Artifact {
-                path: format!("figures/residuals_{}.png", design.name()),
+                path: figure_path(design),
                 content: Content::ResidualFigure(figure(model, diagnosis, design)),
             });
         }
@@ -403,6 +419,11 @@ pub fn artifacts(
                     .to_owned(),
             },
         },
+        residuals: if outputs.residuals {
+            "residuals.csv"
+        } else {
+            "not requested"
+        },
         recording,
         units: "residuals in % of the signal means; times in s; rows are lines of the data file (header = 1)",
     };
@@ -432,8 +453,9 @@ fn first_components(model: &Model, diagnosis: &Diagnosis, design: Design) -> Vec
 }
 
 /// Writes `residuals.csv`: `time_secs`, then `<design>_<output>` for every design and output
-/// (% of mean), each number in its shortest round-trip form (`ryu`, as the `csv` crate writes an
-/// `f64`: reading it back gives the same `f64`). The rows are formatted into a buffer of about
+/// (% of mean), each number in its shortest round-trip form (`zmij`, the formatter of
+/// `serde_json`; the digits `ryu` and the `csv` crate write, an exponent written `e+21` rather
+/// than `e21`: reading it back gives the same `f64`). The rows are formatted into a buffer of about
 /// [`RESIDUALS_CHUNK_BYTES`] handed to `out` when full (a 6-output record of 10^6 rows is 19 x
 /// 10^6 numbers, about 390 MB: formatting them is the largest part of `gtfdd diagnose`'s time).
 ///
@@ -469,7 +491,7 @@ pub fn write_residuals_csv(
                 .chunks_exact(n.max(1))
         })
         .collect();
-    let mut number = ryu::Buffer::new();
+    let mut number = zmij::Buffer::new();
     for (t, &time) in diagnosis.record.time_secs.iter().enumerate() {
         chunk.extend_from_slice(number.format(time).as_bytes());
         for column in &columns {
