@@ -18,6 +18,7 @@ mod common;
 use std::fs;
 use std::path::Path;
 
+use common::diagnosis::{assert_isolated, onset_and_value, onset_secs};
 use common::synthetic::{
     A, Actuator, B, C, SAMPLE_SECS, SYNTHETIC_COLUMNS, Sensor, synthetic, write_synthetic,
 };
@@ -66,26 +67,6 @@ fn request(kind: RecordKind) -> RecordRequest {
 }
 
 /// Writes `exported` as the CSV `gtfdd simulate` writes.
-/// The time of the first sample where the CSV's column `column` is non-zero.
-fn onset_secs(csv_path: &Path, column: &str) -> f64 {
-    onset_and_value(csv_path, column).0
-}
-
-/// The time of the first sample where the CSV's column `column` is non-zero, and its value.
-fn onset_and_value(csv_path: &Path, column: &str) -> (f64, f64) {
-    let mut reader = ::csv::Reader::from_path(csv_path).unwrap();
-    let header = reader.headers().unwrap().clone();
-    let idx = header.iter().position(|h| h == column).unwrap();
-    for row in reader.records() {
-        let row = row.unwrap();
-        let value = row[idx].parse::<f64>().unwrap();
-        if value != 0.0 {
-            return (row[0].parse().unwrap(), value);
-        }
-    }
-    panic!("{column} is never active");
-}
-
 fn read_summary(dir: &Path) -> Value {
     serde_json::from_slice(&fs::read(dir.join("summary.json")).unwrap()).unwrap()
 }
@@ -475,31 +456,6 @@ fn a_synthetic_one_input_two_output_system_is_identified_and_its_faults_detected
                 assert_isolated(&summary, design, fault, Some(size));
             }
         }
-    }
-}
-
-/// The isolator's decision at `design`'s first alarm names `fault`; with `size`, the estimate is
-/// within twice its interval's width (about four standard errors: a false failure of order 1e-4
-/// per check) of it.
-fn assert_isolated(summary: &Value, design: Design, fault: &str, size: Option<f64>) {
-    let decision = &summary["designs"][design.name()]["first_alarm_isolation"];
-    assert_eq!(
-        decision["isolated_fault"].as_str(),
-        Some(fault),
-        "{}: {decision}",
-        design.name()
-    );
-    if let Some(size) = size {
-        let (value, lower, upper) = (
-            decision["size"].as_f64().unwrap(),
-            decision["size_lower"].as_f64().unwrap(),
-            decision["size_upper"].as_f64().unwrap(),
-        );
-        assert!(
-            lower <= value && value <= upper && (value - size).abs() <= 2.0 * (upper - lower),
-            "{}: size {value} [{lower}, {upper}], injected {size}",
-            design.name()
-        );
     }
 }
 

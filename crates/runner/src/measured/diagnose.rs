@@ -414,8 +414,9 @@ pub fn artifacts(
             None => IsolationJson {
                 scheme: None,
                 hypotheses: Vec::new(),
-                note: "not available: the model has no `isolation` (identified with [isolation] enabled = false, \
-                       or written by `gtfdd run`); alarms name the components out of band, not the faulty signal"
+                note: "not available: the model has no `isolation` (identified with [isolation] enabled = false \
+                       or too little held-out data, or written by `gtfdd run` without the `glr` scheme in \
+                       [isolation]); alarms name the components out of band, not the faulty signal"
                     .to_owned(),
             },
         },

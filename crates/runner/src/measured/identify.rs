@@ -19,7 +19,7 @@ use super::csv::CsvRecord;
 use super::isolation;
 use crate::pipeline::convert::{self, ModelContext};
 use crate::pipeline::model::{Identified, identify_data, observer_transient};
-use crate::results::{DataSource, DetectionSettings, ModelFile, standard_hypotheses};
+use crate::results::{DataSource, DetectionSettings, ModelFile};
 
 /// The model file's `scenario` for a model identified from measured data.
 pub const MEASURED_SOURCE: &str = "measured";
@@ -203,50 +203,26 @@ pub fn identify(
         data: sources,
     };
     let mut model = convert::model_file(&identified, &thresholds.thresholds, context);
-    let lengths: Vec<usize> = held.iter().map(|r| r.n_samples()).collect();
-    let mut isolation_note = None;
-    let settings = match &config.isolation {
-        None => {
-            isolation_note = Some("not calibrated ([isolation] enabled = false)".to_owned());
-            None
-        }
-        Some(settings) => {
-            match isolation::too_few_windows(isolation::n_windows(&lengths, t0, settings), settings)
-            {
-                Some(message) => match &settings.required_by {
-                    Some(columns) => anyhow::bail!("{columns}: {message}"),
-                    None => {
-                        isolation_note = Some(format!(
-                            "not calibrated: {}",
-                            message.trim_start_matches("isolation: ")
-                        ));
-                        None
-                    }
-                },
-                None => Some(settings),
-            }
-        }
+    let isolation_note = match &config.isolation {
+        None => Some("not calibrated ([isolation] enabled = false)".to_owned()),
+        Some(settings) => isolation::calibrate_model(
+            &mut model,
+            &identified,
+            &residuals,
+            t0,
+            settings,
+            &isolation::HELD_OUT,
+        )
+        .context("calibrating the isolation on the held-out data")?
+        .map(|message| match &settings.required_by {
+            Some(columns) => Err(anyhow::anyhow!("{columns}: {message}")),
+            None => Ok(format!(
+                "not calibrated: {}",
+                message.trim_start_matches("isolation: ")
+            )),
+        })
+        .transpose()?,
     };
-    if let Some(settings) = settings {
-        let hypotheses = standard_hypotheses(
-            &model.inputs,
-            &model.input_units,
-            &model.outputs,
-            &model.output_units,
-        );
-        model.isolation = Some(
-            isolation::calibrate(
-                &identified.designs,
-                &identified.sys,
-                &identified.norm,
-                &residuals,
-                t0,
-                settings,
-                hypotheses,
-            )
-            .context("calibrating the isolation on the held-out data")?,
-        );
-    }
     Ok(IdentifyOutcome {
         n_identification: ident_data.n_samples(),
         n_held_out: held_data.n_samples(),
@@ -334,7 +310,11 @@ pub fn summary(outcome: &IdentifyOutcome) -> String {
         None => {
             let _ = write!(
                 text,
-                "\n  isolation: not calibrated ([isolation] enabled = false)"
+                "\n  isolation: {}",
+                outcome
+                    .isolation_note
+                    .as_deref()
+                    .unwrap_or("not calibrated")
             );
         }
     }

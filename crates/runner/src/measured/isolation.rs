@@ -22,6 +22,11 @@
 //!
 //! At load ([`isolators`]), the signatures are rebuilt from the model and the stored noise model,
 //! margin and inflation give back the calibrated isolator.
+//!
+//! `gtfdd run` calibrates the `models.json` isolator of its main cell the same way
+//! ([`calibrate_model`]), on the residuals of its fault-free Monte Carlo calibration records (the
+//! first `[isolation].calibration_seeds` of every test load) with the scenario's `[isolation]`
+//! settings ([`DataIsolation::of_scenario`]).
 
 use anyhow::Context as _;
 use fdd::evaluate::Window;
@@ -33,11 +38,54 @@ use nalgebra::DMatrix;
 use super::columns::DataIsolation;
 use crate::design::PerDesign;
 use crate::pipeline::isolation::glr::{self, calibrate_glr, model_response};
+use crate::pipeline::model::Identified;
 use crate::pipeline::residuals::Residualiser;
 use crate::results::{
     GLR_SCHEME, GlrDesign, HypothesisEntry, IsolationModel, ModelFile, ModelKeyError,
+    standard_hypotheses,
 };
-use crate::scenario::GlrSettings;
+use crate::scenario::{GlrSettings, IsolationConfig};
+
+impl DataIsolation {
+    /// The `glr` settings of a scenario's `[isolation]` (`L`, `D` in samples of
+    /// [`crate::scenario::SAMPLE_SECS`], the confidence, `[isolation.glr]`), for the isolator of
+    /// the run's `models.json`; held-out data too short for it give a model without isolation
+    /// (`required_by` is `None`).
+    #[must_use]
+    pub fn of_scenario(iso: &IsolationConfig) -> Self {
+        Self {
+            window_samples: iso.window_samples(),
+            max_onset_lag_samples: iso.max_onset_lag_samples(),
+            confidence: iso.confidence,
+            glr: iso.glr,
+            required_by: None,
+        }
+    }
+
+    /// The size estimator's window `L`, onset lags `D` and confidence.
+    #[must_use]
+    pub fn estimator_config(&self) -> EstimatorConfig {
+        EstimatorConfig {
+            window_samples: self.window_samples,
+            max_onset_lag: self.max_onset_lag_samples,
+            confidence: self.confidence,
+        }
+    }
+
+    /// The settings of a `glr` calibration ([`calibrate_glr`]): the estimator's, `n_min` and the
+    /// margin rule `(α, κ)`.
+    #[must_use]
+    pub fn glr_settings(&self) -> glr::GlrSettings {
+        glr::GlrSettings {
+            estimator: self.estimator_config(),
+            min_samples: self.glr.min_samples,
+            margin: MarginRule {
+                alpha: self.glr.margin_alpha,
+                kappa: self.glr.margin_kappa,
+            },
+        }
+    }
+}
 
 /// The fault signals of a model with `r` inputs and `m` outputs, in hypothesis order.
 #[must_use]
@@ -79,14 +127,6 @@ fn response(
     )
 }
 
-fn estimator_config(settings: &DataIsolation) -> EstimatorConfig {
-    EstimatorConfig {
-        window_samples: settings.window_samples,
-        max_onset_lag: settings.max_onset_lag_samples,
-        confidence: settings.confidence,
-    }
-}
-
 /// The pseudo-alarms of the calibration windows on records of `lengths` samples: `T0 + D + j (D
 /// + L)` while the window ends inside the record.
 fn pseudo_alarms(lengths: &[usize], t0: usize, d: usize, l: usize) -> Vec<(usize, usize)> {
@@ -113,18 +153,41 @@ pub fn n_windows(lengths: &[usize], t0: usize, settings: &DataIsolation) -> usiz
     .len()
 }
 
-/// Why `n_windows` windows cannot calibrate the margin (`None`: they can): the quantile at
-/// `1 - α` needs `⌈0.5 / α⌉` windows.
+/// Where the calibration windows come from, as a message about too few of them names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct WindowSource<'a> {
+    /// The records the windows are cut from (`the held-out data`).
+    pub data: &'a str,
+    /// What to give for more windows (`more held-out data`).
+    pub more: &'a str,
+}
+
+/// The held-out data of `gtfdd identify`.
+pub const HELD_OUT: WindowSource<'static> = WindowSource {
+    data: "the held-out data",
+    more: "more held-out data",
+};
+
+/// Why `n_windows` windows of `source` cannot calibrate the margin (`None`: they can): the
+/// quantile at `1 - α` needs `⌈0.5 / α⌉` windows.
 #[must_use]
-pub fn too_few_windows(n_windows: usize, settings: &DataIsolation) -> Option<String> {
+pub fn too_few_windows(
+    n_windows: usize,
+    settings: &DataIsolation,
+    source: &WindowSource<'_>,
+) -> Option<String> {
     let required = (0.5 / settings.glr.margin_alpha).ceil() as usize;
     (n_windows < required).then(|| {
         format!(
-            "isolation: the held-out data give {n_windows} fault-free windows of D + L = {} + {} samples \
+            "isolation: {} give {n_windows} fault-free windows of D + L = {} + {} samples \
              after the observer transient, but the margin quantile at 1 - margin_alpha = 1 - {} needs at \
-             least {required}: give more held-out data, a shorter isolation.window_secs or a larger \
+             least {required}: give {}, a shorter isolation.window_secs or a larger \
              isolation.glr.margin_alpha",
-            settings.max_onset_lag_samples, settings.window_samples, settings.glr.margin_alpha
+            source.data,
+            settings.max_onset_lag_samples,
+            settings.window_samples,
+            settings.glr.margin_alpha,
+            source.more
         )
     })
 }
@@ -148,17 +211,10 @@ pub fn calibrate(
     let (d, l) = (settings.max_onset_lag_samples, settings.window_samples);
     let lengths: Vec<usize> = held.classical.iter().map(DMatrix::nrows).collect();
     let alarms = pseudo_alarms(&lengths, t0, d, l);
-    if let Some(message) = too_few_windows(alarms.len(), settings) {
+    if let Some(message) = too_few_windows(alarms.len(), settings, &HELD_OUT) {
         anyhow::bail!("{message}");
     }
-    let glr_settings = glr::GlrSettings {
-        estimator: estimator_config(settings),
-        min_samples: settings.glr.min_samples,
-        margin: MarginRule {
-            alpha: settings.glr.margin_alpha,
-            kappa: settings.glr.margin_kappa,
-        },
-    };
+    let glr_settings = settings.glr_settings();
     let stored = PerDesign::try_from_fn(|design| -> anyhow::Result<GlrDesign> {
         let records = &held[design];
         let response = response(&designs[design], sys, norm, l + d)?;
@@ -199,6 +255,44 @@ pub fn calibrate(
         calibration_windows: alarms.len(),
         designs: stored,
     })
+}
+
+/// Calibrates the isolator of the model file `file` (identified as `identified`) into
+/// `file.isolation` ([`calibrate`] on the hypotheses of [`standard_hypotheses`] over the file's
+/// channels and units), unless the fault-free residuals `held` (of `source`) give too few
+/// windows: then `file` is left as it is and the reason returned (the message of
+/// [`too_few_windows`]).
+///
+/// # Errors
+/// On a calibration failure (naming the design).
+pub fn calibrate_model(
+    file: &mut ModelFile,
+    identified: &Identified,
+    held: &PerDesign<Vec<DMatrix<f64>>>,
+    t0: usize,
+    settings: &DataIsolation,
+    source: &WindowSource<'_>,
+) -> anyhow::Result<Option<String>> {
+    let lengths: Vec<usize> = held.classical.iter().map(DMatrix::nrows).collect();
+    if let Some(message) = too_few_windows(n_windows(&lengths, t0, settings), settings, source) {
+        return Ok(Some(message));
+    }
+    let hypotheses = standard_hypotheses(
+        &file.inputs,
+        &file.input_units,
+        &file.outputs,
+        &file.output_units,
+    );
+    file.isolation = Some(calibrate(
+        &identified.designs,
+        &identified.sys,
+        &identified.norm,
+        held,
+        t0,
+        settings,
+        hypotheses,
+    )?);
+    Ok(None)
 }
 
 /// A matrix as rows.
@@ -252,7 +346,7 @@ pub fn isolators(
         });
         let noise = NoiseModel::new(stored.noise_mean.clone(), covariance)
             .map_err(|e| err(at("noise_covariance"), e.to_string()))?;
-        let estimator = SizeEstimator::new(&response, noise, &estimator_config(&settings))
+        let estimator = SizeEstimator::new(&response, noise, &settings.estimator_config())
             .map_err(|e| err("isolation".to_owned(), e.to_string()))?
             .with_inflation(stored.inflation.iter().flatten().copied().collect())
             .map_err(|e| err(at("inflation"), e.to_string()))?;

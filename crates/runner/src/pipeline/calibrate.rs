@@ -6,6 +6,7 @@ use fdd::evaluate::{
     Detector, RecordSummary, ThresholdCalibration, ThresholdRule as FddRule, Thresholds, Window,
     minimum_records,
 };
+use nalgebra::DMatrix;
 use rayon::prelude::*;
 
 use super::Progress;
@@ -51,13 +52,32 @@ pub fn calibrate(
     scn: &Scenario,
     progress: &dyn Progress,
 ) -> anyhow::Result<Calibrated> {
-    let (thresholds, summaries) = thresholds(bench, scn, progress)?;
+    calibrate_keeping(bench, scn, progress, 0).map(|(calibrated, _)| calibrated)
+}
+
+/// The residuals of calibration records per design, in record order (load-major, then seed).
+pub type KeptRecords = PerDesign<Vec<DMatrix<f64>>>;
+
+/// [`calibrate`], also returning the residuals (% of mean, every design) of the first
+/// `keep_seeds` calibration seeds of every load, in record order (load-major, then seed): the
+/// records the thresholds were calibrated on, kept rather than simulated again (for the isolator
+/// of `models.json`).
+pub fn calibrate_keeping(
+    bench: &Bench<'_>,
+    scn: &Scenario,
+    progress: &dyn Progress,
+    keep_seeds: usize,
+) -> anyhow::Result<(Calibrated, KeptRecords)> {
+    let (thresholds, summaries, kept) = thresholds(bench, scn, progress, keep_seeds)?;
     let false_alarms = false_alarms(bench, scn, &thresholds, progress)?;
-    Ok(Calibrated {
-        thresholds,
-        false_alarms,
-        summaries,
-    })
+    Ok((
+        Calibrated {
+            thresholds,
+            false_alarms,
+            summaries,
+        },
+        kept,
+    ))
 }
 
 /// The calibration jobs `(load index, seed index)`, in record order.
@@ -73,7 +93,7 @@ pub fn calibration_record(
     bench: &Bench<'_>,
     scn: &Scenario,
     (l, c): (usize, usize),
-) -> anyhow::Result<PerDesign<nalgebra::DMatrix<f64>>> {
+) -> anyhow::Result<PerDesign<DMatrix<f64>>> {
     bench.fault_free(
         l,
         Realisation::Calibration(c % scn.calibration.excitation_realisations),
@@ -89,25 +109,44 @@ pub fn window(bench: &Bench<'_>) -> Window {
     Window::new(layout.t0_idx, layout.n_samples - layout.t0_idx)
 }
 
+/// Thresholds under every rule, the calibration summaries and the residuals of the first
+/// `keep_seeds` seeds of every load.
 fn thresholds(
     bench: &Bench<'_>,
     scn: &Scenario,
     progress: &dyn Progress,
-) -> anyhow::Result<(PerDesign<PerRule<Thresholds>>, Summaries)> {
+    keep_seeds: usize,
+) -> anyhow::Result<(PerDesign<PerRule<Thresholds>>, Summaries, KeptRecords)> {
     let window = window(bench);
     let jobs = calibration_jobs(scn);
     let ticker = progress.stage("calibration (fault-free seeds)", jobs.len() as u64);
-    let summaries: Vec<PerDesign<RecordSummary>> = jobs
+    let records: Vec<(_, Option<PerDesign<DMatrix<f64>>>)> = jobs
         .par_iter()
         .map(|&job| {
             let residuals = calibration_record(bench, scn, job)?;
             ticker.tick();
-            PerDesign::try_from_fn(|d| {
+            let summary: PerDesign<RecordSummary> = PerDesign::try_from_fn(|d| {
                 RecordSummary::new(&residuals[d], window).context("calibration summary")
-            })
+            })?;
+            Ok((summary, (job.1 < keep_seeds).then_some(residuals)))
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
     drop(ticker);
+    let mut kept = KeptRecords::default();
+    let mut summaries = Vec::with_capacity(records.len());
+    for (summary, residuals) in records {
+        summaries.push(summary);
+        if let Some(residuals) = residuals {
+            let PerDesign {
+                classical,
+                decoupled,
+                dead_beat,
+            } = residuals;
+            kept.classical.push(classical);
+            kept.decoupled.push(decoupled);
+            kept.dead_beat.push(dead_beat);
+        }
+    }
     let thresholds = PerDesign::try_from_fn(|d| {
         let mut all = ThresholdCalibration::new();
         let mut single = ThresholdCalibration::new();
@@ -123,7 +162,7 @@ fn thresholds(
         })
     })?;
     let per_design = PerDesign::from_fn(|d| summaries.iter().map(|s| s[d].clone()).collect());
-    Ok((thresholds, per_design))
+    Ok((thresholds, per_design, kept))
 }
 
 /// The thresholds of `rule` over `n_components` residuals: the Monte Carlo quantile and `k σ` from

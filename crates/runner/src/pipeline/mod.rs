@@ -233,11 +233,31 @@ pub fn run_cell(
             Bench::new(ctx, &ident, sigmas, layout, cell.process_scale)
         })
         .with_context(|| format!("{label}: trajectories"))?;
-    let calibrated = timings
+    let keep_seeds = if cell.main {
+        isolation::model_file::kept_seeds(scn)
+    } else {
+        0
+    };
+    let (calibrated, kept) = timings
         .time("thresholds and false alarms", || {
-            calibrate::calibrate(&bench, scn, progress)
+            calibrate::calibrate_keeping(&bench, scn, progress, keep_seeds)
         })
         .with_context(|| format!("{label}: calibration"))?;
+    let mut model = convert::model_file(
+        &ident,
+        &calibrated.thresholds,
+        convert::ModelContext::of_run(scn, &layout),
+    );
+    let model_isolation_note = if cell.main {
+        timings
+            .time("models.json isolation", || {
+                isolation::model_file::calibrate(&mut model, &ident, &kept, layout.t0_idx, scn)
+            })
+            .with_context(|| format!("{label}: the isolation of models.json"))?
+    } else {
+        None
+    };
+    drop(kept);
     let table1 = timings
         .time("table 1", || {
             table1::table1(&ident, &val_record, layout.t0_idx, scn.clustering.regions)
@@ -300,11 +320,8 @@ pub fn run_cell(
         process_scale: cell.process_scale,
         main: cell.main,
         layout,
-        model: convert::model_file(
-            &ident,
-            &calibrated.thresholds,
-            convert::ModelContext::of_run(scn, &layout),
-        ),
+        model,
+        model_isolation_note,
         identification: convert::identification(&ident),
         e_star: convert::e_star(&ident),
         direct: ident.direct.clone(),

@@ -320,8 +320,52 @@ pub struct Summary<'a> {
     /// The isolation study (`null` without `[isolation]`): `confusion[design][scheme][true][decided]`,
     /// `ccr`, `kappa`, delays and size errors, per size in `by_size`.
     pub isolation: Option<super::isolation::IsolationJson<'a>>,
+    /// The isolator of `models.json`.
+    pub models_isolation: ModelsIsolationJson,
     /// Wall time per stage (not reproducible; everything else is).
     pub timing: TimingJson,
+}
+
+/// `summary.json` `models_isolation`: whether `models.json` has an `isolation` object (the `glr`
+/// isolator, calibrated as `gtfdd identify` does on the run's fault-free calibration records),
+/// and why not.
+#[derive(Debug, Serialize)]
+pub struct ModelsIsolationJson {
+    /// `glr`, or `null` when `models.json` has `isolation: null`.
+    pub scheme: Option<String>,
+    /// Fault-free windows the margin and the inflation were calibrated on (`null`: none).
+    pub calibration_windows: Option<usize>,
+    /// How it was calibrated, or why there is none.
+    pub note: String,
+}
+
+impl ModelsIsolationJson {
+    /// What the main cell's model file holds for isolation.
+    #[must_use]
+    pub fn of(main: &CellResult) -> Self {
+        match &main.model.isolation {
+            Some(iso) => Self {
+                scheme: Some(iso.scheme.clone()),
+                calibration_windows: Some(iso.calibration_windows),
+                note: format!(
+                    "calibrated as by `gtfdd identify` on {} fault-free windows of D + L = {} + {} samples \
+                     of the calibration records ({} hypotheses: a bias on each input, then each output)",
+                    iso.calibration_windows,
+                    iso.max_onset_lag_samples,
+                    iso.window_samples,
+                    iso.hypotheses.len()
+                ),
+            },
+            None => Self {
+                scheme: None,
+                calibration_windows: None,
+                note: main
+                    .model_isolation_note
+                    .clone()
+                    .unwrap_or_else(|| "not calibrated".to_owned()),
+            },
+        }
+    }
 }
 
 fn table1_json(cell: &CellResult) -> TableJson<f64> {
@@ -526,6 +570,7 @@ pub fn summary(
         faults: &main.faults,
         detection: super::detection::json(scn, main),
         isolation: main.isolation.as_ref().map(super::isolation::json),
+        models_isolation: ModelsIsolationJson::of(main),
         timing: TimingJson {
             wall_time_secs: timings(results, total_secs),
             threads: rayon::current_num_threads(),

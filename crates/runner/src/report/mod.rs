@@ -244,5 +244,10 @@ pub fn console_summary(scn: &Scenario, results: &RunResults) -> String {
             );
         }
     }
+    let _ = writeln!(
+        text,
+        "models.json isolation: {}",
+        json::ModelsIsolationJson::of(main).note
+    );
     text
 }

@@ -429,6 +429,11 @@ pub struct CellResult {
     /// The identified model and designs (`models.json`).
     #[serde(deserialize_with = "super::model_file::deserialize")]
     pub model: ModelFile,
+    /// Why `model` has no `isolation` (main cell: no `[isolation]` with the `glr` scheme, or too
+    /// few fault-free calibration windows); `None` when it has one, and in the other cells (whose
+    /// model is not written).
+    #[serde(default)]
+    pub model_isolation_note: Option<String>,
     /// Identification diagnostics.
     pub identification: IdentificationSummary,
     /// The E* selection.

@@ -51,7 +51,7 @@
 //! | `calibration.block_samples`, `calibration.replicates`, `calibration.seed` | the bootstrap's block length, replicates and seed (`null` otherwise) |
 //! | `calibration.held_out_samples` | samples of held-out data used (`null` for `monte_carlo`) |
 //! | `data[]` | measured data the model was identified from: `{file, role, rows, interpolated_samples}` (`role` is `identification` or `held_out`; empty for `gtfdd run`) |
-//! | `isolation` | the `glr` fault isolator `gtfdd identify` calibrated on the held-out data (`null`: none, e.g. `gtfdd run` or `[isolation] enabled = false`): |
+//! | `isolation` | the `glr` fault isolator, calibrated by `gtfdd identify` on the held-out data, by `gtfdd run` (with the `glr` scheme in `[isolation]`) on the fault-free calibration records of its main cell (`null`: none, e.g. `[isolation] enabled = false`, a scenario without `glr`, too few fault-free windows): |
 //! | `isolation.scheme` | `glr` (the generalised likelihood ratio over the hypotheses, `fdd::isolate::Glr`) |
 //! | `isolation.hypotheses[]` | `{name, kind, unit}`: an `actuator` bias on each input, then a `sensor` bias on each output, in channel order, named and sized (`unit`) as the channel |
 //! | `isolation.window_samples` | isolation window `L` from the alarm, samples (`>= 1`) |

@@ -4,6 +4,7 @@
 // Each test binary uses a different subset of these helpers.
 #![allow(dead_code)]
 
+pub(crate) mod diagnosis;
 pub(crate) mod synthetic;
 
 use std::collections::BTreeMap;

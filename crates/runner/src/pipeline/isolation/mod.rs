@@ -5,6 +5,8 @@
 //!
 //! - [`glr`]: the `glr` calibration of one design on fault-free residuals (also the measured-data
 //!   mode's);
+//! - [`model_file`]: the `glr` isolator of the run's `models.json`, calibrated as from measured
+//!   data on the run's fault-free calibration records;
 //! - [`setup`]: signatures, noise models, the calibrated `glr` and `signature` isolators per
 //!   design and load, the signature matrices and isolability;
 //! - [`runs`]: the sizes from Table 2, the residual of every run (superposition or explicit) and
@@ -12,6 +14,7 @@
 //! - [`score`]: confusion matrices and their scores.
 
 pub mod glr;
+pub mod model_file;
 pub mod runs;
 pub mod score;
 pub mod setup;

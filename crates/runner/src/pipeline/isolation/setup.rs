@@ -32,19 +32,20 @@
 use anyhow::Context as _;
 use fdd::evaluate::{RecordSummary, ThresholdCalibration, Thresholds, Window};
 use fdd::isolate::{
-    BankConfig, EstimatorConfig, FaultResponse, GainKind, Glr, IncidenceMatrix, IncidenceRule,
-    Isolability, IsolabilityConfig, Isolator, MarginRule, NoiseModel, NotIsolable, SignatureConfig,
-    SignatureIsolator, StructuredBank,
+    BankConfig, FaultResponse, GainKind, Glr, IncidenceMatrix, IncidenceRule, Isolability,
+    IsolabilityConfig, Isolator, NoiseModel, NotIsolable, SignatureConfig, SignatureIsolator,
+    StructuredBank,
 };
 use fdd::observer::FaultSignal;
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 
-use super::glr::{CalibratedGlr, GlrSettings, calibrate_glr, model_response};
+use super::glr::{CalibratedGlr, calibrate_glr, model_response};
 use crate::design::{Design, PerDesign};
+use crate::measured::columns::DataIsolation;
 use crate::pipeline::Context;
 use crate::pipeline::bench::Bench;
-use crate::pipeline::calibrate::rule_thresholds;
+use crate::pipeline::calibrate::{calibration_record, rule_thresholds};
 use crate::pipeline::records::{self, PlantRun, ProcessDraw, Realisation};
 use crate::pipeline::residuals::Residualiser;
 use crate::results::{
@@ -52,7 +53,6 @@ use crate::results::{
     SignatureSource,
 };
 use crate::scenario::{IsolationConfig, IsolationScheme, Scenario};
-use crate::seeds::Stream;
 use crate::signal::{self, Signal};
 
 /// The fault hypothesis of `sig`: an actuator bias on an input, a sensor bias on an output.
@@ -360,17 +360,9 @@ impl Inputs<'_> {
             .map(|&s| self.reference_sign(s, load_idx))
             .collect();
         let measured = self.measured_columns(load_idx, &signs)?;
-        let n_realisations = scn.calibration.excitation_realisations;
         let records: Vec<PerDesign<DMatrix<f64>>> = (0..self.iso.calibration_seeds)
             .into_par_iter()
-            .map(|c| {
-                self.bench.fault_free(
-                    load_idx,
-                    Realisation::Calibration(c % n_realisations),
-                    Stream::CalNoise,
-                    &[load_idx as u64, c as u64],
-                )
-            })
+            .map(|c| calibration_record(self.bench, scn, (load_idx, c)))
             .collect::<anyhow::Result<Vec<_>>>()
             .context("isolation calibration records")?;
         Design::ALL
@@ -441,18 +433,7 @@ impl Inputs<'_> {
             .iter()
             .map(|r| (&r[design], layout.onset_idx))
             .collect();
-        let settings = GlrSettings {
-            estimator: EstimatorConfig {
-                window_samples: self.iso.window_samples(),
-                max_onset_lag: self.iso.max_onset_lag_samples(),
-                confidence: self.iso.confidence,
-            },
-            min_samples: self.iso.glr.min_samples,
-            margin: MarginRule {
-                alpha: self.iso.glr.margin_alpha,
-                kappa: self.iso.glr.margin_kappa,
-            },
-        };
+        let settings = DataIsolation::of_scenario(self.iso).glr_settings();
         let CalibratedGlr { noise, glr, .. } =
             calibrate_glr(&response, &noise_windows, &alarms, &settings)?;
         let residualiser = self.residualiser(design);
