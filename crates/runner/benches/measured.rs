@@ -9,7 +9,7 @@
 //!   and checking the CSV, the residuals of the three designs, the detectors, `residuals.csv`,
 //!   `alarms.csv`, `summary.json`, the three figures, into a temporary directory), on a record of
 //!   about 10^5 rows; throughput in samples (issue target: 10^6 samples/s on one core, so run it
-//!   with `RAYON_NUM_THREADS=1`).
+//!   with `RAYON_NUM_THREADS=1`); and the same without `residuals.csv` (`--no-residuals`).
 
 use std::path::Path;
 
@@ -102,14 +102,14 @@ fn bench_diagnose(c: &mut Criterion) {
     let rows = bytes.iter().filter(|&&b| b == b'\n').count() - 1;
     std::fs::write(&data_path, &bytes).expect("data.csv");
     let out_dir = dir.path().join("out");
-    let run = |data: &Path| {
+    let run = |data: &Path, residuals: bool| {
         runner::app::diagnose(
             &model_path,
             data,
             None,
             &out_dir,
             DiagnoseOutputs {
-                residuals: true,
+                residuals,
                 figures: true,
                 recording: false,
             },
@@ -119,11 +119,16 @@ fn bench_diagnose(c: &mut Criterion) {
     let mut group = c.benchmark_group("measured/diagnose");
     group.sample_size(10);
     group.throughput(Throughput::Elements(rows as u64));
-    group.bench_with_input(
-        BenchmarkId::new("end_to_end_rows_outputs", format!("{rows}x6")),
-        &data_path,
-        |b, data| b.iter(|| run(data)),
-    );
+    for (name, residuals) in [
+        ("end_to_end_rows_outputs", true),
+        ("no_residuals_csv_rows_outputs", false),
+    ] {
+        group.bench_with_input(
+            BenchmarkId::new(name, format!("{rows}x6")),
+            &data_path,
+            |b, data| b.iter(|| run(data, residuals)),
+        );
+    }
     group.finish();
 }
 
