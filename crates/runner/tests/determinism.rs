@@ -7,7 +7,7 @@
 //! count, which differ between runs by definition. The removal is textual (the member's lines of
 //! the pretty-printed file), and the parsed JSON without `timing` is compared as well; the test
 //! also checks that `timing.threads` is the requested thread count, so that the variable took
-//! effect.
+//! effect, and that `timing.plant_samples.simulated` (the work done) is the same in every run.
 
 mod common;
 
@@ -137,6 +137,16 @@ fn quick_protocol_is_bit_identical_across_runs_and_thread_counts() {
             "{label}: summary.json (without timing) differs"
         );
         let mut value: Value = serde_json::from_str(&summary).unwrap();
+        // The work done does not depend on the threads either (every memoised trajectory is
+        // simulated once), though it sits in `timing`.
+        let simulated = |v: &Value| v["timing"]["plant_samples"]["simulated"].as_u64();
+        let reference_value: Value = serde_json::from_str(&ref_summary).unwrap();
+        assert!(simulated(&reference_value).is_some_and(|n| n > 0));
+        assert_eq!(
+            simulated(&value),
+            simulated(&reference_value),
+            "{label}: plant samples simulated"
+        );
         value.as_object_mut().unwrap().remove("timing");
         assert_eq!(value, ref_value, "{label}: parsed summary.json differs");
     }

@@ -10,8 +10,7 @@
 //! superposed. Closed loop, the noise is inside the loop and every seed is a separate simulation of
 //! the measured record (the explicit path).
 
-use std::collections::BTreeMap;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 use anyhow::Context as _;
 use nalgebra::DMatrix;
@@ -19,6 +18,7 @@ use rayon::prelude::*;
 use turbine::{NoiseSigmas, Operation, ResolvedFault, Trajectory};
 
 use super::Context;
+use super::memo::Memo;
 use super::model::Identified;
 use super::records::{self, PlantRun, ProcessDraw, Realisation};
 use super::residuals::NoiseMatrices;
@@ -40,7 +40,7 @@ struct Trajectories {
 
 /// Memoised noise-free trajectories of actuator faults by (signal, load, size bits, seed of the
 /// process realisation or `usize::MAX` without process disturbances).
-type ActuatorCache = Mutex<BTreeMap<(usize, usize, u64, usize), Arc<PlantRun<Trajectory>>>>;
+type ActuatorCache = Memo<(usize, usize, u64, usize), PlantRun<Trajectory>>;
 
 /// A source of residuals for the protocol's runs.
 pub struct Bench<'a> {
@@ -75,7 +75,7 @@ impl<'a> Bench<'a> {
             process_scale,
             trajectories: None,
             clean_test: PerDesign::default(),
-            actuator_cache: Mutex::new(BTreeMap::new()),
+            actuator_cache: Memo::default(),
         };
         if matches!(ctx.setup.operation, Operation::OpenLoop) && process_scale == 0.0 {
             let trajectories = bench.fault_free_trajectories()?;
@@ -316,20 +316,12 @@ impl<'a> Bench<'a> {
             usize::MAX
         };
         let key = (sig.index(), load_idx, size_pct.to_bits(), seed_key);
-        let cache = || {
-            self.actuator_cache
-                .lock()
-                .map_err(|_| anyhow::anyhow!("actuator trajectory cache lock poisoned"))
-        };
-        if let Some(hit) = cache()?.get(&key) {
-            return Ok(Arc::clone(hit));
-        }
-        let fault = self.table2_fault(sig, size_pct)?;
-        let indices = [load_idx as u64, seed_idx as u64];
-        let process = self.process(Stream::TestNoise, &indices);
-        let value = Arc::new(self.trajectory(load_idx, Realisation::Test, process, &[fault])?);
-        cache()?.insert(key, Arc::clone(&value));
-        Ok(value)
+        self.actuator_cache.get_or_compute(key, || {
+            let fault = self.table2_fault(sig, size_pct)?;
+            let indices = [load_idx as u64, seed_idx as u64];
+            let process = self.process(Stream::TestNoise, &indices);
+            self.trajectory(load_idx, Realisation::Test, process, &[fault])
+        })
     }
 
     /// The process-disturbance scale of the cell (0: off).

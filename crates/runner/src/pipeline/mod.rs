@@ -15,6 +15,7 @@ pub mod cap;
 pub mod convert;
 pub mod detection;
 pub mod isolation;
+pub mod memo;
 pub mod model;
 pub mod progress;
 pub mod records;

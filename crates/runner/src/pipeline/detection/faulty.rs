@@ -11,8 +11,7 @@
 //! - Otherwise (closed loop, or an actuator fault on a plant with process disturbances): each run
 //!   is its own measured record (the explicit path).
 
-use std::collections::BTreeMap;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 use anyhow::Context as _;
 use fdd::evaluate::{Detect, MdfConfig, Outcome, RunReduction, RunWindow, Superposed};
@@ -21,6 +20,7 @@ use turbine::{FaultKind, FaultSize, ResolvedFault};
 
 use super::super::bench::Bench;
 use super::super::cap;
+use super::super::memo::Memo;
 use super::super::records::{self, PlantRun, ProcessDraw, Realisation};
 use super::super::table2::TestSeeds;
 use crate::design::{Design, PerDesign};
@@ -33,7 +33,7 @@ use crate::signal::{self, Signal};
 type Faulty = Result<PerDesign<DMatrix<f64>>, String>;
 
 /// Memoised [`Faulty`] runs by size bits.
-type Cache = Mutex<BTreeMap<u64, Arc<Faulty>>>;
+type Cache = Memo<u64, Faulty>;
 
 /// One fault (shape, signal, load, sign) at any size and seed.
 pub struct Group<'a> {
@@ -105,7 +105,7 @@ impl<'a> Group<'a> {
             load_idx,
             sign,
             path: Path::Explicit,
-            cache: Mutex::new(BTreeMap::new()),
+            cache: Memo::default(),
         };
         if bench.is_open_loop() {
             if let Some(k) = signal::output_idx(signal) {
@@ -315,32 +315,23 @@ impl<'a> Group<'a> {
 
     /// `r(noise-free faulty trajectory)` of every design at magnitude `size` (memoised).
     fn faulty_clean(&self, size: f64) -> anyhow::Result<Arc<Faulty>> {
-        let key = size.to_bits();
-        let lock = || {
-            self.cache
-                .lock()
-                .map_err(|_| anyhow::anyhow!("faulty trajectory cache lock poisoned"))
-        };
-        if let Some(hit) = lock()?.get(&key) {
-            return Ok(Arc::clone(hit));
-        }
-        let fault = self.fault(size)?;
-        let ctx = self.bench.context();
-        let run = records::steady_trajectory(
-            ctx.scn,
-            &ctx.setup,
-            self.bench.layout().n_samples,
-            self.load_idx,
-            (Realisation::Test, ProcessDraw::OFF),
-            &[fault],
-        )?;
-        let value = Arc::new(match &run {
-            PlantRun::Simulated(tr) => Ok(PerDesign::try_from_fn(|d| {
-                self.bench.ident().design(d).run_clean(tr)
-            })?),
-            PlantRun::Unphysical { what, .. } => Err(records::failure_name(what)),
-        });
-        lock()?.insert(key, Arc::clone(&value));
-        Ok(value)
+        self.cache.get_or_compute(size.to_bits(), || {
+            let fault = self.fault(size)?;
+            let ctx = self.bench.context();
+            let run = records::steady_trajectory(
+                ctx.scn,
+                &ctx.setup,
+                self.bench.layout().n_samples,
+                self.load_idx,
+                (Realisation::Test, ProcessDraw::OFF),
+                &[fault],
+            )?;
+            Ok(match &run {
+                PlantRun::Simulated(tr) => Ok(PerDesign::try_from_fn(|d| {
+                    self.bench.ident().design(d).run_clean(tr)
+                })?),
+                PlantRun::Unphysical { what, .. } => Err(records::failure_name(what)),
+            })
+        })
     }
 }
