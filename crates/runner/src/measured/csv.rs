@@ -364,16 +364,21 @@ fn parse_reader(
     let record = CsvRecord {
         path: path.to_owned(),
         time_secs,
-        inputs: DMatrix::from_iterator(n, r, input_values.iter().flatten().copied()),
-        outputs: DMatrix::from_iterator(
-            n,
-            map.n_outputs(),
-            output_values.iter().flatten().copied(),
-        ),
+        inputs: column_major(n, input_values),
+        outputs: column_major(n, output_values),
         interpolated_samples,
         rows,
     };
     Ok((record, n_bytes))
+}
+
+/// The `n x columns.len()` matrix of `columns` (each `n` long), copied slice by slice.
+fn column_major(n: usize, columns: &[Vec<f64>]) -> DMatrix<f64> {
+    let mut data = Vec::with_capacity(n * columns.len());
+    for column in columns {
+        data.extend_from_slice(column);
+    }
+    DMatrix::from_vec(n, columns.len(), data)
 }
 
 /// The positions of the mapped columns, after checking the header.
