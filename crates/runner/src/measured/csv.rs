@@ -255,16 +255,17 @@ fn parse_reader(
         }
         if rows.is_empty() {
             // The columns sized once from the first row's length (no reallocation and copy of
-            // long records as they grow).
+            // long records as they grow). Only a hint: a reservation refused (a first row much
+            // shorter than the others) leaves the columns to grow as they are filled.
             let row_bytes = reader.position().byte().saturating_sub(header_bytes).max(1);
             let expected = usize::try_from(size_hint / row_bytes)
                 .unwrap_or(MAX_ROWS)
                 .saturating_add(2)
                 .min(MAX_ROWS);
-            time_secs.reserve(expected);
-            rows.reserve(expected);
+            let _ = time_secs.try_reserve_exact(expected);
+            let _ = rows.try_reserve_exact(expected);
             for column in &mut values {
-                column.reserve(expected);
+                let _ = column.try_reserve_exact(expected);
             }
         }
         let row = record.position().map_or(0, csv::Position::line);
