@@ -457,7 +457,7 @@ fn first_components(model: &Model, diagnosis: &Diagnosis, design: Design) -> Vec
 /// (% of mean), each number in its shortest round-trip form (`zmij`, the formatter of
 /// `serde_json`; the digits `ryu` and the `csv` crate write, an exponent written `e+21` rather
 /// than `e21`: reading it back gives the same `f64`). The rows are formatted into a buffer of about
-/// [`RESIDUALS_CHUNK_BYTES`] handed to `out` when full (a 6-output record of 10^6 rows is 19 x
+/// 1 MB (`RESIDUALS_CHUNK_BYTES`) handed to `out` when full (a 6-output record of 10^6 rows is 19 x
 /// 10^6 numbers, about 390 MB: formatting them is the largest part of `gtfdd diagnose`'s time).
 ///
 /// # Errors

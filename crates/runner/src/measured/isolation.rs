@@ -141,18 +141,6 @@ fn pseudo_alarms(lengths: &[usize], t0: usize, d: usize, l: usize) -> Vec<(usize
     alarms
 }
 
-/// Fault-free calibration windows the held-out records of `lengths` samples give.
-#[must_use]
-pub fn n_windows(lengths: &[usize], t0: usize, settings: &DataIsolation) -> usize {
-    pseudo_alarms(
-        lengths,
-        t0,
-        settings.max_onset_lag_samples,
-        settings.window_samples,
-    )
-    .len()
-}
-
 /// Where the calibration windows come from, as a message about too few of them names it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct WindowSource<'a> {
@@ -192,32 +180,31 @@ pub fn too_few_windows(
     })
 }
 
-/// Calibrates the isolator of every design of `designs` (the identified model `sys`, `norm`) on
-/// the held-out residuals `held[design][record]` (% of mean, each run from the record's first
-/// sample), `t0` samples discarded at the start of every record.
+/// Calibrates the isolator of every design of `identified` on the fault-free residuals
+/// `held[design][record]` (% of mean, each run from the record's first sample), `t0` samples
+/// discarded at the start of every record, with the margin and inflation windows opened by the
+/// pseudo-alarms `alarms` (record, alarm sample; enough of them, as [`calibrate_model`] checks).
 ///
 /// # Errors
-/// When the held-out data give fewer windows than the margin needs (naming the keys to change),
-/// and on a calibration failure (naming the design).
-pub fn calibrate(
-    designs: &PerDesign<Residualiser>,
-    sys: &StateSpace,
-    norm: &Normalisation,
+/// On a calibration failure (naming the design).
+fn calibrate(
+    identified: &Identified,
     held: &PerDesign<Vec<DMatrix<f64>>>,
     t0: usize,
     settings: &DataIsolation,
+    alarms: &[(usize, usize)],
     hypotheses: Vec<HypothesisEntry>,
 ) -> anyhow::Result<IsolationModel> {
     let (d, l) = (settings.max_onset_lag_samples, settings.window_samples);
-    let lengths: Vec<usize> = held.classical.iter().map(DMatrix::nrows).collect();
-    let alarms = pseudo_alarms(&lengths, t0, d, l);
-    if let Some(message) = too_few_windows(alarms.len(), settings, &HELD_OUT) {
-        anyhow::bail!("{message}");
-    }
     let glr_settings = settings.glr_settings();
     let stored = PerDesign::try_from_fn(|design| -> anyhow::Result<GlrDesign> {
         let records = &held[design];
-        let response = response(&designs[design], sys, norm, l + d)?;
+        let response = response(
+            &identified.designs[design],
+            &identified.sys,
+            &identified.norm,
+            l + d,
+        )?;
         let noise_windows: Vec<_> = records
             .iter()
             .filter(|r| r.nrows() > t0)
@@ -258,10 +245,11 @@ pub fn calibrate(
 }
 
 /// Calibrates the isolator of the model file `file` (identified as `identified`) into
-/// `file.isolation` ([`calibrate`] on the hypotheses of [`standard_hypotheses`] over the file's
-/// channels and units), unless the fault-free residuals `held` (of `source`) give too few
-/// windows: then `file` is left as it is and the reason returned (the message of
-/// [`too_few_windows`]).
+/// `file.isolation` (on the hypotheses of [`standard_hypotheses`] over the file's channels and
+/// units; the noise model over `[t0, N)` of every record of `held`, the margin and the variance
+/// inflation on its disjoint pseudo-alarm windows), unless the fault-free residuals `held` (of
+/// `source`) give too few windows: then `file` is left as it is and the reason returned (the
+/// message of [`too_few_windows`]).
 ///
 /// # Errors
 /// On a calibration failure (naming the design).
@@ -274,7 +262,13 @@ pub fn calibrate_model(
     source: &WindowSource<'_>,
 ) -> anyhow::Result<Option<String>> {
     let lengths: Vec<usize> = held.classical.iter().map(DMatrix::nrows).collect();
-    if let Some(message) = too_few_windows(n_windows(&lengths, t0, settings), settings, source) {
+    let alarms = pseudo_alarms(
+        &lengths,
+        t0,
+        settings.max_onset_lag_samples,
+        settings.window_samples,
+    );
+    if let Some(message) = too_few_windows(alarms.len(), settings, source) {
         return Ok(Some(message));
     }
     let hypotheses = standard_hypotheses(
@@ -284,13 +278,7 @@ pub fn calibrate_model(
         &file.output_units,
     );
     file.isolation = Some(calibrate(
-        &identified.designs,
-        &identified.sys,
-        &identified.norm,
-        held,
-        t0,
-        settings,
-        hypotheses,
+        identified, held, t0, settings, &alarms, hypotheses,
     )?);
     Ok(None)
 }

@@ -973,7 +973,7 @@ fn figure_path(iso: &IsolationResult, design: Design, scheme: &str) -> String {
     }
 }
 
-/// The confusion-matrix figure of every design and scheme, with its path (see [`figure_path`]):
+/// The confusion-matrix figure of every design and scheme, with its path (see `figure_path`):
 /// every size together, the `no fault` class first.
 #[must_use]
 pub fn figures(iso: &IsolationResult) -> Vec<(String, ConfusionFigure)> {

@@ -2,7 +2,7 @@
 //! isolator `gtfdd identify` would calibrate, so that a model identified by a simulated run and
 //! reused with `gtfdd diagnose --model models.json` can isolate.
 //!
-//! It is calibrated by the measured-data mode's own code ([`crate::measured::isolation::calibrate`]:
+//! It is calibrated by the measured-data mode's own code ([`crate::measured::isolation::calibrate_model`]:
 //! hypotheses a bias on each input, then on each output sensor, sized in the channel's unit;
 //! the model's signatures; the noise model over `[T0, N)` of every record; margin and variance
 //! inflation on disjoint windows opened by a pseudo-alarm at `T0 + D + j (D + L)`), with the
